@@ -1,0 +1,136 @@
+//! Dense and tridiagonal paths: the standard symmetric problem A u = lambda u with A = J^-1/2 K J^-1/2.
+
+use faer::diag::{DiagMut, DiagRef};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::evd::{self, ComputeEigenvectors};
+use faer::linalg::solvers::Solve;
+use faer::{Mat, Par, Side};
+
+use crate::error::Error;
+use crate::system::System;
+
+/// Condensed problem: massive DOFs `r`, massless DOFs `m`, reduced stiffness of the massive ones, and the
+/// map from massive to massless displacements x_m = -K_mm^-1 K_mr x_r.
+pub(crate) struct Condensed {
+    pub r: Vec<usize>,
+    pub m: Vec<usize>,
+    pub k: Mat<f64>,
+    /// -K_mm^-1 K_mr (m x r); empty when there are no massless DOFs.
+    pub recover: Mat<f64>,
+}
+
+/// Static condensation of the massless DOFs of a dense K (Guyan reduction, exact for them).
+pub(crate) fn condense(system: &System, k: &Mat<f64>) -> Result<Condensed, Error> {
+    let n = system.dofs();
+    let r: Vec<usize> = (0..n).filter(|&i| system.inertia[i] > 0.0).collect();
+    let m: Vec<usize> = (0..n).filter(|&i| system.inertia[i] <= 0.0).collect();
+    let pick = |rows: &[usize], cols: &[usize]| {
+        Mat::from_fn(rows.len(), cols.len(), |i, j| k[(rows[i], cols[j])])
+    };
+    let krr = pick(&r, &r);
+    if m.is_empty() {
+        return Ok(Condensed {
+            r,
+            m,
+            k: krr,
+            recover: Mat::zeros(0, 0),
+        });
+    }
+    let kmm = pick(&m, &m);
+    let kmr = pick(&m, &r);
+    let llt = kmm.llt(Side::Lower).map_err(|_| {
+        Error::Analysis("singular system: massless nodes that are not held by any spring".into())
+    })?;
+    let recover = -llt.solve(&kmr);
+    let kred = &krr + kmr.transpose() * &recover;
+    Ok(Condensed {
+        r,
+        m,
+        k: kred,
+        recover,
+    })
+}
+
+/// Expands a massive-DOF vector to all DOFs.
+pub(crate) fn expand(system: &System, c: &Condensed, xr: &[f64]) -> Vec<f64> {
+    let mut x = vec![0.0; system.dofs()];
+    for (i, &d) in c.r.iter().enumerate() {
+        x[d] = xr[i];
+    }
+    for (i, &d) in c.m.iter().enumerate() {
+        x[d] = (0..c.r.len()).map(|j| c.recover[(i, j)] * xr[j]).sum();
+    }
+    x
+}
+
+/// All elastic modes (eigenvalue omega^2, DOF shape) by the dense solver; the lowest `rigid` eigenvalues,
+/// which are the exactly known rigid-body modes, are dropped.
+pub(crate) fn dense(system: &System, rigid: usize) -> Result<Vec<(f64, Vec<f64>)>, Error> {
+    let k = system.stiffness_matrix();
+    let c = condense(system, &k)?;
+    let nr = c.r.len();
+    let s: Vec<f64> =
+        c.r.iter()
+            .map(|&d| 1.0 / system.inertia[d].sqrt())
+            .collect();
+    let a = Mat::from_fn(nr, nr, |i, j| s[i] * c.k[(i, j)] * s[j]);
+    let evd = a
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|e| Error::Analysis(format!("dense eigen solver failed: {e:?}")))?;
+    let (vals, vecs) = (evd.S(), evd.U());
+    Ok((rigid..nr)
+        .map(|j| {
+            let xr: Vec<f64> = (0..nr).map(|i| s[i] * vecs[(i, j)]).collect();
+            (vals[j], expand(system, &c, &xr))
+        })
+        .collect())
+}
+
+/// All elastic modes of an unbranched chain whose DOFs all have inertia, by faer's tridiagonal solver.
+pub(crate) fn tridiagonal(system: &System, rigid: usize) -> Result<Vec<(f64, Vec<f64>)>, Error> {
+    let chain = system
+        .topology
+        .chain
+        .as_ref()
+        .expect("tridiagonal path needs a chain");
+    let n = chain.len();
+    let kd = system.stiffness_diagonal();
+    let j = &system.inertia;
+    let t = &system.topology;
+    let diag: Vec<f64> = chain.iter().map(|&d| kd[d] / j[d]).collect();
+    let mut sub = vec![0.0; n];
+    for i in 0..n.saturating_sub(1) {
+        let (a, b) = (chain[i], chain[i + 1]);
+        // The spring between neighbours is the tree edge of whichever is the child.
+        let k = if t.parent[a] == Some(b) {
+            t.parent_stiffness[a]
+        } else {
+            t.parent_stiffness[b]
+        };
+        sub[i] = -k / (j[a] * j[b]).sqrt();
+    }
+    let mut vals = vec![0.0; n];
+    let mut u = Mat::<f64>::zeros(n, n);
+    let params = Default::default();
+    let req = evd::self_adjoint_evd_scratch::<f64>(n, ComputeEigenvectors::Yes, Par::Seq, params);
+    let mut buf = MemBuffer::new(req);
+    evd::tridiagonal_self_adjoint_evd(
+        DiagRef::from_slice(&diag),
+        DiagRef::from_slice(&sub),
+        DiagMut::from_slice_mut(&mut vals),
+        Some(u.as_mut()),
+        Par::Seq,
+        MemStack::new(&mut buf),
+        params,
+    )
+    .map_err(|e| Error::Analysis(format!("tridiagonal eigen solver failed: {e:?}")))?;
+    Ok((rigid..n)
+        .map(|col| {
+            let mut x = vec![0.0; n];
+            for (i, &d) in chain.iter().enumerate() {
+                x[d] = u[(i, col)] / j[d].sqrt();
+            }
+            (vals[col], x)
+        })
+        .collect())
+}

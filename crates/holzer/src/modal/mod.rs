@@ -1,0 +1,324 @@
+//! Free vibration: natural frequencies, mode shapes, energy distribution, damped frequencies.
+//!
+//! Solves K phi = w^2 J phi of the assembled [`System`] (reduced to the reference speed). Three exact paths,
+//! chosen by [`Method::Auto`] from the structure:
+//!
+//! | path | when | cost |
+//! |---|---|---|
+//! | [`Method::Tridiagonal`] | one unbranched chain, every DOF with inertia | O(N^2) for all modes with shapes (faer's tridiagonal divide and conquer on J^-1/2 K J^-1/2) |
+//! | [`Method::Bisection`] | a tree (no loop of springs), large N or few modes wanted | O(N m log(1/tol)) for the lowest m modes: Sturm counts on the tree kernel, then inverse iteration |
+//! | [`Method::Dense`] | anything else (loops, branched small systems) | O(N^3): massless DOFs condensed statically, then faer's dense symmetric solver |
+//!
+//! Rigid-body modes (one per part of the system with no spring to the ground) are not computed
+//! numerically: they are known exactly (frequency 0, the part turns as one), and reported with
+//! `rigid_body = true`. Mode shapes are reported per node in the node's own speed frame, scaled so that the
+//! largest |amplitude| is +1. With damping present, the damped frequency and damping ratio of each mode come
+//! from the eigenvalues of the first-order (state-space) form, O(N^3) (see [`damped`]).
+
+mod bisection;
+pub mod damped;
+mod dense;
+pub mod holzer;
+
+use serde::ser::{SerializeMap, SerializeStruct};
+use serde::{Serialize, Serializer};
+
+use crate::error::Error;
+use crate::system::System;
+
+/// Which eigen solver to use.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Choose from the structure and the number of modes wanted.
+    #[default]
+    Auto,
+    /// Dense symmetric eigen solver, any topology.
+    Dense,
+    /// Tridiagonal solver, unbranched chains whose DOFs all have inertia.
+    Tridiagonal,
+    /// Sturm bisection and inverse iteration on the tree kernel; trees only.
+    Bisection,
+}
+
+/// What to compute.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ModalOptions {
+    /// Keep at most this many modes (the lowest, rigid-body modes included).
+    pub max_modes: Option<usize>,
+    /// Keep only modes with frequency at or below this, Hz.
+    pub max_frequency_hz: Option<f64>,
+    /// Solver.
+    pub method: Method,
+}
+
+/// One natural mode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mode {
+    /// Position in ascending frequency order, from 0; the same number everywhere in holzer.
+    pub index: usize,
+    /// Undamped natural frequency, Hz; exactly 0 for rigid-body modes.
+    pub frequency_hz: f64,
+    /// True for a rigid-body mode.
+    pub rigid_body: bool,
+    /// Amplitude of each node in its own speed frame, largest |value| = +1 (order of [`Modes::nodes`]).
+    pub shape: Vec<f64>,
+    /// Share of the kinetic energy in each node (sums to 1), order of [`Modes::nodes`].
+    pub kinetic_energy: Vec<f64>,
+    /// Share of the strain energy in each shaft (sums to 1; all 0 for rigid-body modes), order of
+    /// [`Modes::shafts`].
+    pub strain_energy: Vec<f64>,
+    /// Damped natural frequency, Hz, when the system has damping; `Some(0.0)` for an overdamped mode.
+    pub damped_frequency_hz: Option<f64>,
+    /// Damping ratio (fraction of critical), when the system has damping.
+    pub damping_ratio: Option<f64>,
+    /// Shape in the DOF coordinates of the reduced system (reference frame), J-normalised.
+    pub dof_shape: Vec<f64>,
+}
+
+/// The result of a modal analysis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Modes {
+    /// Node names, in the order of [`Mode::shape`].
+    pub nodes: Vec<String>,
+    /// Shaft names, in the order of [`Mode::strain_energy`].
+    pub shafts: Vec<String>,
+    /// Name of the reference node.
+    pub reference: String,
+    /// The solver used.
+    pub method: Method,
+    /// Modes in ascending frequency.
+    pub modes: Vec<Mode>,
+    /// Remarks on what could not be computed (e.g. damped frequencies skipped).
+    pub notes: Vec<String>,
+}
+
+/// Relative tolerance of the computed eigenvalues of the bisection path before refinement.
+const BISECTION_TOLERANCE: f64 = 1e-9;
+/// Above this many DOFs, `Auto` prefers bisection on trees when not all modes are wanted.
+const LARGE: usize = 600;
+/// Above this many DOFs, the damped (state-space) analysis is skipped.
+const DAMPED_LIMIT: usize = 1500;
+
+/// Natural frequencies and mode shapes of `system`.
+///
+/// # Errors
+/// [`Error::Input`] when the chosen `method` does not fit the system (e.g. tridiagonal for a tree);
+/// [`Error::Analysis`] when the eigen solver fails.
+///
+/// ```
+/// use holzer::{Model, System, modal};
+/// let model = Model::from_toml(r#"
+///     [[inertia]]
+///     name = "engine"
+///     inertia = 0.001
+///     [[inertia]]
+///     name = "receiver"
+///     inertia = 0.002
+///     [[shaft]]
+///     between = ["engine", "receiver"]
+///     compliance = "4e-5 rad/(N m)"
+/// "#, "two-mass").unwrap();
+/// let system = System::new(&model, None).unwrap();
+/// let modes = modal::modes(&system, &modal::ModalOptions::default()).unwrap();
+/// assert!(modes.modes[0].rigid_body);
+/// assert!((modes.modes[1].frequency_hz - 974.62).abs() < 0.01);
+/// ```
+pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
+    let n = system.dofs();
+    let rigid = rigid_shapes(system);
+    let finite = system.inertia.iter().filter(|&&j| j > 0.0).count();
+    let massless = finite < n;
+    let is_chain = system.topology.chain.is_some();
+    let is_tree = system.topology.is_tree;
+
+    // How many elastic modes are wanted, for the partial (bisection) path.
+    let wanted_total = options.max_modes.unwrap_or(usize::MAX).min(finite);
+    let partial = wanted_total < finite || options.max_frequency_hz.is_some();
+    let method =
+        match options.method {
+            Method::Auto => {
+                if is_tree && n > LARGE && (partial || !is_chain || massless) {
+                    Method::Bisection
+                } else if is_chain && !massless {
+                    Method::Tridiagonal
+                } else {
+                    Method::Dense
+                }
+            }
+            Method::Tridiagonal if !(is_chain && !massless) => return Err(Error::Input(
+                "the tridiagonal solver needs one unbranched chain whose nodes all have inertia"
+                    .into(),
+            )),
+            Method::Bisection if !is_tree => {
+                return Err(Error::Input(
+                    "the bisection solver needs a tree (no loop of shafts)".into(),
+                ))
+            }
+            m => m,
+        };
+
+    let r = rigid.len();
+    let pairs: Vec<(f64, Vec<f64>)> = match method {
+        Method::Bisection => {
+            let limit_s = options
+                .max_frequency_hz
+                .map(|f| (2.0 * std::f64::consts::PI * f).powi(2));
+            bisection::lowest(system, &rigid, wanted_total.saturating_sub(r), limit_s)?
+        }
+        Method::Tridiagonal => dense::tridiagonal(system, r)?,
+        _ => dense::dense(system, r)?,
+    };
+
+    let mut modes = Vec::with_capacity(r + pairs.len());
+    for phi in &rigid {
+        modes.push(make_mode(system, 0.0, phi.clone(), true));
+    }
+    for (lambda, phi) in pairs {
+        let f = lambda.max(0.0).sqrt() / (2.0 * std::f64::consts::PI);
+        modes.push(make_mode(system, f, phi, false));
+    }
+    if let Some(fmax) = options.max_frequency_hz {
+        modes.retain(|m| m.frequency_hz <= fmax);
+    }
+    if let Some(k) = options.max_modes {
+        modes.truncate(k);
+    }
+    for (i, m) in modes.iter_mut().enumerate() {
+        m.index = i;
+    }
+
+    let mut notes = Vec::new();
+    if system.has_damping() {
+        if n > DAMPED_LIMIT {
+            notes.push(format!("damped frequencies not computed: {n} DOFs is above the state-space limit of {DAMPED_LIMIT}"));
+        } else {
+            match damped::damped_eigenvalues(system) {
+                Ok(eigs) => damped::assign(&mut modes, &eigs, finite - r),
+                Err(why) => notes.push(format!("damped frequencies not computed: {why}")),
+            }
+        }
+    }
+    Ok(Modes {
+        nodes: system.nodes.iter().map(|n| n.name.clone()).collect(),
+        shafts: system.shaft_names.clone(),
+        reference: system.nodes[system.reference].name.clone(),
+        method,
+        modes,
+        notes,
+    })
+}
+
+/// Exact rigid-body shapes: one per free component, that component turning as one (J-normalised).
+fn rigid_shapes(system: &System) -> Vec<Vec<f64>> {
+    let t = &system.topology;
+    (0..t.grounded.len())
+        .filter(|&c| !t.grounded[c])
+        .map(|c| {
+            let mass: f64 = (0..system.dofs())
+                .filter(|&d| t.component[d] == c)
+                .map(|d| system.inertia[d])
+                .sum();
+            let v = 1.0 / mass.sqrt();
+            (0..system.dofs())
+                .map(|d| if t.component[d] == c { v } else { 0.0 })
+                .collect()
+        })
+        .collect()
+}
+
+fn make_mode(system: &System, frequency_hz: f64, dof_shape: Vec<f64>, rigid_body: bool) -> Mode {
+    let mut shape = system.node_values(&dof_shape);
+    let (mut big, mut at) = (0.0_f64, 0);
+    for (i, v) in shape.iter().enumerate() {
+        if v.abs() > big * (1.0 + 1e-12) {
+            big = v.abs();
+            at = i;
+        }
+    }
+    if big > 0.0 {
+        let scale = 1.0 / shape[at];
+        shape.iter_mut().for_each(|v| *v *= scale);
+        shape[at] = 1.0;
+    }
+    // Kinetic energy per node in its own frame: J_i (n_i phi)^2 / 2 (the 1/2 and w^2 cancel in shares).
+    let mut kinetic: Vec<f64> = system
+        .nodes
+        .iter()
+        .map(|n| n.inertia * (n.ratio * dof_shape[n.dof]).powi(2))
+        .collect();
+    normalise_shares(&mut kinetic);
+    let mut strain = vec![0.0; system.shaft_names.len()];
+    if !rigid_body {
+        for s in &system.springs {
+            let a = s.dofs[0].map_or(0.0, |d| dof_shape[d]);
+            let b = s.dofs[1].map_or(0.0, |d| dof_shape[d]);
+            strain[s.shaft] += s.stiffness * (a - b).powi(2);
+        }
+        normalise_shares(&mut strain);
+    }
+    Mode {
+        index: 0,
+        frequency_hz,
+        rigid_body,
+        shape,
+        kinetic_energy: kinetic,
+        strain_energy: strain,
+        damped_frequency_hz: None,
+        damping_ratio: None,
+        dof_shape,
+    }
+}
+
+fn normalise_shares(v: &mut [f64]) {
+    let total: f64 = v.iter().sum();
+    if total > 0.0 {
+        v.iter_mut().for_each(|x| *x /= total);
+    }
+}
+
+/// Serialises a list of values as a JSON object keyed by name, in order.
+struct Named<'a>(&'a [String], &'a [f64]);
+
+impl Serialize for Named<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(Some(self.0.len()))?;
+        for (k, v) in self.0.iter().zip(self.1) {
+            m.serialize_entry(k, v)?;
+        }
+        m.end()
+    }
+}
+
+struct ModeJson<'a>(&'a Modes, &'a Mode);
+
+impl Serialize for ModeJson<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let (all, m) = (self.0, self.1);
+        let mut st = s.serialize_struct("Mode", 8)?;
+        st.serialize_field("index", &m.index)?;
+        st.serialize_field("frequency_hz", &m.frequency_hz)?;
+        st.serialize_field("rigid_body", &m.rigid_body)?;
+        st.serialize_field("shape", &Named(&all.nodes, &m.shape))?;
+        st.serialize_field("kinetic_energy", &Named(&all.nodes, &m.kinetic_energy))?;
+        st.serialize_field("strain_energy", &Named(&all.shafts, &m.strain_energy))?;
+        st.serialize_field("damped_frequency_hz", &m.damped_frequency_hz)?;
+        st.serialize_field("damping_ratio", &m.damping_ratio)?;
+        st.end()
+    }
+}
+
+/// JSON form: `{"reference": ..., "method": ..., "modes": [{"index": 0, "frequency_hz": 0.0, "rigid_body":
+/// true, "shape": {"engine": 1.0, ...}, "kinetic_energy": {...}, "strain_energy": {...},
+/// "damped_frequency_hz": null, "damping_ratio": null}, ...], "notes": [...]}`.
+impl Serialize for Modes {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut st = s.serialize_struct("Modes", 4)?;
+        st.serialize_field("reference", &self.reference)?;
+        st.serialize_field("method", &self.method)?;
+        let list: Vec<ModeJson> = self.modes.iter().map(|m| ModeJson(self, m)).collect();
+        st.serialize_field("modes", &list)?;
+        st.serialize_field("notes", &self.notes)?;
+        st.end()
+    }
+}

@@ -1,0 +1,256 @@
+//! The validated model: named inertias joined by shafts and rigid gear meshes, in SI units.
+//!
+//! Read one from a TOML model file with [`Model::from_toml`] (format: `docs/model-format.md`), or build one in
+//! Rust and check it with [`Model::check`]. Either way a [`Model`] that exists has finite values of the right
+//! sign; structural rules (connected, consistent gear ratios, not singular) are checked when it is assembled
+//! into a [`crate::System`], which `from_toml` does once so that a file with such a fault is rejected at once.
+
+mod file;
+pub mod material;
+mod validate;
+
+use std::ops::Range;
+use std::sync::Arc;
+
+use crate::error::{Diagnostic, ModelError};
+pub use material::Material;
+
+/// Name reserved for the fixed frame.
+pub const GROUND: &str = "ground";
+
+/// The text a model was read from, kept to point errors at lines.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelSource {
+    /// File name or other label.
+    pub name: String,
+    /// The full text.
+    pub text: String,
+}
+
+/// A rigid body: a mass moment of inertia on the shaft line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Inertia {
+    /// Unique name.
+    pub name: String,
+    /// Mass moment of inertia, kg m^2; zero for a massless node (a flange between springs, a gear merged
+    /// with another inertia).
+    pub inertia: f64,
+    /// Absolute viscous damping to the fixed frame, N m s/rad.
+    pub damping: f64,
+    /// Where it is written in the model file.
+    pub span: Option<Range<usize>>,
+}
+
+/// One end of a shaft.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum End {
+    /// The fixed frame.
+    Ground,
+    /// An inertia, by index into [`Model::inertias`].
+    Node(usize),
+}
+
+/// A cylindrical section of a shaft, in series with the others.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Section {
+    /// Length, m.
+    pub length: f64,
+    /// Outer diameter, m.
+    pub outer_diameter: f64,
+    /// Inner (bore) diameter, m; 0 for a solid section.
+    pub inner_diameter: f64,
+}
+
+impl Section {
+    /// Polar second moment of area pi (do^4 - di^4) / 32, m^4.
+    pub fn polar_moment(&self) -> f64 {
+        std::f64::consts::PI * (self.outer_diameter.powi(4) - self.inner_diameter.powi(4)) / 32.0
+    }
+}
+
+/// Shaft geometry and material, from which stiffness and own inertia follow.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShaftGeometry {
+    /// Shear modulus G, Pa.
+    pub shear_modulus: f64,
+    /// Density, kg/m^3.
+    pub density: f64,
+    /// Sections from the first end to the second.
+    pub sections: Vec<Section>,
+}
+
+impl ShaftGeometry {
+    /// Total length, m.
+    pub fn length(&self) -> f64 {
+        self.sections.iter().map(|s| s.length).sum()
+    }
+
+    /// Torsional compliance of the stretch `[x0, x1]` from the first end, rad/(N m): the integral of
+    /// 1 / (G Ip(x)).
+    pub fn compliance_between(&self, x0: f64, x1: f64) -> f64 {
+        self.integrate(x0, x1, |s| 1.0 / (self.shear_modulus * s.polar_moment()))
+    }
+
+    /// Own polar mass moment of inertia of the stretch `[x0, x1]`, kg m^2: the integral of rho Ip(x).
+    pub fn inertia_between(&self, x0: f64, x1: f64) -> f64 {
+        self.integrate(x0, x1, |s| self.density * s.polar_moment())
+    }
+
+    fn integrate(&self, x0: f64, x1: f64, per_length: impl Fn(&Section) -> f64) -> f64 {
+        let mut start = 0.0;
+        let mut total = 0.0;
+        for s in &self.sections {
+            let end = start + s.length;
+            let overlap = end.min(x1) - start.max(x0);
+            if overlap > 0.0 {
+                total += overlap * per_length(s);
+            }
+            start = end;
+        }
+        total
+    }
+}
+
+/// A torsional spring between two inertias (or an inertia and the ground), possibly with mass.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shaft {
+    /// Unique among shafts and gears; defaults to `"<a>-<b>"`.
+    pub name: String,
+    /// The two ends.
+    pub ends: [End; 2],
+    /// Torsional stiffness end to end, N m/rad.
+    pub stiffness: f64,
+    /// Relative viscous damping between the ends, N m s/rad.
+    pub damping: f64,
+    /// Own polar inertia, kg m^2 (from geometry, or given); lumped half to each end of each segment.
+    pub own_inertia: f64,
+    /// Geometry, when stiffness and inertia were computed from it.
+    pub geometry: Option<ShaftGeometry>,
+    /// Number of elements it is split into (internal nodes `<name>#1` ... `<name>#<segments-1>`).
+    pub segments: usize,
+    /// Where it is written in the model file.
+    pub span: Option<Range<usize>>,
+}
+
+impl Shaft {
+    /// The elements of the split shaft: (stiffness N m/rad, damping N m s/rad, own inertia kg m^2) of
+    /// each of the `segments` pieces, first end to second. Geometric shafts are split into pieces of equal
+    /// length, each with the exact stiffness and inertia of its stretch; others into equal parts.
+    pub fn elements(&self) -> Vec<(f64, f64, f64)> {
+        let n = self.segments.max(1);
+        let c = self.damping * n as f64;
+        match &self.geometry {
+            Some(g) => {
+                let l = g.length();
+                (0..n)
+                    .map(|i| {
+                        let (x0, x1) = (l * i as f64 / n as f64, l * (i + 1) as f64 / n as f64);
+                        (
+                            1.0 / g.compliance_between(x0, x1),
+                            c,
+                            g.inertia_between(x0, x1),
+                        )
+                    })
+                    .collect()
+            }
+            None => vec![(self.stiffness * n as f64, c, self.own_inertia / n as f64); n],
+        }
+    }
+}
+
+/// A rigid gear mesh: the two nodes turn at a fixed speed ratio.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gear {
+    /// Unique among shafts and gears; defaults to `"<a>-<b>"`.
+    pub name: String,
+    /// The two inertias, by index into [`Model::inertias`].
+    pub ends: [usize; 2],
+    /// Speed of the first / speed of the second; negative for opposite directions of rotation.
+    pub ratio: f64,
+    /// Where it is written in the model file.
+    pub span: Option<Range<usize>>,
+}
+
+/// Analysis defaults stored in the model file (`[analysis]`); command-line options override them.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct AnalysisSettings {
+    /// Excitation orders (per revolution of the reference node).
+    pub orders: Option<Vec<f64>>,
+    /// Speed range of the reference node, rad/s.
+    pub speed_range: Option<(f64, f64)>,
+    /// Name of the node whose speed the model is reduced to.
+    pub reference: Option<String>,
+}
+
+/// A validated torsional model in SI units.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Model {
+    /// Optional title.
+    pub title: Option<String>,
+    /// Inertias, in file order.
+    pub inertias: Vec<Inertia>,
+    /// Shafts, in file order.
+    pub shafts: Vec<Shaft>,
+    /// Gear meshes, in file order.
+    pub gears: Vec<Gear>,
+    /// `[analysis]` defaults.
+    pub analysis: AnalysisSettings,
+    /// The text it was read from, if any.
+    pub source: Option<Arc<ModelSource>>,
+}
+
+impl Model {
+    /// Reads and validates a model from TOML text; `source_name` labels errors (usually the file path).
+    ///
+    /// # Errors
+    /// [`ModelError`] listing every problem found, each with element, field and location.
+    pub fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelError> {
+        let model = validate::from_toml(text, source_name)?;
+        // Structural rules live in the assembly; run it once so a bad file fails here.
+        crate::System::new(&model, None).map_err(|e| match e {
+            crate::Error::Model(m) => m,
+            other => model.error(vec![Diagnostic::new("", "", other.to_string())]),
+        })?;
+        Ok(model)
+    }
+
+    /// Index of the inertia called `name`.
+    pub fn inertia_index(&self, name: &str) -> Option<usize> {
+        self.inertias.iter().position(|i| i.name == name)
+    }
+
+    /// Checks the value rules for a model built in Rust (names unique, values finite and of the right
+    /// sign, ends valid).
+    ///
+    /// # Errors
+    /// [`ModelError`] with every violation.
+    pub fn check(&self) -> Result<(), ModelError> {
+        let d = validate::check_values(self);
+        if d.is_empty() {
+            Ok(())
+        } else {
+            Err(self.error(d))
+        }
+    }
+
+    /// Wraps diagnostics into an error that can locate them in this model's source.
+    pub(crate) fn error(&self, diagnostics: Vec<Diagnostic>) -> ModelError {
+        let (name, text) = match &self.source {
+            Some(s) => (s.name.clone(), s.text.clone()),
+            None => ("model".to_string(), String::new()),
+        };
+        ModelError {
+            source_name: name,
+            source_text: text,
+            diagnostics,
+        }
+    }
+
+    /// Display name of an end.
+    pub fn end_name(&self, e: End) -> &str {
+        match e {
+            End::Ground => GROUND,
+            End::Node(i) => &self.inertias[i].name,
+        }
+    }
+}

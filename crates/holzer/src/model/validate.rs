@@ -1,0 +1,872 @@
+//! From the file as written to a [`Model`] in SI units: every rule broken becomes a [`Diagnostic`] pointing at
+//! the offending value. All problems are collected, not just the first.
+
+use std::collections::HashMap;
+use std::ops::Range;
+use std::sync::Arc;
+
+use toml::Spanned;
+
+use super::file::{RawAnalysis, RawGear, RawInertia, RawModel, RawOrders, RawShaft, RawValue};
+use super::{
+    material, AnalysisSettings, End, Gear, Inertia, Material, Model, ModelSource, Section, Shaft,
+};
+use super::{ShaftGeometry, GROUND};
+use crate::error::{Diagnostic, ModelError};
+use crate::units::{parse_quantity, Quantity};
+
+/// Sign rule of a field.
+#[derive(Clone, Copy)]
+pub(crate) enum Rule {
+    Positive,
+    NonNegative,
+    NonZero,
+}
+
+/// Checks `v` against `rule`, with the message if it fails.
+pub(crate) fn rule_message(v: f64, rule: Rule) -> Option<String> {
+    if !v.is_finite() {
+        return Some(format!("must be a finite number, got {v}"));
+    }
+    match rule {
+        Rule::Positive if v <= 0.0 => Some(format!("must be positive, got {v}")),
+        Rule::NonNegative if v < 0.0 => Some(format!("must be zero or positive, got {v}")),
+        Rule::NonZero if v == 0.0 => Some("must not be zero".to_string()),
+        _ => None,
+    }
+}
+
+/// Largest number of segments a shaft may be split into (a guard against typos that would build a
+/// million-node model).
+const MAX_SEGMENTS: i64 = 10_000;
+
+struct Validator {
+    diags: Vec<Diagnostic>,
+    text: String,
+}
+
+fn span<T>(s: &Spanned<T>) -> Option<Range<usize>> {
+    Some(s.span())
+}
+
+impl Validator {
+    fn push(
+        &mut self,
+        element: &str,
+        field: &str,
+        message: impl Into<String>,
+        at: Option<Range<usize>>,
+    ) {
+        self.diags
+            .push(Diagnostic::new(element, field, message).at(at));
+    }
+
+    /// A quantity that must be present.
+    fn required(
+        &mut self,
+        v: &Option<Spanned<RawValue>>,
+        q: Quantity,
+        rule: Rule,
+        element: &str,
+        field: &str,
+        element_span: Option<Range<usize>>,
+    ) -> Option<f64> {
+        match v {
+            Some(v) => self.quantity(v, q, rule, element, field),
+            None => {
+                self.push(
+                    element,
+                    field,
+                    format!("missing; expected {} in {}", q.name(), q.si_unit()),
+                    element_span,
+                );
+                None
+            }
+        }
+    }
+
+    fn quantity(
+        &mut self,
+        v: &Spanned<RawValue>,
+        q: Quantity,
+        rule: Rule,
+        element: &str,
+        field: &str,
+    ) -> Option<f64> {
+        let value = match v.get_ref() {
+            RawValue::Number(x) => *x,
+            RawValue::Text(t) => match parse_quantity(t, q) {
+                Ok(x) => x,
+                Err(e) => {
+                    self.push(element, field, e.to_string(), span(v));
+                    return None;
+                }
+            },
+        };
+        if let Some(m) = rule_message(value, rule) {
+            self.push(element, field, m, span(v));
+            return None;
+        }
+        Some(value)
+    }
+
+    fn optional(
+        &mut self,
+        v: &Option<Spanned<RawValue>>,
+        q: Quantity,
+        rule: Rule,
+        el: &str,
+        field: &str,
+    ) -> Option<f64> {
+        v.as_ref()
+            .and_then(|v| self.quantity(v, q, rule, el, field))
+    }
+}
+
+/// Parses and validates model text.
+pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelError> {
+    let source = Arc::new(ModelSource {
+        name: source_name.to_string(),
+        text: text.to_string(),
+    });
+    let fail = |diagnostics: Vec<Diagnostic>| ModelError {
+        source_name: source_name.to_string(),
+        source_text: text.to_string(),
+        diagnostics,
+    };
+    let raw: RawModel = toml::from_str(text).map_err(|e| {
+        fail(vec![Diagnostic::new(
+            "",
+            "",
+            e.message().trim().to_string(),
+        )
+        .at(e.span())])
+    })?;
+    let mut v = Validator {
+        diags: Vec::new(),
+        text: text.to_string(),
+    };
+
+    let inertias = inertias(&mut v, &raw.inertia);
+    let names: HashMap<&str, usize> = inertias
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (n.name.as_str(), i))
+        .collect();
+    if raw.inertia.is_empty() {
+        v.push(
+            "",
+            "inertia",
+            "the model has no [[inertia]]; at least one is needed",
+            None,
+        );
+    }
+    let materials = user_materials(&mut v, &raw);
+    let mut shafts = Vec::new();
+    for (k, s) in raw.shaft.iter().enumerate() {
+        if let Some(sh) = shaft(&mut v, s, k, &names, &materials) {
+            shafts.push(sh);
+        }
+    }
+    let mut gears = Vec::new();
+    for (k, g) in raw.gear.iter().enumerate() {
+        if let Some(gr) = gear(&mut v, g, k, &names) {
+            gears.push(gr);
+        }
+    }
+    unique_connection_names(&mut v, &shafts, &gears);
+    let analysis = raw
+        .analysis
+        .as_ref()
+        .map(|a| analysis(&mut v, a, &names))
+        .unwrap_or_default();
+
+    if !v.diags.is_empty() {
+        v.diags
+            .sort_by_key(|d| d.span.as_ref().map_or(usize::MAX, |s| s.start));
+        return Err(fail(v.diags));
+    }
+    Ok(Model {
+        title: raw.title.map(|t| t.into_inner()),
+        inertias,
+        shafts,
+        gears,
+        analysis,
+        source: Some(source),
+    })
+}
+
+fn name_ok(v: &mut Validator, name: &Spanned<String>, element: &str) -> bool {
+    let n = name.get_ref();
+    let msg = if n.trim().is_empty() {
+        Some("must not be empty".to_string())
+    } else if n == GROUND {
+        Some(format!("'{GROUND}' is reserved for the fixed frame"))
+    } else if n.contains('#') {
+        Some("must not contain '#' (reserved for the internal nodes of split shafts)".to_string())
+    } else {
+        None
+    };
+    if let Some(m) = msg {
+        v.push(element, "name", m, span(name));
+        return false;
+    }
+    true
+}
+
+fn inertias(v: &mut Validator, raw: &[Spanned<RawInertia>]) -> Vec<Inertia> {
+    let mut out: Vec<Inertia> = Vec::new();
+    let mut first: HashMap<String, Range<usize>> = HashMap::new();
+    for (k, r) in raw.iter().enumerate() {
+        let el_span = span(r);
+        let ri = r.get_ref();
+        let Some(name) = &ri.name else {
+            v.push(
+                &format!("inertia #{}", k + 1),
+                "name",
+                "missing; every inertia needs a unique name",
+                el_span,
+            );
+            continue;
+        };
+        let element = format!("inertia '{}'", name.get_ref());
+        if !name_ok(v, name, &element) {
+            continue;
+        }
+        if let Some(prev) = first.get(name.get_ref()) {
+            let line = crate::error::locate(&v.text, prev.start).line;
+            v.push(
+                &element,
+                "name",
+                format!("duplicate name: already defined on line {line}"),
+                span(name),
+            );
+            continue;
+        }
+        first.insert(name.get_ref().clone(), name.span());
+        let inertia = v.required(
+            &ri.inertia,
+            Quantity::Inertia,
+            Rule::NonNegative,
+            &element,
+            "inertia",
+            el_span,
+        );
+        let damping = v.optional(
+            &ri.damping,
+            Quantity::Damping,
+            Rule::NonNegative,
+            &element,
+            "damping",
+        );
+        if let Some(j) = inertia {
+            out.push(Inertia {
+                name: name.get_ref().clone(),
+                inertia: j,
+                damping: damping.unwrap_or(0.0),
+                span: span(r),
+            });
+        } else {
+            // Keep the node so that references to it do not raise a second, misleading error.
+            out.push(Inertia {
+                name: name.get_ref().clone(),
+                inertia: 0.0,
+                damping: 0.0,
+                span: span(r),
+            });
+        }
+    }
+    out
+}
+
+fn user_materials(v: &mut Validator, raw: &RawModel) -> HashMap<String, Material> {
+    let mut out = HashMap::new();
+    for (k, m) in raw.material.iter().enumerate() {
+        let rm = m.get_ref();
+        let Some(name) = &rm.name else {
+            v.push(&format!("material #{}", k + 1), "name", "missing", span(m));
+            continue;
+        };
+        let el = format!("material '{}'", name.get_ref());
+        if out.contains_key(name.get_ref()) {
+            v.push(&el, "name", "duplicate name", span(name));
+            continue;
+        }
+        let g = v.required(
+            &rm.shear_modulus,
+            Quantity::Modulus,
+            Rule::Positive,
+            &el,
+            "shear_modulus",
+            span(m),
+        );
+        let rho = v.required(
+            &rm.density,
+            Quantity::Density,
+            Rule::Positive,
+            &el,
+            "density",
+            span(m),
+        );
+        if let (Some(g), Some(rho)) = (g, rho) {
+            out.insert(
+                name.get_ref().clone(),
+                Material {
+                    shear_modulus: g,
+                    density: rho,
+                },
+            );
+        }
+    }
+    out
+}
+
+/// Resolves `between = [a, b]`; `allow_ground` for shafts.
+fn ends(
+    v: &mut Validator,
+    between: &Option<Spanned<Vec<Spanned<String>>>>,
+    element: &str,
+    el_span: Option<Range<usize>>,
+    names: &HashMap<&str, usize>,
+    allow_ground: bool,
+) -> Option<[End; 2]> {
+    let Some(b) = between else {
+        v.push(
+            element,
+            "between",
+            "missing; expected two node names, e.g. between = [\"engine\", \"dyno\"]",
+            el_span,
+        );
+        return None;
+    };
+    if b.get_ref().len() != 2 {
+        v.push(
+            element,
+            "between",
+            format!("expected exactly two node names, got {}", b.get_ref().len()),
+            span(b),
+        );
+        return None;
+    }
+    let mut out = [End::Ground; 2];
+    let mut ok = true;
+    for (slot, n) in out.iter_mut().zip(b.get_ref()) {
+        let name = n.get_ref().as_str();
+        if name == GROUND {
+            if !allow_ground {
+                v.push(
+                    element,
+                    "between",
+                    "a gear cannot mesh with the ground; use a shaft to \"ground\"",
+                    span(n),
+                );
+                ok = false;
+            }
+            *slot = End::Ground;
+        } else if let Some(&i) = names.get(name) {
+            *slot = End::Node(i);
+        } else {
+            let mut known: Vec<&str> = names.keys().copied().collect();
+            known.sort();
+            v.push(
+                element,
+                "between",
+                format!(
+                    "unknown node '{name}'; known: {}{}",
+                    known.join(", "),
+                    if allow_ground { ", ground" } else { "" }
+                ),
+                span(n),
+            );
+            ok = false;
+        }
+    }
+    if ok && out[0] == out[1] {
+        let what = if out[0] == End::Ground {
+            "both ends are the ground"
+        } else {
+            "both ends are the same node"
+        };
+        v.push(element, "between", what, span(b));
+        return None;
+    }
+    ok.then_some(out)
+}
+
+fn element_label(
+    kind: &str,
+    k: usize,
+    name: &Option<Spanned<String>>,
+    between: &Option<Spanned<Vec<Spanned<String>>>>,
+) -> String {
+    match (name, between) {
+        (Some(n), _) => format!("{kind} '{}'", n.get_ref()),
+        (None, Some(b)) if b.get_ref().len() == 2 => {
+            format!(
+                "{kind} '{}-{}'",
+                b.get_ref()[0].get_ref(),
+                b.get_ref()[1].get_ref()
+            )
+        }
+        _ => format!("{kind} #{}", k + 1),
+    }
+}
+
+fn shaft(
+    v: &mut Validator,
+    s: &Spanned<RawShaft>,
+    k: usize,
+    names: &HashMap<&str, usize>,
+    materials: &HashMap<String, Material>,
+) -> Option<Shaft> {
+    let r = s.get_ref();
+    let el = element_label("shaft", k, &r.name, &r.between);
+    let el_span = span(s);
+    if let Some(n) = &r.name {
+        name_ok(v, n, &el);
+    }
+    let ends = ends(v, &r.between, &el, el_span.clone(), names, true);
+    let damping = v
+        .optional(
+            &r.damping,
+            Quantity::Damping,
+            Rule::NonNegative,
+            &el,
+            "damping",
+        )
+        .unwrap_or(0.0);
+    let segments = match &r.segments {
+        None => 1,
+        Some(n) if (1..=MAX_SEGMENTS).contains(n.get_ref()) => *n.get_ref() as usize,
+        Some(n) => {
+            v.push(
+                &el,
+                "segments",
+                format!(
+                    "must be an integer from 1 to {MAX_SEGMENTS}, got {}",
+                    n.get_ref()
+                ),
+                span(n),
+            );
+            1
+        }
+    };
+
+    let given = [
+        r.stiffness.is_some(),
+        r.compliance.is_some(),
+        r.sections.is_some(),
+    ];
+    if given.iter().filter(|&&g| g).count() != 1 {
+        let msg = if given.iter().any(|&g| g) {
+            "give only one of `stiffness`, `compliance` or `sections` (geometry)"
+        } else {
+            "missing stiffness: give `stiffness` (N m/rad), `compliance` (rad/(N m)) or `sections` with a material"
+        };
+        v.push(&el, "stiffness", msg, el_span);
+        return None;
+    }
+
+    let (stiffness, own_inertia, geometry) = if let Some(secs) = &r.sections {
+        for (field, val) in [("stiffness", &r.stiffness), ("inertia", &r.inertia)] {
+            if let Some(x) = val {
+                v.push(
+                    &el,
+                    field,
+                    "not allowed with `sections`: it follows from the geometry",
+                    span(x),
+                );
+            }
+        }
+        let geometry = geometry(v, r, secs, &el, materials)?;
+        let l = geometry.length();
+        (
+            1.0 / geometry.compliance_between(0.0, l),
+            geometry.inertia_between(0.0, l),
+            Some(geometry),
+        )
+    } else {
+        for (field, present) in [
+            ("material", r.material.as_ref().map(|m| m.span())),
+            ("shear_modulus", r.shear_modulus.as_ref().map(|m| m.span())),
+            ("density", r.density.as_ref().map(|m| m.span())),
+        ] {
+            if let Some(sp) = present {
+                v.push(
+                    &el,
+                    field,
+                    "only used with `sections` (a shaft from geometry)",
+                    Some(sp),
+                );
+            }
+        }
+        let k = match (&r.stiffness, &r.compliance) {
+            (Some(x), _) => v.quantity(x, Quantity::Stiffness, Rule::Positive, &el, "stiffness"),
+            (_, Some(x)) => v
+                .quantity(x, Quantity::Compliance, Rule::Positive, &el, "compliance")
+                .map(|c| 1.0 / c),
+            _ => None,
+        };
+        let j = v
+            .optional(
+                &r.inertia,
+                Quantity::Inertia,
+                Rule::NonNegative,
+                &el,
+                "inertia",
+            )
+            .unwrap_or(0.0);
+        (k?, j, None)
+    };
+    if !stiffness.is_finite() || stiffness <= 0.0 {
+        v.push(
+            &el,
+            "stiffness",
+            format!("the resulting stiffness {stiffness} N m/rad is not positive and finite"),
+            el_span,
+        );
+        return None;
+    }
+    let ends = ends?;
+    let name = match &r.name {
+        Some(n) => n.get_ref().clone(),
+        None => format!(
+            "{}-{}",
+            end_label(ends[0], names),
+            end_label(ends[1], names)
+        ),
+    };
+    Some(Shaft {
+        name,
+        ends,
+        stiffness,
+        damping,
+        own_inertia,
+        geometry,
+        segments,
+        span: span(s),
+    })
+}
+
+fn end_label(e: End, names: &HashMap<&str, usize>) -> String {
+    match e {
+        End::Ground => GROUND.to_string(),
+        End::Node(i) => names
+            .iter()
+            .find(|(_, &j)| j == i)
+            .map(|(n, _)| n.to_string())
+            .unwrap_or_default(),
+    }
+}
+
+fn geometry(
+    v: &mut Validator,
+    r: &RawShaft,
+    secs: &Spanned<Vec<Spanned<super::file::RawSection>>>,
+    el: &str,
+    materials: &HashMap<String, Material>,
+) -> Option<ShaftGeometry> {
+    let material = match (&r.material, &r.shear_modulus, &r.density) {
+        (Some(m), None, None) => {
+            let name = m.get_ref();
+            match materials
+                .get(name)
+                .copied()
+                .or_else(|| material::built_in(name))
+            {
+                Some(mat) => Some(mat),
+                None => {
+                    let mut known: Vec<&str> = material::BUILT_IN.iter().map(|m| m.0).collect();
+                    known.extend(materials.keys().map(|s| s.as_str()));
+                    v.push(
+                        el,
+                        "material",
+                        format!("unknown material '{name}'; known: {}", known.join(", ")),
+                        span(m),
+                    );
+                    None
+                }
+            }
+        }
+        (None, Some(g), Some(rho)) => {
+            let g = v.quantity(g, Quantity::Modulus, Rule::Positive, el, "shear_modulus");
+            let rho = v.quantity(rho, Quantity::Density, Rule::NonNegative, el, "density");
+            Some(Material {
+                shear_modulus: g?,
+                density: rho?,
+            })
+        }
+        (None, _, _) => {
+            v.push(
+                el,
+                "material",
+                "a shaft from `sections` needs `material` or both `shear_modulus` and `density`",
+                Some(secs.span()),
+            );
+            None
+        }
+        (Some(m), _, _) => {
+            v.push(
+                el,
+                "material",
+                "give either `material` or `shear_modulus` and `density`, not both",
+                span(m),
+            );
+            None
+        }
+    };
+    if secs.get_ref().is_empty() {
+        v.push(el, "sections", "must list at least one section", span(secs));
+        return None;
+    }
+    let mut sections = Vec::new();
+    for (i, s) in secs.get_ref().iter().enumerate() {
+        let rs = s.get_ref();
+        let f = |name: &str| format!("sections[{i}].{name}");
+        let length = v.required(
+            &rs.length,
+            Quantity::Length,
+            Rule::Positive,
+            el,
+            &f("length"),
+            span(s),
+        );
+        let outer = v.required(
+            &rs.outer_diameter,
+            Quantity::Length,
+            Rule::Positive,
+            el,
+            &f("outer_diameter"),
+            span(s),
+        );
+        let inner = v.optional(
+            &rs.inner_diameter,
+            Quantity::Length,
+            Rule::NonNegative,
+            el,
+            &f("inner_diameter"),
+        );
+        if let (Some(length), Some(outer)) = (length, outer) {
+            let inner = inner.unwrap_or(0.0);
+            if inner >= outer {
+                let at = rs.inner_diameter.as_ref().map(|x| x.span());
+                v.push(
+                    el,
+                    &f("inner_diameter"),
+                    format!("must be less than the outer diameter ({inner} m >= {outer} m)"),
+                    at,
+                );
+                continue;
+            }
+            sections.push(Section {
+                length,
+                outer_diameter: outer,
+                inner_diameter: inner,
+            });
+        }
+    }
+    let m = material?;
+    (sections.len() == secs.get_ref().len()).then_some(ShaftGeometry {
+        shear_modulus: m.shear_modulus,
+        density: m.density,
+        sections,
+    })
+}
+
+fn gear(
+    v: &mut Validator,
+    g: &Spanned<RawGear>,
+    k: usize,
+    names: &HashMap<&str, usize>,
+) -> Option<Gear> {
+    let r = g.get_ref();
+    let el = element_label("gear", k, &r.name, &r.between);
+    if let Some(n) = &r.name {
+        name_ok(v, n, &el);
+    }
+    let ends = ends(v, &r.between, &el, span(g), names, false);
+    let ratio = v.required(
+        &r.ratio,
+        Quantity::Dimensionless,
+        Rule::NonZero,
+        &el,
+        "ratio",
+        span(g),
+    );
+    let ends = ends?;
+    let [End::Node(a), End::Node(b)] = ends else {
+        return None;
+    };
+    let name = match &r.name {
+        Some(n) => n.get_ref().clone(),
+        None => format!(
+            "{}-{}",
+            end_label(ends[0], names),
+            end_label(ends[1], names)
+        ),
+    };
+    Some(Gear {
+        name,
+        ends: [a, b],
+        ratio: ratio?,
+        span: span(g),
+    })
+}
+
+fn unique_connection_names(v: &mut Validator, shafts: &[Shaft], gears: &[Gear]) {
+    let mut seen: HashMap<&str, ()> = HashMap::new();
+    let all = shafts
+        .iter()
+        .map(|s| (&s.name, &s.span, "shaft"))
+        .chain(gears.iter().map(|g| (&g.name, &g.span, "gear")));
+    for (name, sp, kind) in all {
+        if seen.insert(name.as_str(), ()).is_some() {
+            v.push(
+                &format!("{kind} '{name}'"),
+                "name",
+                "duplicate name among shafts and gears (two unnamed elements between the same nodes need a `name`)",
+                sp.clone(),
+            );
+        }
+    }
+}
+
+fn analysis(
+    v: &mut Validator,
+    a: &Spanned<RawAnalysis>,
+    names: &HashMap<&str, usize>,
+) -> AnalysisSettings {
+    let r = a.get_ref();
+    let el = "[analysis]";
+    let orders = r.orders.as_ref().and_then(|o| {
+        let parsed = match o.get_ref() {
+            RawOrders::List(list) => crate::campbell::check_orders(list.clone()),
+            RawOrders::Range(text) => crate::campbell::parse_orders(text),
+        };
+        parsed.map_err(|e| v.push(el, "orders", e, span(o))).ok()
+    });
+    let speed_range = r.speed_range.as_ref().and_then(|sr| {
+        let list = sr.get_ref();
+        if list.len() != 2 {
+            v.push(
+                el,
+                "speed_range",
+                format!("expected [min, max], got {} values", list.len()),
+                span(sr),
+            );
+            return None;
+        }
+        let lo = v.quantity(
+            &list[0],
+            Quantity::Speed,
+            Rule::NonNegative,
+            el,
+            "speed_range",
+        );
+        let hi = v.quantity(&list[1], Quantity::Speed, Rule::Positive, el, "speed_range");
+        let (lo, hi) = (lo?, hi?);
+        if hi <= lo {
+            v.push(el, "speed_range", "max must be greater than min", span(sr));
+            return None;
+        }
+        Some((lo, hi))
+    });
+    let reference = r.reference.as_ref().and_then(|n| {
+        if names.contains_key(n.get_ref().as_str()) {
+            Some(n.get_ref().clone())
+        } else {
+            v.push(
+                el,
+                "reference",
+                format!("unknown inertia '{}'", n.get_ref()),
+                span(n),
+            );
+            None
+        }
+    });
+    AnalysisSettings {
+        orders,
+        speed_range,
+        reference,
+    }
+}
+
+/// Value rules for a model built in Rust; the file path checks the same rules with field spans.
+pub(crate) fn check_values(m: &Model) -> Vec<Diagnostic> {
+    let mut d = Vec::new();
+    let mut push = |el: String, field: &str, msg: String, sp: &Option<Range<usize>>| {
+        d.push(Diagnostic::new(el, field, msg).at(sp.clone()));
+    };
+    let mut names = HashMap::new();
+    if m.inertias.is_empty() {
+        push(
+            String::new(),
+            "inertia",
+            "the model has no inertia".into(),
+            &None,
+        );
+    }
+    for i in &m.inertias {
+        let el = format!("inertia '{}'", i.name);
+        if i.name.is_empty() || i.name == GROUND || i.name.contains('#') {
+            push(
+                el.clone(),
+                "name",
+                "empty, reserved ('ground') or containing '#'".into(),
+                &i.span,
+            );
+        }
+        if names.insert(i.name.as_str(), ()).is_some() {
+            push(el.clone(), "name", "duplicate name".into(), &i.span);
+        }
+        for (f, x) in [("inertia", i.inertia), ("damping", i.damping)] {
+            if let Some(msg) = rule_message(x, Rule::NonNegative) {
+                push(el.clone(), f, msg, &i.span);
+            }
+        }
+    }
+    let n = m.inertias.len();
+    let valid = |e: End| match e {
+        End::Ground => true,
+        End::Node(i) => i < n,
+    };
+    for s in &m.shafts {
+        let el = format!("shaft '{}'", s.name);
+        if !valid(s.ends[0]) || !valid(s.ends[1]) || s.ends[0] == s.ends[1] {
+            push(
+                el.clone(),
+                "between",
+                "ends must be two different nodes of the model".into(),
+                &s.span,
+            );
+        }
+        if s.segments == 0 {
+            push(el.clone(), "segments", "must be at least 1".into(), &s.span);
+        }
+        let rules = [
+            ("stiffness", s.stiffness, Rule::Positive),
+            ("damping", s.damping, Rule::NonNegative),
+            ("inertia", s.own_inertia, Rule::NonNegative),
+        ];
+        for (f, x, rule) in rules {
+            if let Some(msg) = rule_message(x, rule) {
+                push(el.clone(), f, msg, &s.span);
+            }
+        }
+    }
+    for g in &m.gears {
+        let el = format!("gear '{}'", g.name);
+        if g.ends[0] >= n || g.ends[1] >= n || g.ends[0] == g.ends[1] {
+            push(
+                el.clone(),
+                "between",
+                "ends must be two different inertias of the model".into(),
+                &g.span,
+            );
+        }
+        if let Some(msg) = rule_message(g.ratio, Rule::NonZero) {
+            push(el, "ratio", msg, &g.span);
+        }
+    }
+    d
+}

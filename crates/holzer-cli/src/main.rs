@@ -1,1 +1,154 @@
-fn main() {}
+//! `holzer`: torsional vibration analyses of a driveline model file.
+//!
+//! Exit codes: 0 success, 1 the analysis or an output file failed, 2 bad input (model file, options).
+
+mod commands;
+mod load;
+mod render;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+#[derive(Parser)]
+#[command(name = "holzer", version, about = "Torsional vibration of rotating machinery", long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Natural frequencies, mode shapes and energy distribution.
+    Modes(ModesArgs),
+    /// Campbell diagram and critical speeds.
+    Campbell(CampbellArgs),
+    /// Validate a model file and print the assembled system.
+    Check(CheckArgs),
+}
+
+/// Output format of results on standard output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// Readable tables.
+    Table,
+    /// JSON document.
+    Json,
+    /// Flat CSV table.
+    Csv,
+}
+
+/// Options shared by every command that analyses a model.
+#[derive(Args, Clone)]
+pub struct ModelArgs {
+    /// The model file (TOML).
+    pub model: PathBuf,
+    /// Reduce a geared model to the speed of this node (default: [analysis] reference, else the first
+    /// inertia).
+    #[arg(long, value_name = "NODE")]
+    pub reference: Option<String>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+/// Which modes to keep.
+#[derive(Args, Clone)]
+pub struct SelectArgs {
+    /// Keep the lowest N modes (rigid-body modes included).
+    #[arg(long, value_name = "N")]
+    pub modes: Option<usize>,
+    /// Keep modes at or below this frequency, Hz.
+    #[arg(long, value_name = "HZ")]
+    pub max_frequency: Option<f64>,
+    /// Eigen solver.
+    #[arg(long, value_enum, default_value_t = MethodArg::Auto)]
+    pub method: MethodArg,
+}
+
+/// Eigen solver choice.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// From the structure of the model.
+    Auto,
+    /// Dense symmetric solver (any topology).
+    Dense,
+    /// Tridiagonal solver (unbranched chains).
+    Tridiagonal,
+    /// Sturm bisection on the tree (lowest modes of large models).
+    Bisection,
+}
+
+#[derive(Args)]
+pub struct ModesArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub select: SelectArgs,
+    /// Draw the mode shapes along the driveline (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct CampbellArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub select: SelectArgs,
+    /// Orders: start:stop:step (both ends included) or a comma list, e.g. 0.5:12:0.5 or 1,2,4.5
+    /// (default: [analysis] orders, else 0.5:12:0.5).
+    #[arg(long, value_name = "ORDERS")]
+    pub orders: Option<String>,
+    /// Speed range of the reference node, min:max in rpm (default: [analysis] speed_range, else 0:3000).
+    #[arg(long, value_name = "MIN:MAX")]
+    pub speed: Option<String>,
+    /// Draw the Campbell diagram (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct CheckArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
+/// An error and the exit code it maps to.
+pub enum Failure {
+    /// Bad input: exit 2.
+    Input(String),
+    /// Analysis or output failed: exit 1.
+    Run(String),
+}
+
+impl From<holzer::Error> for Failure {
+    fn from(e: holzer::Error) -> Self {
+        match e {
+            holzer::Error::Model(m) => Failure::Input(load::render_model_error(&m)),
+            holzer::Error::Input(s) => Failure::Input(format!("error: {s}")),
+            holzer::Error::Analysis(s) => Failure::Run(format!("error: {s}")),
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Modes(a) => commands::modes::run(&a),
+        Command::Campbell(a) => commands::campbell::run(&a),
+        Command::Check(a) => commands::check::run(&a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Input(msg)) => {
+            eprintln!("{msg}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Run(msg)) => {
+            eprintln!("{msg}");
+            ExitCode::from(1)
+        }
+    }
+}

@@ -1,0 +1,157 @@
+//! `holzer campbell MODEL`: critical speeds where engine orders cross natural frequencies.
+
+use holzer::campbell::{self, Campbell};
+use holzer::units::{parse_quantity, Quantity};
+
+use crate::render::table::{sig, Table};
+
+use crate::{load, render, CampbellArgs, Failure, Format};
+
+/// Default speed range when neither the command line nor the model gives one, rpm.
+const DEFAULT_SPEED_RPM: (f64, f64) = (0.0, 3000.0);
+const RAD_S_TO_RPM: f64 = 60.0 / (2.0 * std::f64::consts::PI);
+
+/// rad/s to rpm, rounded to 1e-9 rpm so that a model's "3000 rpm" prints as 3000 again.
+fn to_rpm(w: f64) -> f64 {
+    (w * RAD_S_TO_RPM * 1e9).round() / 1e9
+}
+
+/// Parses `min:max` (rpm; a unit may be written, e.g. `0:3000 rpm` is not accepted but `0 rpm:3000 rpm` is).
+fn speed_range(text: &str) -> Result<(f64, f64), Failure> {
+    let bad = |why: String| {
+        Failure::Input(format!(
+            "error: --speed '{text}': {why}; expected min:max in rpm, e.g. 0:3000"
+        ))
+    };
+    let parts: Vec<&str> = text.split(':').collect();
+    let [a, b] = parts[..] else {
+        return Err(bad("need exactly two values".into()));
+    };
+    let value = |s: &str| -> Result<f64, Failure> {
+        let s = s.trim();
+        match s.parse::<f64>() {
+            Ok(v) => Ok(v),
+            Err(_) => parse_quantity(s, Quantity::Speed)
+                .map(to_rpm)
+                .map_err(|e| bad(e.to_string())),
+        }
+    };
+    let (lo, hi) = (value(a)?, value(b)?);
+    if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
+        return Err(bad("need 0 <= min < max".into()));
+    }
+    Ok((lo, hi))
+}
+
+/// Runs the command.
+pub fn run(a: &CampbellArgs) -> Result<(), Failure> {
+    let (model, system) = load::model_and_system(&a.model)?;
+    let options = load::modal_options(&a.select)?;
+    let kind = a
+        .plot
+        .as_deref()
+        .map(render::output::plot_kind)
+        .transpose()?;
+    let orders = match &a.orders {
+        Some(text) => campbell::parse_orders(text)
+            .map_err(|e| Failure::Input(format!("error: --orders: {e}")))?,
+        None => model
+            .analysis
+            .orders
+            .clone()
+            .unwrap_or_else(campbell::default_orders),
+    };
+    let speed = match &a.speed {
+        Some(text) => speed_range(text)?,
+        None => model
+            .analysis
+            .speed_range
+            .map(|(lo, hi)| (to_rpm(lo), to_rpm(hi)))
+            .unwrap_or(DEFAULT_SPEED_RPM),
+    };
+    let modes = holzer::modal::modes(&system, &options)?;
+    let diagram = campbell::campbell(&modes, &orders, speed)?;
+    match a.model.format {
+        Format::Table => {
+            let file = a.model.model.as_path();
+            print!("{}", super::modes::header(&model, &system, file));
+            print!("{}", table(&diagram));
+        }
+        Format::Json => {
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&diagram).map_err(|e| Failure::Run(e.to_string()))?
+            )
+        }
+        Format::Csv => print!("{}", csv(&diagram)),
+    }
+    if let (Some(path), Some(kind)) = (&a.plot, kind) {
+        render::plot::campbell(&model, &diagram, path, kind)?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn orders_text(orders: &[f64]) -> String {
+    if orders.len() > 3 {
+        let step = orders[1] - orders[0];
+        let even = orders
+            .windows(2)
+            .all(|w| ((w[1] - w[0]) - step).abs() < 1e-9);
+        if even {
+            return format!(
+                "{}..{} step {}",
+                orders[0],
+                orders[orders.len() - 1],
+                (step * 1e9).round() / 1e9
+            );
+        }
+    }
+    orders
+        .iter()
+        .map(|q| q.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn table(c: &Campbell) -> String {
+    let mut out = String::from("\nNatural frequencies:\n");
+    let mut t = Table::new(["mode", "frequency [Hz]"]);
+    for m in &c.modes {
+        t.row([m.mode.to_string(), sig(m.frequency_hz, 6)]);
+    }
+    out.push_str(&t.render());
+    out.push_str(&format!(
+        "\nCritical speeds of '{}' in {}..{} rpm, orders {}:\n",
+        c.reference,
+        c.speed_min_rpm,
+        c.speed_max_rpm,
+        orders_text(&c.orders)
+    ));
+    if c.critical_speeds.is_empty() {
+        out.push_str("none: no order line crosses a natural frequency in this speed range\n");
+        return out;
+    }
+    let mut t = Table::new(["speed [rpm]", "order", "mode", "frequency [Hz]"]);
+    for k in &c.critical_speeds {
+        t.row([
+            format!("{:.1}", k.speed_rpm),
+            k.order.to_string(),
+            k.mode.to_string(),
+            sig(k.frequency_hz, 6),
+        ]);
+    }
+    out.push_str(&t.render());
+    out
+}
+
+fn csv(c: &Campbell) -> String {
+    let mut out = String::from("mode,order,speed_rpm,frequency_hz\n");
+    for k in &c.critical_speeds {
+        out.push_str(&format!(
+            "{},{},{},{}\n",
+            k.mode, k.order, k.speed_rpm, k.frequency_hz
+        ));
+    }
+    out
+}

@@ -1,0 +1,84 @@
+//! `holzer check MODEL`: validates the model and shows what was assembled from it.
+
+use holzer::model::End;
+
+use crate::render::table::{sig, Table};
+use crate::{load, CheckArgs, Failure, Format};
+
+/// Runs the command.
+pub fn run(a: &CheckArgs) -> Result<(), Failure> {
+    let (model, system) = load::model_and_system(&a.model)?;
+    let rigid = system.topology.grounded.iter().filter(|g| !**g).count();
+    if a.model.format == Format::Json {
+        let nodes: Vec<_> = system
+            .nodes
+            .iter()
+            .map(|n| serde_json::json!({"name": n.name, "inertia": n.inertia, "speed_ratio": n.ratio, "dof": n.dof}))
+            .collect();
+        let shafts: Vec<_> = model
+            .shafts
+            .iter()
+            .map(|s| {
+                serde_json::json!({"name": s.name, "between": [model.end_name(s.ends[0]), model.end_name(s.ends[1])],
+                "stiffness": s.stiffness, "damping": s.damping, "own_inertia": s.own_inertia, "segments": s.segments})
+            })
+            .collect();
+        let doc = serde_json::json!({"valid": true, "dofs": system.dofs(), "rigid_body_modes": rigid,
+            "reference": system.nodes[system.reference].name, "nodes": nodes, "shafts": shafts});
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&doc).map_err(|e| Failure::Run(e.to_string()))?
+        );
+        return Ok(());
+    }
+    print!("{}", super::modes::header(&model, &system, &a.model.model));
+    println!("valid; {rigid} rigid-body mode(s)\n");
+    let mut t = Table::new(["node", "inertia [kg m^2]", "speed ratio", "dof"]);
+    for &i in &system.display_order {
+        let n = &system.nodes[i];
+        t.row([
+            n.name.clone(),
+            sig(n.inertia, 5),
+            sig(n.ratio, 6),
+            n.dof.to_string(),
+        ]);
+    }
+    print!("{}", t.render());
+    println!();
+    let mut t = Table::new([
+        "shaft",
+        "between",
+        "stiffness [N m/rad]",
+        "own inertia [kg m^2]",
+        "segments",
+    ]);
+    for s in &model.shafts {
+        let between = format!(
+            "{} - {}",
+            model.end_name(s.ends[0]),
+            model.end_name(s.ends[1])
+        );
+        t.row([
+            s.name.clone(),
+            between,
+            sig(s.stiffness, 5),
+            sig(s.own_inertia, 4),
+            s.segments.to_string(),
+        ]);
+    }
+    print!("{}", t.render());
+    if !model.gears.is_empty() {
+        println!();
+        let mut t = Table::new(["gear", "between", "ratio"]);
+        for g in &model.gears {
+            let between = format!(
+                "{} - {}",
+                model.end_name(End::Node(g.ends[0])),
+                model.end_name(End::Node(g.ends[1]))
+            );
+            t.row([g.name.clone(), between, g.ratio.to_string()]);
+        }
+        print!("{}", t.render());
+    }
+    Ok(())
+}

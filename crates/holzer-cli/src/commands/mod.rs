@@ -1,0 +1,5 @@
+//! One module per command.
+
+pub mod campbell;
+pub mod check;
+pub mod modes;

@@ -1,0 +1,165 @@
+//! `holzer modes MODEL`: natural frequencies, mode shapes, energy distribution.
+
+use holzer::modal::{Mode, Modes};
+use holzer::{Model, System};
+
+use crate::render::table::{sig, Table};
+use crate::{load, render, Failure, Format, ModesArgs};
+
+/// Runs the command.
+pub fn run(a: &ModesArgs) -> Result<(), Failure> {
+    let (model, system) = load::model_and_system(&a.model)?;
+    let options = load::modal_options(&a.select)?;
+    let kind = a
+        .plot
+        .as_deref()
+        .map(render::output::plot_kind)
+        .transpose()?;
+    let modes = holzer::modal::modes(&system, &options)?;
+    match a.model.format {
+        Format::Table => print!("{}", table(&model, &system, &modes)),
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&modes).map_err(|e| Failure::Run(e.to_string()))?
+        ),
+        Format::Csv => print!("{}", csv(&modes)),
+    }
+    if let (Some(path), Some(kind)) = (&a.plot, kind) {
+        render::plot::modes(&model, &system, &modes, path, kind)?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// Name and share of the largest entry.
+fn largest<'a>(names: &'a [String], shares: &[f64]) -> (&'a str, f64) {
+    let mut best = (0, 0.0);
+    for (i, &v) in shares.iter().enumerate() {
+        if v > best.1 {
+            best = (i, v);
+        }
+    }
+    (names.get(best.0).map(String::as_str).unwrap_or(""), best.1)
+}
+
+/// A header line naming the model.
+pub fn header(model: &Model, system: &System, file: &std::path::Path) -> String {
+    let title = model.title.as_deref().unwrap_or("(untitled)");
+    let shape = if system.topology.chain.is_some() {
+        "chain"
+    } else if system.topology.is_tree {
+        "tree"
+    } else {
+        "with loops"
+    };
+    format!(
+        "{title}\n{}: {} nodes, {} DOF ({shape}), reference '{}'\n",
+        file.display(),
+        system.nodes.len(),
+        system.dofs(),
+        system.nodes[system.reference].name
+    )
+}
+
+fn pct(x: f64) -> String {
+    format!("{:.1} %", 100.0 * x)
+}
+
+fn table(model: &Model, system: &System, modes: &Modes) -> String {
+    let file = std::path::Path::new(
+        model
+            .source
+            .as_ref()
+            .map(|s| s.name.as_str())
+            .unwrap_or("model"),
+    );
+    let mut out = header(model, system, file);
+    out.push_str(&format!("solver: {:?}\n\n", modes.method).to_lowercase());
+    let damped = modes
+        .modes
+        .iter()
+        .any(|m| m.damping_ratio.is_some() || m.damped_frequency_hz.is_some());
+    let mut head = vec!["mode", "frequency [Hz]"];
+    if damped {
+        head.extend(["damped [Hz]", "zeta"]);
+    }
+    head.extend(["most kinetic energy", "most strain energy"]);
+    let mut t = Table::new(head);
+    for m in &modes.modes {
+        let mut row = vec![
+            m.index.to_string(),
+            if m.rigid_body {
+                "0 (rigid body)".into()
+            } else {
+                sig(m.frequency_hz, 6)
+            },
+        ];
+        if damped {
+            row.push(m.damped_frequency_hz.map_or("-".into(), |f| sig(f, 6)));
+            row.push(m.damping_ratio.map_or("-".into(), |z| sig(z, 3)));
+        }
+        let (kn, ks) = largest(&modes.nodes, &m.kinetic_energy);
+        row.push(format!("{kn} {}", pct(ks)));
+        if m.rigid_body {
+            row.push("-".into());
+        } else {
+            let (sn, ss) = largest(&modes.shafts, &m.strain_energy);
+            row.push(format!("{sn} {}", pct(ss)));
+        }
+        t.row(row);
+    }
+    out.push_str(&t.render());
+    out.push_str("\nMode shapes (angle in each node's own speed frame, largest |value| = 1):\n");
+    for chunk in modes.modes.chunks(8) {
+        let mut head = vec!["node".to_string()];
+        head.extend(chunk.iter().map(|m| format!("mode {}", m.index)));
+        let mut t = Table::new(head);
+        for &i in &system.display_order {
+            let mut row = vec![modes.nodes[i].clone()];
+            row.extend(chunk.iter().map(|m: &Mode| format!("{:.4}", m.shape[i])));
+            t.row(row);
+        }
+        out.push('\n');
+        out.push_str(&t.render());
+    }
+    for n in &modes.notes {
+        out.push_str(&format!("\nnote: {n}\n"));
+    }
+    out
+}
+
+fn csv(modes: &Modes) -> String {
+    let mut out = String::from(
+        "mode,frequency_hz,rigid_body,damped_frequency_hz,damping_ratio,quantity,place,value\n",
+    );
+    let opt = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
+    for m in &modes.modes {
+        let lead = format!(
+            "{},{},{},{},{}",
+            m.index,
+            m.frequency_hz,
+            m.rigid_body,
+            opt(m.damped_frequency_hz),
+            opt(m.damping_ratio)
+        );
+        for (quantity, names, values) in [
+            ("shape", &modes.nodes, &m.shape),
+            ("kinetic_energy", &modes.nodes, &m.kinetic_energy),
+            ("strain_energy", &modes.shafts, &m.strain_energy),
+        ] {
+            for (n, v) in names.iter().zip(values.iter()) {
+                out.push_str(&format!("{lead},{quantity},{},{v}\n", csv_field(n)));
+            }
+        }
+    }
+    out
+}
+
+/// Quotes a CSV field when it needs it.
+pub fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}

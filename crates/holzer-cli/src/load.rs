@@ -1,0 +1,68 @@
+//! Reading a model file and rendering its errors for a person: file:line:col, the element and field, the
+//! reason, and the offending line with a caret.
+
+use holzer::{Model, ModelError, System};
+
+use crate::{Failure, ModelArgs, SelectArgs};
+
+/// Reads, validates and assembles the model named on the command line.
+pub fn model_and_system(args: &ModelArgs) -> Result<(Model, System), Failure> {
+    let path = &args.model;
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        Failure::Input(format!(
+            "error: cannot read model file '{}': {e}",
+            path.display()
+        ))
+    })?;
+    let model = Model::from_toml(&text, &path.display().to_string())
+        .map_err(|e| Failure::Input(render_model_error(&e)))?;
+    let system = System::new(&model, args.reference.as_deref())?;
+    Ok((model, system))
+}
+
+/// All diagnostics, each with the line it points at.
+pub fn render_model_error(e: &ModelError) -> String {
+    let mut out = String::new();
+    for d in &e.diagnostics {
+        out.push_str("error: ");
+        out.push_str(&e.render_line(d));
+        out.push('\n');
+        if let (Some(loc), Some(line)) = (e.location(d), e.line_text(d)) {
+            let gutter = format!("{:>5} | ", loc.line);
+            out.push_str(&format!("{gutter}{line}\n"));
+            out.push_str(&format!("{}^\n", " ".repeat(gutter.len() + loc.column - 1)));
+        }
+    }
+    let n = e.diagnostics.len();
+    out.push_str(&format!(
+        "{n} problem{} in {}",
+        if n == 1 { "" } else { "s" },
+        e.source_name
+    ));
+    out
+}
+
+/// Modal options from the command line.
+pub fn modal_options(s: &SelectArgs) -> Result<holzer::modal::ModalOptions, Failure> {
+    use holzer::modal::Method;
+    if let Some(f) = s.max_frequency {
+        if !(f.is_finite() && f > 0.0) {
+            return Err(Failure::Input(format!(
+                "error: --max-frequency must be a positive number of Hz, got {f}"
+            )));
+        }
+    }
+    if s.modes == Some(0) {
+        return Err(Failure::Input("error: --modes must be at least 1".into()));
+    }
+    Ok(holzer::modal::ModalOptions {
+        max_modes: s.modes,
+        max_frequency_hz: s.max_frequency,
+        method: match s.method {
+            crate::MethodArg::Auto => Method::Auto,
+            crate::MethodArg::Dense => Method::Dense,
+            crate::MethodArg::Tridiagonal => Method::Tridiagonal,
+            crate::MethodArg::Bisection => Method::Bisection,
+        },
+    })
+}

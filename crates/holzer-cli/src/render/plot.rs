@@ -1,0 +1,305 @@
+//! Plots: mode shapes along the driveline and the Campbell diagram, as SVG or PNG.
+//!
+//! The font (DejaVu Sans, bundled) is registered once, so PNG text does not depend on system fonts.
+//! Plotters clamps points outside the axis ranges instead of clipping them, so every line is clipped to the
+//! plot area here before it is drawn.
+
+use std::path::Path;
+use std::sync::Once;
+
+use holzer::campbell::Campbell;
+use holzer::modal::Modes;
+use holzer::{Model, System};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use super::output::{write_via_temporary, PlotKind};
+use crate::Failure;
+
+const SIZE: (u32, u32) = (1280, 760);
+const FONT: &str = "sans-serif";
+static FONT_BYTES: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The bundled font is valid; if registration failed, text would be missing, not wrong.
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES);
+    });
+}
+
+const COLOURS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+type DrawResult = Result<(), Box<dyn std::error::Error>>;
+
+fn render(
+    path: &Path,
+    kind: PlotKind,
+    draw: impl Fn(DrawingArea<SVGBackend, Shift>) -> DrawResult,
+    draw_png: impl Fn(DrawingArea<BitMapBackend, Shift>) -> DrawResult,
+) -> Result<(), Failure> {
+    register_font();
+    write_via_temporary(path, |tmp| match kind {
+        PlotKind::Svg => {
+            let root = SVGBackend::new(tmp, SIZE).into_drawing_area();
+            draw(root).map_err(|e| e.to_string())
+        }
+        PlotKind::Png => {
+            let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
+            draw_png(root).map_err(|e| e.to_string())
+        }
+    })
+}
+
+/// Draws the mode shapes (elastic modes, at most 6) along the driveline.
+pub fn modes(
+    model: &Model,
+    system: &System,
+    modes: &Modes,
+    path: &Path,
+    kind: PlotKind,
+) -> Result<(), Failure> {
+    let title = model.title.clone().unwrap_or_else(|| "Mode shapes".into());
+    render(
+        path,
+        kind,
+        |root| modes_chart(&root, &title, system, modes),
+        |root| modes_chart(&root, &title, system, modes),
+    )
+}
+
+fn modes_chart<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    system: &System,
+    modes: &Modes,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let order = &system.display_order;
+    let n = order.len();
+    let shown: Vec<_> = {
+        let elastic: Vec<_> = modes
+            .modes
+            .iter()
+            .filter(|m| !m.rigid_body)
+            .take(6)
+            .collect();
+        if elastic.is_empty() {
+            modes.modes.iter().take(1).collect()
+        } else {
+            elastic
+        }
+    };
+    let names: Vec<String> = order.iter().map(|&i| modes.nodes[i].clone()).collect();
+    let label_area = 30
+        + 7 * names
+            .iter()
+            .map(|s| s.chars().count())
+            .max()
+            .unwrap_or(4)
+            .min(24) as u32;
+    let mut chart = ChartBuilder::on(root)
+        .caption(format!("Mode shapes: {title}"), (FONT, 26))
+        .margin(16)
+        .x_label_area_size(label_area)
+        .y_label_area_size(70)
+        .build_cartesian_2d(-0.5f64..(n as f64 - 0.5).max(0.5), -1.15f64..1.15f64)?;
+    let names_for_labels = names.clone();
+    chart
+        .configure_mesh()
+        .x_desc("node along the driveline")
+        .y_desc("relative angle (own speed frame), -")
+        .x_labels(n.max(2))
+        .x_label_formatter(&move |x| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names_for_labels.len() {
+                names_for_labels[i as usize].clone()
+            } else {
+                String::new()
+            }
+        })
+        .x_label_style(TextStyle::from((FONT, 13).into_font()).transform(FontTransform::Rotate90))
+        .y_label_style((FONT, 15))
+        .y_label_formatter(&|y| format!("{:.1}", if y.abs() < 1e-9 { 0.0 } else { *y }))
+        .axis_desc_style((FONT, 17))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    chart.draw_series(LineSeries::new(
+        [(-0.5, 0.0), (n as f64 - 0.5, 0.0)],
+        BLACK.mix(0.4),
+    ))?;
+    for (k, m) in shown.iter().enumerate() {
+        let colour = COLOURS[k % COLOURS.len()];
+        let pts: Vec<(f64, f64)> = order
+            .iter()
+            .enumerate()
+            .map(|(x, &i)| (x as f64, m.shape[i]))
+            .collect();
+        let label = if m.rigid_body {
+            format!("mode {}: rigid body", m.index)
+        } else {
+            format!("mode {}: {:.2} Hz", m.index, m.frequency_hz)
+        };
+        chart
+            .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))?
+            .label(label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
+            });
+        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.5))
+        .label_font((FONT, 15))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Draws the Campbell diagram: mode lines, order lines, the speed range and the crossings.
+pub fn campbell(model: &Model, c: &Campbell, path: &Path, kind: PlotKind) -> Result<(), Failure> {
+    let title = model
+        .title
+        .clone()
+        .unwrap_or_else(|| "Campbell diagram".into());
+    render(
+        path,
+        kind,
+        |root| campbell_chart(&root, &title, c),
+        |root| campbell_chart(&root, &title, c),
+    )
+}
+
+fn campbell_chart<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    c: &Campbell,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let xmax = c.speed_max_rpm * 1.08;
+    let top_crossing = c
+        .critical_speeds
+        .iter()
+        .map(|k| k.frequency_hz)
+        .fold(0.0, f64::max);
+    let first_mode = c.modes.first().map_or(100.0, |m| m.frequency_hz);
+    let qmax = c.orders.iter().copied().fold(0.0, f64::max);
+    let ymax = if top_crossing > 0.0 {
+        top_crossing * 1.2
+    } else {
+        (first_mode * 1.2).min(qmax * xmax / 60.0).max(1.0)
+    };
+    let mut chart = ChartBuilder::on(root)
+        .caption(format!("Campbell diagram: {title}"), (FONT, 26))
+        .margin(16)
+        .x_label_area_size(55)
+        .y_label_area_size(75)
+        .build_cartesian_2d(0f64..xmax, 0f64..ymax)?;
+    chart
+        .configure_mesh()
+        .x_desc(format!("speed of '{}', rpm", c.reference))
+        .y_desc("frequency, Hz")
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{y:.0}"))
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .light_line_style(BLACK.mix(0.05))
+        .draw()?;
+    // Speed range.
+    let band = RGBColor(120, 170, 230).mix(0.15);
+    chart
+        .draw_series([Rectangle::new(
+            [(c.speed_min_rpm, 0.0), (c.speed_max_rpm, ymax)],
+            band.filled(),
+        )])?
+        .label(format!(
+            "speed range {}..{} rpm",
+            c.speed_min_rpm, c.speed_max_rpm
+        ))
+        .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], band.filled()));
+    // Order lines f = q n / 60, clipped to the plot.
+    let grey = BLACK.mix(0.35);
+    let label_all = c.orders.len() <= 12;
+    for (k, &q) in c.orders.iter().enumerate() {
+        let x_end = xmax.min(60.0 * ymax / q);
+        let series = chart.draw_series(LineSeries::new(
+            [(0.0, 0.0), (x_end, q * x_end / 60.0)],
+            grey.stroke_width(1),
+        ))?;
+        if k == 0 {
+            series
+                .label("engine orders")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
+        }
+        if label_all || q.fract() == 0.0 {
+            let (lx, ly) = (x_end, q * x_end / 60.0);
+            let pos = (lx - xmax * 0.012, (ly - ymax * 0.035).max(ymax * 0.01));
+            let text = if q.fract() == 0.0 {
+                format!("{q:.0}")
+            } else {
+                format!("{q}")
+            };
+            chart.draw_series([Text::new(
+                text,
+                pos,
+                (FONT, 13).into_font().color(&BLACK.mix(0.7)),
+            )])?;
+        }
+    }
+    // Mode lines.
+    for (k, m) in c
+        .modes
+        .iter()
+        .filter(|m| m.frequency_hz <= ymax)
+        .enumerate()
+    {
+        let colour = COLOURS[k % COLOURS.len()];
+        chart
+            .draw_series(LineSeries::new(
+                [(0.0, m.frequency_hz), (xmax, m.frequency_hz)],
+                colour.stroke_width(2),
+            ))?
+            .label(format!("mode {}: {:.2} Hz", m.mode, m.frequency_hz))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
+            });
+    }
+    // Crossings inside the speed range.
+    let red = RGBColor(200, 0, 0);
+    chart
+        .draw_series(
+            c.critical_speeds
+                .iter()
+                .map(|k| Circle::new((k.speed_rpm, k.frequency_hz), 5, red.stroke_width(2))),
+        )?
+        .label("critical speeds")
+        .legend(move |(x, y)| Circle::new((x + 10, y), 5, red.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK.mix(0.5))
+        .label_font((FONT, 15))
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}

@@ -1,0 +1,313 @@
+//! The command-line contract: commands, flags, JSON and CSV fields, exit codes, plots.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn holzer(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_holzer"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run holzer")
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = holzer(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("valid JSON")
+}
+
+#[test]
+fn modes_json_contract() {
+    let v = json(&["modes", "examples/two-mass.toml", "--format", "json"]);
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 2);
+    assert_eq!(modes[0]["index"], 0);
+    assert_eq!(modes[0]["frequency_hz"], 0.0);
+    assert_eq!(modes[0]["rigid_body"], true);
+    assert_eq!(modes[0]["shape"]["engine"], 1.0);
+    assert_eq!(modes[1]["rigid_body"], false);
+    let f = modes[1]["frequency_hz"].as_f64().unwrap();
+    assert!((f - 974.62).abs() < 0.005, "{f}");
+    assert_eq!(modes[1]["shape"]["engine"], 1.0);
+    assert!((modes[1]["shape"]["receiver"].as_f64().unwrap() + 0.5).abs() < 1e-12);
+    assert!((modes[1]["strain_energy"]["coupling"].as_f64().unwrap() - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn modes_selection_flags() {
+    let v = json(&[
+        "modes",
+        "examples/cold-test.toml",
+        "--format",
+        "json",
+        "--modes",
+        "3",
+    ]);
+    assert_eq!(v["modes"].as_array().unwrap().len(), 3);
+    let v = json(&[
+        "modes",
+        "examples/cold-test.toml",
+        "--format",
+        "json",
+        "--max-frequency",
+        "300",
+    ]);
+    let list = v["modes"].as_array().unwrap();
+    assert!(!list.is_empty());
+    assert!(list
+        .iter()
+        .all(|m| m["frequency_hz"].as_f64().unwrap() <= 300.0));
+    let all = json(&["modes", "examples/cold-test.toml", "--format", "json"]);
+    let below = all["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|m| m["frequency_hz"].as_f64().unwrap() <= 300.0)
+        .count();
+    assert_eq!(list.len(), below);
+    // Internal nodes of split shafts are reported by name.
+    assert!(all["modes"][1]["shape"].get("spindle#1").is_some());
+}
+
+#[test]
+fn solvers_agree_through_the_command_line() {
+    let a = json(&[
+        "modes",
+        "examples/cold-test.toml",
+        "--format",
+        "json",
+        "--method",
+        "dense",
+    ]);
+    let b = json(&[
+        "modes",
+        "examples/cold-test.toml",
+        "--format",
+        "json",
+        "--method",
+        "bisection",
+    ]);
+    let c = json(&[
+        "modes",
+        "examples/cold-test.toml",
+        "--format",
+        "json",
+        "--method",
+        "tridiagonal",
+    ]);
+    for i in 1..19 {
+        let fa = a["modes"][i]["frequency_hz"].as_f64().unwrap();
+        for other in [&b, &c] {
+            let fb = other["modes"][i]["frequency_hz"].as_f64().unwrap();
+            assert!((fa - fb).abs() <= 1e-9 * fa, "mode {i}: {fa} vs {fb}");
+        }
+    }
+}
+
+#[test]
+fn modes_csv_is_flat() {
+    let out = holzer(&["modes", "examples/two-mass.toml", "--format", "csv"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "mode,frequency_hz,rigid_body,damped_frequency_hz,damping_ratio,quantity,place,value"
+    );
+    let rows: Vec<&str> = lines.collect();
+    // 2 modes x (2 shape + 2 kinetic + 1 strain).
+    assert_eq!(rows.len(), 10);
+    assert!(rows.iter().all(|r| r.split(',').count() == 8));
+}
+
+#[test]
+fn campbell_json_contract() {
+    let v = json(&[
+        "campbell",
+        "examples/two-mass.toml",
+        "--speed",
+        "0:6000",
+        "--orders",
+        "10,12",
+        "--format",
+        "json",
+    ]);
+    let cs = v["critical_speeds"].as_array().unwrap();
+    // f = 974.62 Hz: order 10 at 5847.7 rpm, order 12 at 4873.1 rpm.
+    assert_eq!(cs.len(), 2);
+    assert_eq!(cs[0]["mode"], 1);
+    assert_eq!(cs[0]["order"], 12.0);
+    let n = cs[0]["speed_rpm"].as_f64().unwrap();
+    let f = cs[0]["frequency_hz"].as_f64().unwrap();
+    assert!((n - 60.0 * f / 12.0).abs() < 1e-9);
+    assert!((n - 4873.1).abs() < 0.1);
+}
+
+#[test]
+fn campbell_defaults_and_range() {
+    // The model's [analysis] gives 0.5:12:0.5 over 0..3000 rpm.
+    let v = json(&["campbell", "examples/cold-test.toml", "--format", "json"]);
+    assert_eq!(v["orders"].as_array().unwrap().len(), 24);
+    assert_eq!(v["speed_max_rpm"], 3000.0);
+    for c in v["critical_speeds"].as_array().unwrap() {
+        let n = c["speed_rpm"].as_f64().unwrap();
+        assert!((0.0..=3000.0).contains(&n));
+        let q = c["order"].as_f64().unwrap();
+        assert!((n - 60.0 * c["frequency_hz"].as_f64().unwrap() / q).abs() < 1e-9);
+    }
+    let v = json(&[
+        "campbell",
+        "examples/cold-test.toml",
+        "--format",
+        "json",
+        "--speed",
+        "1000:1100",
+        "--orders",
+        "0.5:12:0.5",
+    ]);
+    assert!(v["critical_speeds"].as_array().unwrap().iter().all(|c| {
+        let n = c["speed_rpm"].as_f64().unwrap();
+        (1000.0..=1100.0).contains(&n)
+    }));
+}
+
+#[test]
+fn plots_are_written_whole_as_svg_and_png() {
+    let dir = std::env::temp_dir().join(format!("holzer-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (cmd, name) in [
+        ("modes", "m.svg"),
+        ("modes", "m.png"),
+        ("campbell", "c.svg"),
+        ("campbell", "c.png"),
+    ] {
+        let path = dir.join(name);
+        let out = holzer(&[
+            cmd,
+            "examples/cold-test.toml",
+            "--plot",
+            path.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let bytes = std::fs::read(&path).unwrap();
+        if name.ends_with(".png") {
+            assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+            assert!(bytes.len() > 20_000, "PNG suspiciously small");
+        } else {
+            let text = String::from_utf8(bytes).unwrap();
+            assert!(text.contains("<svg"));
+            assert!(text.contains("Hz"), "axis label with unit");
+        }
+    }
+    // No temporary files left behind.
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp."))
+        .collect();
+    assert!(left.is_empty());
+    let out = holzer(&[
+        "modes",
+        "examples/two-mass.toml",
+        "--plot",
+        dir.join("m.pdf").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_input_exits_2_with_file_and_line() {
+    let dir = std::env::temp_dir().join(format!("holzer-cli-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, "[[inertia]]\nname = \"a\"\ninertia = \"5 kg\"\n").unwrap();
+    let out = holzer(&["modes", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.toml:3:"), "{err}");
+    assert!(err.contains("inertia 'a'"), "{err}");
+    assert!(out.stdout.is_empty());
+    let out = holzer(&["modes", dir.join("missing.toml").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = holzer(&["campbell", "examples/two-mass.toml", "--speed", "3000:0"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = holzer(&["campbell", "examples/two-mass.toml", "--orders", "x"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = holzer(&["modes", "examples/two-mass.toml", "--reference", "nowhere"]);
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn geared_reference_changes_frames_not_frequencies() {
+    let a = json(&["modes", "examples/geared-branch.toml", "--format", "json"]);
+    let b = json(&[
+        "modes",
+        "examples/geared-branch.toml",
+        "--format",
+        "json",
+        "--reference",
+        "propeller",
+    ]);
+    for i in 0..a["modes"].as_array().unwrap().len() {
+        let fa = a["modes"][i]["frequency_hz"].as_f64().unwrap();
+        let fb = b["modes"][i]["frequency_hz"].as_f64().unwrap();
+        assert!((fa - fb).abs() <= 1e-9 * fa.max(1.0));
+        // Shapes are in each node's own frame, so they do not depend on the reference either.
+        let sa = a["modes"][i]["shape"]["propeller"].as_f64().unwrap();
+        let sb = b["modes"][i]["shape"]["propeller"].as_f64().unwrap();
+        assert!((sa - sb).abs() < 1e-8, "mode {i}: {sa} vs {sb}");
+    }
+    // Critical speeds are in rpm of the reference: the propeller turns 3.5 times slower.
+    let ca = json(&[
+        "campbell",
+        "examples/geared-branch.toml",
+        "--format",
+        "json",
+        "--orders",
+        "1",
+        "--speed",
+        "0:100000",
+    ]);
+    let cb = json(&[
+        "campbell",
+        "examples/geared-branch.toml",
+        "--format",
+        "json",
+        "--orders",
+        "1",
+        "--speed",
+        "0:100000",
+        "--reference",
+        "propeller",
+    ]);
+    let na = ca["critical_speeds"][0]["speed_rpm"].as_f64().unwrap();
+    let nb = cb["critical_speeds"][0]["speed_rpm"].as_f64().unwrap();
+    assert!((na - nb).abs() < 1e-6 * na);
+}
+
+#[test]
+fn check_and_table_outputs() {
+    let out = holzer(&["check", "examples/geared-branch.toml"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("valid"));
+    assert!(text.contains("propeller_shaft#1"));
+    let out = holzer(&["modes", "examples/cold-test.toml"]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("frequency [Hz]"));
+}

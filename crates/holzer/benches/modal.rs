@@ -1,1 +1,170 @@
-fn main() {}
+//! Modal benchmarks: `cargo bench -p holzer` (or `cargo bench -p holzer -- FILTER`).
+//!
+//! A plain harness (median of repeated runs after a warm-up) keeps the build lean; the numbers go into
+//! docs/benchmarks.md. Models are built in memory: free-free chains of N DOF and seeded random trees.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use holzer::modal::{self, ModalOptions};
+use holzer::model::{End, Inertia, Model, Shaft};
+use holzer::System;
+
+fn shaft(a: usize, b: usize, k: f64) -> Shaft {
+    Shaft {
+        name: format!("s{a}-{b}"),
+        ends: [End::Node(a), End::Node(b)],
+        stiffness: k,
+        damping: 0.0,
+        own_inertia: 0.0,
+        geometry: None,
+        segments: 1,
+        span: None,
+    }
+}
+
+fn inertias(n: usize, seed: &mut u64) -> Vec<Inertia> {
+    (0..n)
+        .map(|i| Inertia {
+            name: format!("n{i}"),
+            inertia: 0.5 + rand(seed),
+            damping: 0.0,
+            span: None,
+        })
+        .collect()
+}
+
+/// A small deterministic generator (xorshift) so that every run times the same model.
+fn rand(state: &mut u64) -> f64 {
+    *state ^= *state << 13;
+    *state ^= *state >> 7;
+    *state ^= *state << 17;
+    (*state >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn chain(n: usize) -> System {
+    let mut seed = 0x9E37_79B9_7F4A_7C15;
+    let inertia = inertias(n, &mut seed);
+    let shafts = (1..n)
+        .map(|i| shaft(i - 1, i, 1e5 * (1.0 + rand(&mut seed))))
+        .collect();
+    let model = Model {
+        inertias: inertia,
+        shafts,
+        ..Default::default()
+    };
+    System::new(&model, None).expect("valid chain")
+}
+
+/// Random tree: each node hangs on one of the ten before it, so branches of all lengths occur.
+fn tree(n: usize) -> System {
+    let mut seed = 0x2545_F491_4F6C_DD1D;
+    let inertia = inertias(n, &mut seed);
+    let shafts = (1..n)
+        .map(|i| {
+            let back = 1 + (rand(&mut seed) * 10.0) as usize;
+            shaft(i.saturating_sub(back), i, 1e5 * (1.0 + rand(&mut seed)))
+        })
+        .collect();
+    let model = Model {
+        inertias: inertia,
+        shafts,
+        ..Default::default()
+    };
+    System::new(&model, None).expect("valid tree")
+}
+
+fn cold_test() -> System {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/cold-test.toml");
+    let text = std::fs::read_to_string(path).expect("example");
+    System::new(&Model::from_toml(&text, path).expect("valid"), None).expect("assembles")
+}
+
+/// Median wall time of `f` over repeated runs (about `budget` in total, at least 5 runs).
+fn time(name: &str, budget: Duration, mut f: impl FnMut()) {
+    f();
+    let mut runs = Vec::new();
+    let start = Instant::now();
+    while runs.len() < 5 || (start.elapsed() < budget && runs.len() < 10_000) {
+        let t = Instant::now();
+        f();
+        runs.push(t.elapsed());
+    }
+    runs.sort();
+    let med = runs[runs.len() / 2];
+    println!(
+        "{name:<48} {:>12}   ({} runs)",
+        format_duration(med),
+        runs.len()
+    );
+}
+
+fn format_duration(d: Duration) -> String {
+    let s = d.as_secs_f64();
+    if s < 1e-3 {
+        format!("{:.1} us", s * 1e6)
+    } else if s < 1.0 {
+        format!("{:.2} ms", s * 1e3)
+    } else {
+        format!("{:.3} s", s)
+    }
+}
+
+fn main() {
+    let filter: Option<String> = std::env::args().skip(1).find(|a| !a.starts_with('-'));
+    let run = |name: &str| filter.as_deref().is_none_or(|f| name.contains(f));
+    let all = ModalOptions::default();
+    let lowest20 = ModalOptions {
+        max_modes: Some(20),
+        ..Default::default()
+    };
+    let short = Duration::from_secs(2);
+    println!("{:<48} {:>12}", "case", "median");
+
+    if run("modes/all/cold-test-19") {
+        let s = cold_test();
+        time("modes/all/cold-test-19 (chain, tridiagonal)", short, || {
+            black_box(modal::modes(&s, &all).unwrap());
+        });
+    }
+    for n in [19, 100, 1000] {
+        let name = format!("modes/all/chain-{n}");
+        if run(&name) {
+            let s = chain(n);
+            time(&name, short, || {
+                black_box(modal::modes(&s, &all).unwrap());
+            });
+        }
+        let name = format!("modes/all/tree-{n}");
+        if run(&name) {
+            let s = tree(n);
+            time(&name, short, || {
+                black_box(modal::modes(&s, &all).unwrap());
+            });
+        }
+    }
+    for n in [100, 1000, 10_000, 100_000] {
+        for (kind, build) in [("chain", chain as fn(usize) -> System), ("tree", tree)] {
+            let name = format!("modes/lowest-20/{kind}-{n}");
+            if run(&name) {
+                let s = build(n);
+                time(&name, short, || {
+                    black_box(modal::modes(&s, &lowest20).unwrap());
+                });
+            }
+        }
+    }
+    if run("assemble/chain-100000") {
+        let mut seed = 1;
+        let inertia = inertias(100_000, &mut seed);
+        let shafts = (1..100_000).map(|i| shaft(i - 1, i, 1e5)).collect();
+        let model = Model {
+            inertias: inertia,
+            shafts,
+            ..Default::default()
+        };
+        time("assemble/chain-100000", short, || {
+            black_box(System::new(&model, None).unwrap());
+        });
+    }
+}

@@ -236,7 +236,7 @@ impl System {
                         return Err(fail(
                             what.clone(),
                             format!(
-                                "closes a loop of gears with inconsistent ratios: node '{}' would turn at {} and at {} times the speed of '{}'",
+                                "closes a loop of gears with inconsistent ratios: node '{}' would turn at {:.6} and at {:.6} times the speed of '{}'",
                                 nodes[*v].name, nodes[*v].ratio, want, nodes[reference].name
                             ),
                             span,
@@ -267,9 +267,10 @@ impl System {
                 return Err(fail(
                     String::new(),
                     format!(
-                        "the model is disconnected: {} {} not connected to '{}' by any shaft or gear",
+                        "the model is disconnected: {} {} {} not connected to '{}' by any shaft or gear",
                         if names.len() == 1 { "node" } else { "nodes" },
                         quote_list(&names),
+                        if names.len() == 1 { "is" } else { "are" },
                         nodes[reference].name
                     ),
                     first,
@@ -334,18 +335,23 @@ impl System {
                 .map(|d| inertia[d])
                 .sum();
             if total <= 0.0 && !topology.grounded[c] {
-                let names: Vec<&str> = nodes
+                let members: Vec<&Node> = nodes
                     .iter()
                     .filter(|n| topology.component[n.dof] == c)
-                    .map(|n| n.name.as_str())
                     .collect();
+                let names: Vec<&str> = members.iter().map(|n| n.name.as_str()).collect();
+                // Point at the first model inertia of the free part.
+                let first = members
+                    .iter()
+                    .find_map(|n| n.inertia_index)
+                    .and_then(|i| model.inertias[i].span.clone());
                 return Err(fail(
                     String::new(),
                     format!(
                         "the system is singular: {} can turn freely but carry no inertia",
                         quote_list(&names)
                     ),
-                    None,
+                    first,
                 ));
             }
         }

@@ -479,3 +479,40 @@ fn rigid_modes_one_per_free_part() {
         max_relative = 1e-12
     );
 }
+
+#[test]
+fn long_chain_vectors_by_inverse_iteration_are_exact_and_orthogonal() {
+    // N = 300 takes the inverse-iteration path for the vectors (N >= 128): closed-form frequencies,
+    // J-orthogonal shapes, and the same result as the dense solver.
+    let (n, j, k): (usize, f64, f64) = (300, 0.2, 5.0e4);
+    let (s, modes) = solve(&chain(n, j, k, false), Method::Tridiagonal);
+    let (_, dense) = solve(&chain(n, j, k, false), Method::Dense);
+    assert_eq!(modes.modes.len(), n);
+    for (i, m) in modes.modes.iter().enumerate().skip(1) {
+        let want = (k / j).sqrt() / PI * (i as f64 * PI / (2 * n) as f64).sin();
+        assert_relative_eq!(m.frequency_hz, want, max_relative = 1e-9);
+        assert_relative_eq!(
+            m.frequency_hz,
+            dense.modes[i].frequency_hz,
+            max_relative = 1e-9
+        );
+    }
+    let dot = |a: &[f64], b: &[f64]| -> f64 {
+        a.iter()
+            .zip(b)
+            .zip(&s.inertia)
+            .map(|((x, y), j)| x * y * j)
+            .sum()
+    };
+    for a in [1, 2, 150, 298, 299] {
+        for b in [1, 3, 151, 299] {
+            let (x, y) = (&modes.modes[a].dof_shape, &modes.modes[b].dof_shape);
+            let c = dot(x, y) / (dot(x, x) * dot(y, y)).sqrt();
+            if a == b {
+                assert_relative_eq!(c, 1.0, max_relative = 1e-12);
+            } else {
+                assert!(c.abs() < 1e-8, "modes {a} and {b}: cosine {c}");
+            }
+        }
+    }
+}

@@ -8,6 +8,7 @@ use faer::{Mat, Par, Side};
 
 use crate::error::Error;
 use crate::system::System;
+use crate::tree::TreeKernel;
 
 /// Condensed problem: massive DOFs `r`, massless DOFs `m`, reduced stiffness of the massive ones, and the
 /// map from massive to massless displacements x_m = -K_mm^-1 K_mr x_r.
@@ -86,7 +87,18 @@ pub(crate) fn dense(system: &System, rigid: usize) -> Result<Vec<(f64, Vec<f64>)
         .collect())
 }
 
-/// All elastic modes of an unbranched chain whose DOFs all have inertia, by faer's tridiagonal solver.
+/// Below this size the chain path takes faer's divide and conquer for the vectors too (it is fastest there).
+const INVERSE_ITERATION_FROM: usize = 128;
+/// Smallest eigenvalue gap, relative to the largest eigenvalue, for which inverse iteration alone gives
+/// orthogonal vectors (their error is about eps |A| / gap, here at most ~1e-8); closer pairs use D&C.
+const MIN_RELATIVE_GAP: f64 = 1e-8;
+
+/// All elastic modes of an unbranched chain whose DOFs all have inertia.
+///
+/// Eigenvalues come from faer's tridiagonal QR (O(N^2)). For large chains with well separated eigenvalues,
+/// each vector then comes from one O(N) inverse iteration on the tree kernel, shifted by its eigenvalue,
+/// and the eigenvalue is refined by the Rayleigh quotient: O(N^2) in all, instead of the O(N^3) of forming
+/// the vectors by divide and conquer. Otherwise faer's divide and conquer gives vectors too.
 pub(crate) fn tridiagonal(system: &System, rigid: usize) -> Result<Vec<(f64, Vec<f64>)>, Error> {
     let chain = system
         .topology
@@ -110,20 +122,43 @@ pub(crate) fn tridiagonal(system: &System, rigid: usize) -> Result<Vec<(f64, Vec
         sub[i] = -k / (j[a] * j[b]).sqrt();
     }
     let mut vals = vec![0.0; n];
-    let mut u = Mat::<f64>::zeros(n, n);
     let params = Default::default();
     let req = evd::self_adjoint_evd_scratch::<f64>(n, ComputeEigenvectors::Yes, Par::Seq, params);
     let mut buf = MemBuffer::new(req);
+    let fail = |e| Error::Analysis(format!("tridiagonal eigen solver failed: {e:?}"));
+    let (d, s) = (DiagRef::from_slice(&diag), DiagRef::from_slice(&sub));
+    if n >= INVERSE_ITERATION_FROM {
+        evd::tridiagonal_self_adjoint_evd(
+            d,
+            s,
+            DiagMut::from_slice_mut(&mut vals),
+            None,
+            Par::Seq,
+            MemStack::new(&mut buf),
+            params,
+        )
+        .map_err(fail)?;
+        let top = vals[n - 1].abs().max(f64::MIN_POSITIVE);
+        let separated = vals[rigid..]
+            .windows(2)
+            .all(|w| w[1] - w[0] > MIN_RELATIVE_GAP * top);
+        if separated {
+            if let Some(kernel) = TreeKernel::new(system) {
+                return Ok(inverse_iteration(&kernel, &vals[rigid..]));
+            }
+        }
+    }
+    let mut u = Mat::<f64>::zeros(n, n);
     evd::tridiagonal_self_adjoint_evd(
-        DiagRef::from_slice(&diag),
-        DiagRef::from_slice(&sub),
+        d,
+        s,
         DiagMut::from_slice_mut(&mut vals),
         Some(u.as_mut()),
         Par::Seq,
         MemStack::new(&mut buf),
         params,
     )
-    .map_err(|e| Error::Analysis(format!("tridiagonal eigen solver failed: {e:?}")))?;
+    .map_err(fail)?;
     Ok((rigid..n)
         .map(|col| {
             let mut x = vec![0.0; n];
@@ -133,4 +168,32 @@ pub(crate) fn tridiagonal(system: &System, rigid: usize) -> Result<Vec<(f64, Vec
             (vals[col], x)
         })
         .collect())
+}
+
+/// Vectors of known, well separated eigenvalues: two steps of shifted inverse iteration each, then the
+/// Rayleigh quotient.
+fn inverse_iteration(kernel: &TreeKernel, lambdas: &[f64]) -> Vec<(f64, Vec<f64>)> {
+    let n = kernel.len();
+    let jd = kernel.inertia();
+    let mut pivots = vec![0.0; n];
+    let mut kx = vec![0.0; n];
+    lambdas
+        .iter()
+        .enumerate()
+        .map(|(k, &lambda)| {
+            kernel.factor(lambda, &mut pivots);
+            let mut x: Vec<f64> = (0..n)
+                .map(|i| 1.0 + ((i * 7919 + k * 104_729) % 1000) as f64 * 1e-3)
+                .collect();
+            for _ in 0..2 {
+                x.iter_mut().zip(jd).for_each(|(v, j)| *v *= j);
+                kernel.solve(&pivots, &mut x);
+                let norm = x.iter().zip(jd).map(|(v, j)| v * v * j).sum::<f64>().sqrt();
+                x.iter_mut().for_each(|v| *v /= norm);
+            }
+            kernel.stiffness_times(&x, &mut kx);
+            let rq = x.iter().zip(&kx).map(|(a, b)| a * b).sum::<f64>();
+            (rq, x)
+        })
+        .collect()
 }

@@ -21,6 +21,9 @@ pub(crate) enum Rule {
     Positive,
     NonNegative,
     NonZero,
+    /// A speed ratio: nonzero, magnitude within [1e-6, 1e6] (beyond that a typo, and n^2 reduction would
+    /// lose all precision).
+    Ratio,
 }
 
 /// Checks `v` against `rule`, with the message if it fails.
@@ -32,6 +35,10 @@ pub(crate) fn rule_message(v: f64, rule: Rule) -> Option<String> {
         Rule::Positive if v <= 0.0 => Some(format!("must be positive, got {v}")),
         Rule::NonNegative if v < 0.0 => Some(format!("must be zero or positive, got {v}")),
         Rule::NonZero if v == 0.0 => Some("must not be zero".to_string()),
+        Rule::Ratio if v == 0.0 => Some("must not be zero".to_string()),
+        Rule::Ratio if !(1e-6..=1e6).contains(&v.abs()) => Some(format!(
+            "must have a magnitude between 1e-6 and 1e6, got {v}"
+        )),
         _ => None,
     }
 }
@@ -135,12 +142,9 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
         diagnostics,
     };
     let raw: RawModel = toml::from_str(text).map_err(|e| {
-        fail(vec![Diagnostic::new(
-            "",
-            "",
-            e.message().trim().to_string(),
-        )
-        .at(e.span())])
+        fail(vec![
+            Diagnostic::new("", "", toml_message(e.message())).at(e.span())
+        ])
     })?;
     let mut v = Validator {
         diags: Vec::new(),
@@ -194,6 +198,20 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
         analysis,
         source: Some(source),
     })
+}
+
+/// The parser's message, with serde's note on the untagged value enums (which names internal types and not
+/// what was expected) replaced by what may be written there.
+fn toml_message(message: &str) -> String {
+    let message = message.trim();
+    if message.contains("untagged enum RawValue") {
+        "expected a number (in SI units) or a string with a unit, e.g. \"50 mm\"".to_string()
+    } else if message.contains("untagged enum RawOrders") {
+        "expected a list of numbers, e.g. [1, 2, 4.5], or a string \"start:stop:step\" or \"1,2,4.5\""
+            .to_string()
+    } else {
+        message.to_string()
+    }
 }
 
 fn name_ok(v: &mut Validator, name: &Spanned<String>, element: &str) -> bool {
@@ -463,7 +481,16 @@ fn shaft(
         } else {
             "missing stiffness: give `stiffness` (N m/rad), `compliance` (rad/(N m)) or `sections` with a material"
         };
-        v.push(&el, "stiffness", msg, el_span);
+        // Point at the last of those given (the one in excess), else at the shaft.
+        let last = [
+            r.stiffness.as_ref().map(|x| x.span()),
+            r.compliance.as_ref().map(|x| x.span()),
+            r.sections.as_ref().map(|x| x.span()),
+        ]
+        .into_iter()
+        .flatten()
+        .max_by_key(|sp| sp.start);
+        v.push(&el, "stiffness", msg, last.or(el_span));
         return None;
     }
 
@@ -688,7 +715,7 @@ fn gear(
     let ratio = v.required(
         &r.ratio,
         Quantity::Dimensionless,
-        Rule::NonZero,
+        Rule::Ratio,
         &el,
         "ratio",
         span(g),
@@ -714,19 +741,30 @@ fn gear(
 }
 
 fn unique_connection_names(v: &mut Validator, shafts: &[Shaft], gears: &[Gear]) {
-    let mut seen: HashMap<&str, ()> = HashMap::new();
+    let mut seen: HashMap<&str, &Option<Range<usize>>> = HashMap::new();
     let all = shafts
         .iter()
         .map(|s| (&s.name, &s.span, "shaft"))
         .chain(gears.iter().map(|g| (&g.name, &g.span, "gear")));
     for (name, sp, kind) in all {
-        if seen.insert(name.as_str(), ()).is_some() {
+        if let Some(prev) = seen.get(name.as_str()) {
+            let line = prev
+                .as_ref()
+                .map(|p| {
+                    format!(
+                        ": already used on line {}",
+                        crate::error::locate(&v.text, p.start).line
+                    )
+                })
+                .unwrap_or_default();
             v.push(
                 &format!("{kind} '{name}'"),
                 "name",
-                "duplicate name among shafts and gears (two unnamed elements between the same nodes need a `name`)",
+                format!("duplicate name among shafts and gears{line} (two unnamed elements between the same nodes need a `name`)"),
                 sp.clone(),
             );
+        } else {
+            seen.insert(name.as_str(), sp);
         }
     }
 }
@@ -864,7 +902,7 @@ pub(crate) fn check_values(m: &Model) -> Vec<Diagnostic> {
                 &g.span,
             );
         }
-        if let Some(msg) = rule_message(g.ratio, Rule::NonZero) {
+        if let Some(msg) = rule_message(g.ratio, Rule::Ratio) {
             push(el, "ratio", msg, &g.span);
         }
     }

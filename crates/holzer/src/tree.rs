@@ -76,38 +76,35 @@ impl TreeKernel {
         negatives
     }
 
-    /// Factors K - s J: `pivots` (length N) receives the pivots. O(N).
-    pub fn factor(&self, s: f64, pivots: &mut [f64]) {
-        for ((d, k), j) in pivots.iter_mut().zip(&self.kdiag).zip(&self.jdiag) {
+    /// Factors K - s J: `inv_pivots` (length N) receives the reciprocals of the pivots, so that the solves
+    /// multiply instead of divide. O(N).
+    pub fn factor(&self, s: f64, inv_pivots: &mut [f64]) {
+        for ((d, k), j) in inv_pivots.iter_mut().zip(&self.kdiag).zip(&self.jdiag) {
             *d = k - s * j;
         }
         for &i in &self.order {
-            if pivots[i] == 0.0 {
-                pivots[i] = ZERO_PIVOT;
-            }
+            let p = if inv_pivots[i] == 0.0 { ZERO_PIVOT } else { inv_pivots[i] };
+            let inv = 1.0 / p;
+            inv_pivots[i] = inv;
             let up = self.parent[i];
             if up != usize::MAX {
-                pivots[up] -= self.offdiag[i] * self.offdiag[i] / pivots[i];
+                inv_pivots[up] -= self.offdiag[i] * self.offdiag[i] * inv;
             }
         }
     }
 
-    /// Solves (K - s J) x = b in place with the pivots of [`TreeKernel::factor`]. O(N).
-    pub fn solve(&self, pivots: &[f64], b: &mut [f64]) {
+    /// Solves (K - s J) x = b in place with the result of [`TreeKernel::factor`]. O(N).
+    pub fn solve(&self, inv_pivots: &[f64], b: &mut [f64]) {
         for &i in &self.order {
             let up = self.parent[i];
             if up != usize::MAX {
-                b[up] -= self.offdiag[i] / pivots[i] * b[i];
+                b[up] -= self.offdiag[i] * inv_pivots[i] * b[i];
             }
         }
         for &i in self.order.iter().rev() {
             let up = self.parent[i];
-            let coupling = if up != usize::MAX {
-                self.offdiag[i] * b[up]
-            } else {
-                0.0
-            };
-            b[i] = (b[i] - coupling) / pivots[i];
+            let coupling = if up != usize::MAX { self.offdiag[i] * b[up] } else { 0.0 };
+            b[i] = (b[i] - coupling) * inv_pivots[i];
         }
     }
 

@@ -1,0 +1,120 @@
+//! Independent methods must agree: the tree-bisection path against the dense solver on random trees (with
+//! massless nodes, springs to the ground and gears), and the tree kernel's solve against a dense solve.
+//!
+//! Tolerance 1e-9 relative on frequencies: both paths are backward stable on these well-conditioned
+//! random systems (stiffness and inertia spreads of 10x), so any disagreement beyond rounding is a bug.
+
+use holzer::modal::{self, Method, ModalOptions};
+use holzer::model::{End, Gear, Inertia, Model, Shaft};
+use holzer::tree::TreeKernel;
+use holzer::System;
+use proptest::prelude::*;
+
+fn shaft(name: String, a: End, b: End, k: f64) -> Shaft {
+    Shaft {
+        name,
+        ends: [a, b],
+        stiffness: k,
+        damping: 0.0,
+        own_inertia: 0.0,
+        geometry: None,
+        segments: 1,
+        span: None,
+    }
+}
+
+/// A random tree: node i hangs on `parents[i]` (< i) by a shaft, or by a gear where `gear` says so.
+fn random_model(spec: &[(usize, f64, f64, bool, bool)], ground: Option<(usize, f64)>) -> Model {
+    let mut inertias = Vec::new();
+    let mut shafts = Vec::new();
+    let mut gears = Vec::new();
+    for (i, &(p, j, k, massless, gear)) in spec.iter().enumerate() {
+        let massless = massless && i > 0;
+        inertias.push(Inertia {
+            name: format!("n{i}"),
+            inertia: if massless { 0.0 } else { j },
+            damping: 0.0,
+            span: None,
+        });
+        if i == 0 {
+            continue;
+        }
+        let parent = p % i;
+        if gear && !massless {
+            gears.push(Gear {
+                name: format!("g{i}"),
+                ends: [parent, i],
+                ratio: 0.5 + k / 1e5,
+                span: None,
+            });
+        } else {
+            shafts.push(shaft(format!("s{i}"), End::Node(parent), End::Node(i), k));
+        }
+    }
+    if let Some((at, k)) = ground {
+        let at = at % spec.len();
+        shafts.push(shaft("to_ground".into(), End::Node(at), End::Ground, k));
+    }
+    Model {
+        inertias,
+        shafts,
+        gears,
+        ..Default::default()
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    #[test]
+    fn bisection_matches_dense_on_random_trees(
+        spec in prop::collection::vec((0usize..1000, 0.1f64..1.0, 1e4f64..1e5, prop::bool::weighted(0.15), prop::bool::weighted(0.1)), 2..30),
+        ground in prop::option::of((0usize..1000, 1e4f64..1e5)),
+    ) {
+        let model = random_model(&spec, ground);
+        let system = match System::new(&model, None) {
+            Ok(s) => s,
+            // A gear can join two massless nodes into a free massless part: correctly rejected.
+            Err(_) => return Ok(()),
+        };
+        let dense = modal::modes(&system, &ModalOptions { method: Method::Dense, ..Default::default() }).unwrap();
+        let bis = modal::modes(&system, &ModalOptions { method: Method::Bisection, ..Default::default() }).unwrap();
+        prop_assert_eq!(dense.modes.len(), bis.modes.len());
+        for (a, b) in dense.modes.iter().zip(&bis.modes) {
+            prop_assert_eq!(a.rigid_body, b.rigid_body);
+            let scale = dense.modes.last().unwrap().frequency_hz;
+            prop_assert!((a.frequency_hz - b.frequency_hz).abs() <= 1e-9 * scale, "{} vs {}", a.frequency_hz, b.frequency_hz);
+            let sum: f64 = b.kinetic_energy.iter().sum();
+            prop_assert!((sum - 1.0).abs() < 1e-9);
+        }
+        // Lowest 3 and a frequency cap give the same leading modes.
+        let few = modal::modes(&system, &ModalOptions { method: Method::Bisection, max_modes: Some(3), ..Default::default() }).unwrap();
+        for (a, b) in few.modes.iter().zip(&dense.modes) {
+            prop_assert!((a.frequency_hz - b.frequency_hz).abs() <= 1e-9 * b.frequency_hz.max(1.0));
+        }
+    }
+
+    #[test]
+    fn tree_solve_matches_dense_solve(
+        spec in prop::collection::vec((0usize..1000, 0.1f64..1.0, 1e4f64..1e5, Just(false), Just(false)), 2..40),
+        shift in 0.0f64..2e5,
+        rhs_seed in 0u64..1000,
+    ) {
+        let model = random_model(&spec, Some((0, 3e4)));
+        let system = System::new(&model, None).unwrap();
+        let kernel = TreeKernel::new(&system).unwrap();
+        let n = kernel.len();
+        let b: Vec<f64> = (0..n).map(|i| ((i as u64 * 31 + rhs_seed) % 17) as f64 - 8.0).collect();
+        let mut pivots = vec![0.0; n];
+        kernel.factor(shift, &mut pivots);
+        let mut x = b.clone();
+        kernel.solve(&pivots, &mut x);
+        // Residual of (K - s J) x = b with the dense K.
+        let k = system.stiffness_matrix();
+        let scale = (0..n).map(|i| k[(i, i)]).fold(0.0, f64::max) * x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        for i in 0..n {
+            let ax: f64 = (0..n).map(|j| k[(i, j)] * x[j]).sum::<f64>() - shift * system.inertia[i] * x[i];
+            prop_assert!((ax - b[i]).abs() <= 1e-8 * scale.max(1.0), "row {}: {} vs {}", i, ax, b[i]);
+        }
+    }
+}

@@ -292,10 +292,10 @@ impl System {
             uf[a.max(b)] = a.min(b);
         }
         let mut dof_of_root = HashMap::new();
-        for i in 0..nn {
+        for (i, node) in nodes.iter_mut().enumerate() {
             let r = find(&mut uf, i);
             let next = dof_of_root.len();
-            nodes[i].dof = *dof_of_root.entry(r).or_insert(next);
+            node.dof = *dof_of_root.entry(r).or_insert(next);
         }
         let ndof = dof_of_root.len();
         let mut inertia = vec![0.0; ndof];

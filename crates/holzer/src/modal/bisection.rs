@@ -63,9 +63,7 @@ pub(crate) fn lowest(
         let sigma = 0.5 * (lo_b[k] + hi_b[k]);
         kernel.factor(sigma, &mut pivots);
         // Start from a deterministic vector with components in every mode.
-        let mut x: Vec<f64> = (0..n)
-            .map(|i| 1.0 + ((i * 7919 + k * 104_729) % 1000) as f64 * 1e-3)
-            .collect();
+        let mut x = super::dense::start_vector(n, k);
         let cluster: Vec<usize> = (0..out.len())
             .filter(|&j| {
                 (out[j].0 - sigma).abs() <= 1e3 * BISECTION_TOLERANCE * sigma.max(out[j].0)

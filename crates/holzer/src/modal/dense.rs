@@ -182,9 +182,7 @@ fn inverse_iteration(kernel: &TreeKernel, lambdas: &[f64]) -> Vec<(f64, Vec<f64>
         .enumerate()
         .map(|(k, &lambda)| {
             kernel.factor(lambda, &mut pivots);
-            let mut x: Vec<f64> = (0..n)
-                .map(|i| 1.0 + ((i * 7919 + k * 104_729) % 1000) as f64 * 1e-3)
-                .collect();
+            let mut x = start_vector(n, k);
             for _ in 0..2 {
                 x.iter_mut().zip(jd).for_each(|(v, j)| *v *= j);
                 kernel.solve(&pivots, &mut x);
@@ -194,6 +192,22 @@ fn inverse_iteration(kernel: &TreeKernel, lambdas: &[f64]) -> Vec<(f64, Vec<f64>
             kernel.stiffness_times(&x, &mut kx);
             let rq = x.iter().zip(&kx).map(|(a, b)| a * b).sum::<f64>();
             (rq, x)
+        })
+        .collect()
+}
+
+/// A fixed pseudo-random start vector in [-1, 1) for inverse iteration (a multiplicative hash: cheap, no
+/// integer division). Signs must vary: a nearly constant vector barely contains the alternating modes at
+/// the top of a chain's spectrum.
+pub(crate) fn start_vector(n: usize, k: usize) -> Vec<f64> {
+    let seed = (k as u64).wrapping_mul(0xD1B5_4A32_D192_ED03);
+    (0..n as u64)
+        .map(|i| {
+            let mut h = (i ^ seed)
+                .wrapping_add(0x9E37_79B9_7F4A_7C15)
+                .wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            h ^= h >> 31;
+            (h >> 11) as f64 / (1u64 << 52) as f64 - 1.0
         })
         .collect()
 }

@@ -146,7 +146,7 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
                     Method::Dense
                 }
             }
-            Method::Tridiagonal if !(is_chain && !massless) => return Err(Error::Input(
+            Method::Tridiagonal if !is_chain || massless => return Err(Error::Input(
                 "the tridiagonal solver needs one unbranched chain whose nodes all have inertia"
                     .into(),
             )),
@@ -170,13 +170,14 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
         _ => dense::dense(system, r)?,
     };
 
+    let layout = Layout::new(system);
     let mut modes = Vec::with_capacity(r + pairs.len());
     for phi in &rigid {
-        modes.push(make_mode(system, 0.0, phi.clone(), true));
+        modes.push(layout.mode(0.0, phi.clone(), true));
     }
     for (lambda, phi) in pairs {
         let f = lambda.max(0.0).sqrt() / (2.0 * std::f64::consts::PI);
-        modes.push(make_mode(system, f, phi, false));
+        modes.push(layout.mode(f, phi, false));
     }
     if let Some(fmax) = options.max_frequency_hz {
         modes.retain(|m| m.frequency_hz <= fmax);
@@ -227,46 +228,86 @@ fn rigid_shapes(system: &System) -> Vec<Vec<f64>> {
         .collect()
 }
 
-fn make_mode(system: &System, frequency_hz: f64, dof_shape: Vec<f64>, rigid_body: bool) -> Mode {
-    let mut shape = system.node_values(&dof_shape);
-    let (mut big, mut at) = (0.0_f64, 0);
-    for (i, v) in shape.iter().enumerate() {
-        if v.abs() > big * (1.0 + 1e-12) {
-            big = v.abs();
-            at = i;
+/// The system's nodes and springs in flat arrays, built once per analysis: turning N DOF vectors into
+/// shapes and energy shares is then a few passes over contiguous memory (O(N) per mode).
+struct Layout {
+    dof: Vec<usize>,
+    ratio: Vec<f64>,
+    inertia: Vec<f64>,
+    springs: Vec<(usize, usize, f64, usize)>,
+    shafts: usize,
+}
+
+impl Layout {
+    fn new(system: &System) -> Layout {
+        const GROUND: usize = usize::MAX;
+        Layout {
+            dof: system.nodes.iter().map(|n| n.dof).collect(),
+            ratio: system.nodes.iter().map(|n| n.ratio).collect(),
+            inertia: system.nodes.iter().map(|n| n.inertia).collect(),
+            springs: system
+                .springs
+                .iter()
+                .map(|s| {
+                    (
+                        s.dofs[0].unwrap_or(GROUND),
+                        s.dofs[1].unwrap_or(GROUND),
+                        s.stiffness,
+                        s.shaft,
+                    )
+                })
+                .collect(),
+            shafts: system.shaft_names.len(),
         }
     }
-    if big > 0.0 {
-        let scale = 1.0 / shape[at];
-        shape.iter_mut().for_each(|v| *v *= scale);
-        shape[at] = 1.0;
-    }
-    // Kinetic energy per node in its own frame: J_i (n_i phi)^2 / 2 (the 1/2 and w^2 cancel in shares).
-    let mut kinetic: Vec<f64> = system
-        .nodes
-        .iter()
-        .map(|n| n.inertia * (n.ratio * dof_shape[n.dof]).powi(2))
-        .collect();
-    normalise_shares(&mut kinetic);
-    let mut strain = vec![0.0; system.shaft_names.len()];
-    if !rigid_body {
-        for s in &system.springs {
-            let a = s.dofs[0].map_or(0.0, |d| dof_shape[d]);
-            let b = s.dofs[1].map_or(0.0, |d| dof_shape[d]);
-            strain[s.shaft] += s.stiffness * (a - b).powi(2);
+
+    fn mode(&self, frequency_hz: f64, dof_shape: Vec<f64>, rigid_body: bool) -> Mode {
+        let mut shape: Vec<f64> = self
+            .dof
+            .iter()
+            .zip(&self.ratio)
+            .map(|(&d, &r)| r * dof_shape[d])
+            .collect();
+        let (mut big, mut at) = (0.0_f64, 0);
+        for (i, v) in shape.iter().enumerate() {
+            if v.abs() > big * (1.0 + 1e-12) {
+                big = v.abs();
+                at = i;
+            }
         }
-        normalise_shares(&mut strain);
-    }
-    Mode {
-        index: 0,
-        frequency_hz,
-        rigid_body,
-        shape,
-        kinetic_energy: kinetic,
-        strain_energy: strain,
-        damped_frequency_hz: None,
-        damping_ratio: None,
-        dof_shape,
+        if big > 0.0 {
+            let scale = 1.0 / shape[at];
+            shape.iter_mut().for_each(|v| *v *= scale);
+            shape[at] = 1.0;
+        }
+        // Kinetic energy per node in its own frame, J_i (n_i phi)^2 / 2 (the 1/2 and w^2 cancel in shares).
+        let mut kinetic: Vec<f64> = self
+            .dof
+            .iter()
+            .zip(&self.ratio)
+            .zip(&self.inertia)
+            .map(|((&d, &r), &j)| j * (r * dof_shape[d]).powi(2))
+            .collect();
+        normalise_shares(&mut kinetic);
+        let mut strain = vec![0.0; self.shafts];
+        if !rigid_body {
+            let at = |d: usize| if d == usize::MAX { 0.0 } else { dof_shape[d] };
+            for &(a, b, k, shaft) in &self.springs {
+                strain[shaft] += k * (at(a) - at(b)).powi(2);
+            }
+            normalise_shares(&mut strain);
+        }
+        Mode {
+            index: 0,
+            frequency_hz,
+            rigid_body,
+            shape,
+            kinetic_energy: kinetic,
+            strain_energy: strain,
+            damped_frequency_hz: None,
+            damping_ratio: None,
+            dof_shape,
+        }
     }
 }
 

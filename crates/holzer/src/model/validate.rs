@@ -20,7 +20,6 @@ use crate::units::{parse_quantity, Quantity};
 pub(crate) enum Rule {
     Positive,
     NonNegative,
-    NonZero,
     /// A speed ratio: nonzero, magnitude within [1e-6, 1e6] (beyond that a typo, and n^2 reduction would
     /// lose all precision).
     Ratio,
@@ -34,7 +33,6 @@ pub(crate) fn rule_message(v: f64, rule: Rule) -> Option<String> {
     match rule {
         Rule::Positive if v <= 0.0 => Some(format!("must be positive, got {v}")),
         Rule::NonNegative if v < 0.0 => Some(format!("must be zero or positive, got {v}")),
-        Rule::NonZero if v == 0.0 => Some("must not be zero".to_string()),
         Rule::Ratio if v == 0.0 => Some("must not be zero".to_string()),
         Rule::Ratio if !(1e-6..=1e6).contains(&v.abs()) => Some(format!(
             "must have a magnitude between 1e-6 and 1e6, got {v}"
@@ -142,9 +140,16 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
         diagnostics,
     };
     let raw: RawModel = toml::from_str(text).map_err(|e| {
-        fail(vec![
-            Diagnostic::new("", "", toml_message(e.message())).at(e.span())
-        ])
+        let element = e
+            .span()
+            .map(|sp| enclosing_table(text, sp.start))
+            .unwrap_or_default();
+        fail(vec![Diagnostic::new(
+            element,
+            "",
+            toml_message(e.message()),
+        )
+        .at(e.span())])
     })?;
     let mut v = Validator {
         diags: Vec::new(),
@@ -198,6 +203,36 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
         analysis,
         source: Some(source),
     })
+}
+
+/// The table a byte offset lies in, for parser errors that do not say: `shaft #2` for the second
+/// `[[shaft]]`, `[analysis]` for a plain table, empty at the top level.
+fn enclosing_table(text: &str, offset: usize) -> String {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
+    let mut header: Option<&str> = None;
+    for line in before.lines() {
+        let t = line.trim();
+        if t.starts_with('[') {
+            header = Some(t.split('#').next().unwrap_or(t).trim());
+        }
+    }
+    let Some(h) = header else {
+        return String::new();
+    };
+    if let Some(name) = h.strip_prefix("[[").and_then(|r| r.strip_suffix("]]")) {
+        let name = name.trim();
+        let count = before
+            .lines()
+            .filter(|l| l.trim().split('#').next().unwrap_or("").trim() == h)
+            .count();
+        format!("{name} #{count}")
+    } else {
+        h.to_string()
+    }
 }
 
 /// The parser's message, with serde's note on the untagged value enums (which names internal types and not

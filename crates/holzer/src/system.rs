@@ -50,8 +50,13 @@ pub struct Spring {
     pub damping: f64,
     /// Speed ratio of this element's frame to the reference.
     pub ratio: f64,
-    /// Index of the model shaft it belongs to.
+    /// Hysteretic loss factor (forced response: stiffness k (1 + i eta)).
+    pub loss_factor: f64,
+    /// Index of the element it belongs to in [`System::shaft_names`]: model shafts first, then the
+    /// dampers' ring couplings.
     pub shaft: usize,
+    /// Index of the piece along a split shaft (0 for the first or only one).
+    pub segment: usize,
 }
 
 /// Structure of the DOF graph of springs.
@@ -86,7 +91,7 @@ pub struct System {
     pub damping: Vec<f64>,
     /// Spring-damper elements.
     pub springs: Vec<Spring>,
-    /// Names of the model shafts, indexed by [`Spring::shaft`].
+    /// Names of the model shafts, then of the dampers, indexed by [`Spring::shaft`].
     pub shaft_names: Vec<String>,
     /// The node whose speed the system is reduced to.
     pub reference: usize,
@@ -143,7 +148,9 @@ impl System {
             b: usize,
             k: f64,
             c: f64,
+            eta: f64,
             shaft: usize,
+            segment: usize,
         }
         let mut elems = Vec::new();
         for (si, s) in model.shafts.iter().enumerate() {
@@ -173,10 +180,33 @@ impl System {
                     b: next,
                     k,
                     c,
+                    eta: s.loss_factor,
                     shaft: si,
+                    segment: p,
                 });
                 prev = next;
             }
+        }
+
+        // Dampers: a ring node on its own, coupled to the hub by a (possibly zero-stiffness) element.
+        for (di, d) in model.dampers.iter().enumerate() {
+            nodes.push(Node {
+                name: format!("{}#ring", d.name),
+                inertia: d.ring_inertia,
+                damping: 0.0,
+                dof: 0,
+                ratio: f64::NAN,
+                inertia_index: None,
+            });
+            elems.push(Elem {
+                a: d.at,
+                b: nodes.len() - 1,
+                k: d.stiffness,
+                c: d.damping,
+                eta: d.loss_factor,
+                shaft: model.shafts.len() + di,
+                segment: 0,
+            });
         }
 
         // Adjacency over shafts and gears for ratios and connectivity: (neighbour, factor n_nb / n_this, what).
@@ -184,7 +214,13 @@ impl System {
         let mut adj: Vec<Vec<(usize, f64, String)>> = vec![Vec::new(); nn];
         let mut grounded_node = vec![false; nn];
         for e in &elems {
-            let what = format!("shaft '{}'", model.shafts[e.shaft].name);
+            let what = match model.shafts.get(e.shaft) {
+                Some(s) => format!("shaft '{}'", s.name),
+                None => format!(
+                    "damper '{}'",
+                    model.dampers[e.shaft - model.shafts.len()].name
+                ),
+            };
             match (e.a, e.b) {
                 (G, b) => grounded_node[b] = true,
                 (a, G) => grounded_node[a] = true,
@@ -321,7 +357,9 @@ impl System {
                     stiffness: e.k * r * r,
                     damping: e.c * r * r,
                     ratio: r,
+                    loss_factor: e.eta,
                     shaft: e.shaft,
+                    segment: e.segment,
                 })
             })
             .collect();
@@ -361,7 +399,12 @@ impl System {
             inertia,
             damping,
             springs,
-            shaft_names: model.shafts.iter().map(|s| s.name.clone()).collect(),
+            shaft_names: model
+                .shafts
+                .iter()
+                .map(|s| s.name.clone())
+                .chain(model.dampers.iter().map(|d| d.name.clone()))
+                .collect(),
             reference,
             topology,
             display_order,
@@ -444,7 +487,8 @@ fn topology(ndof: usize, springs: &[Spring]) -> Topology {
     // Merged adjacency between DOFs: parallel springs add.
     let mut adj: Vec<HashMap<usize, (f64, f64)>> = vec![HashMap::new(); ndof];
     let mut to_ground = vec![false; ndof];
-    for s in springs {
+    // Only springs shape the modal topology; a pure damper (zero stiffness) leaves its ring free.
+    for s in springs.iter().filter(|s| s.stiffness > 0.0) {
         match s.dofs {
             [Some(a), Some(b)] => {
                 for (x, y) in [(a, b), (b, a)] {

@@ -19,6 +19,7 @@ fn shaft(name: String, a: End, b: End, k: f64) -> Shaft {
         own_inertia: 0.0,
         geometry: None,
         segments: 1,
+        loss_factor: 0.0,
         span: None,
     }
 }

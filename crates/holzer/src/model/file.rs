@@ -25,6 +25,11 @@ pub(crate) struct RawModel {
     pub gear: Vec<Spanned<RawGear>>,
     #[serde(default)]
     pub material: Vec<Spanned<RawMaterial>>,
+    #[serde(default)]
+    pub damper: Vec<Spanned<RawDamper>>,
+    #[serde(default)]
+    pub excitation: Vec<Spanned<RawExcitation>>,
+    pub damping: Option<Spanned<RawDamping>>,
     pub analysis: Option<Spanned<RawAnalysis>>,
 }
 
@@ -51,6 +56,10 @@ pub(crate) struct RawShaft {
     pub density: Option<Spanned<RawValue>>,
     pub sections: Option<Spanned<Vec<Spanned<RawSection>>>>,
     pub segments: Option<Spanned<i64>>,
+    /// Hysteretic loss factor eta (complex stiffness k (1 + i eta)).
+    pub loss_factor: Option<Spanned<RawValue>>,
+    /// Dynamic magnifier M = 1 / eta.
+    pub dynamic_magnifier: Option<Spanned<RawValue>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -77,6 +86,42 @@ pub(crate) struct RawMaterial {
     pub density: Option<Spanned<RawValue>>,
 }
 
+/// `[[damper]]`: a ring coupled to a hub node.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawDamper {
+    pub name: Option<Spanned<String>>,
+    #[serde(rename = "type")]
+    pub kind: Option<Spanned<String>>,
+    pub at: Option<Spanned<String>>,
+    pub ring_inertia: Option<Spanned<RawValue>>,
+    pub damping: Option<Spanned<RawValue>>,
+    pub stiffness: Option<Spanned<RawValue>>,
+    pub loss_factor: Option<Spanned<RawValue>>,
+}
+
+/// `[[excitation]]`: a harmonic torque at a node.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawExcitation {
+    pub name: Option<Spanned<String>>,
+    pub at: Option<Spanned<String>>,
+    pub order: Option<Spanned<RawValue>>,
+    pub amplitude: Option<Spanned<RawValue>>,
+    pub phase: Option<Spanned<RawValue>>,
+    pub scaling: Option<Spanned<String>>,
+    pub reference_speed: Option<Spanned<RawValue>>,
+    pub speeds: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub amplitudes: Option<Spanned<Vec<Spanned<RawValue>>>>,
+}
+
+/// `[damping]`: damping that is not an element's.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawDamping {
+    pub modal_ratio: Option<Spanned<RawValue>>,
+}
+
 /// `orders = [1, 2, 4.5]` or `orders = "0.5:12:0.5"`.
 #[derive(Debug, Deserialize)]
 #[serde(untagged)]
@@ -91,4 +136,6 @@ pub(crate) struct RawAnalysis {
     pub orders: Option<Spanned<RawOrders>>,
     pub speed_range: Option<Spanned<Vec<Spanned<RawValue>>>>,
     pub reference: Option<Spanned<String>>,
+    /// Pairs of nodes whose relative twist is reported: `twists = [["pulley", "flywheel"]]`.
+    pub twists: Option<Spanned<Vec<Spanned<Vec<Spanned<String>>>>>>,
 }

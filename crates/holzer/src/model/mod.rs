@@ -5,6 +5,7 @@
 //! sign; structural rules (connected, consistent gear ratios, not singular) are checked when it is assembled
 //! into a [`crate::System`], which `from_toml` does once so that a file with such a fault is rejected at once.
 
+mod dynamics;
 mod file;
 pub mod material;
 mod validate;
@@ -128,11 +129,29 @@ pub struct Shaft {
     pub geometry: Option<ShaftGeometry>,
     /// Number of elements it is split into (internal nodes `<name>#1` ... `<name>#<segments-1>`).
     pub segments: usize,
+    /// Hysteretic loss factor eta: in forced response the stiffness is k (1 + i eta) (equivalently a viscous
+    /// c = eta k / w); 0 for none. A dynamic magnifier M is eta = 1 / M.
+    pub loss_factor: f64,
     /// Where it is written in the model file.
     pub span: Option<Range<usize>>,
 }
 
 impl Shaft {
+    /// A massless, undamped shaft of stiffness `k` (N m/rad) between two ends: the common case in Rust.
+    pub fn with_stiffness(name: impl Into<String>, a: End, b: End, k: f64) -> Shaft {
+        Shaft {
+            name: name.into(),
+            ends: [a, b],
+            stiffness: k,
+            damping: 0.0,
+            own_inertia: 0.0,
+            geometry: None,
+            segments: 1,
+            loss_factor: 0.0,
+            span: None,
+        }
+    }
+
     /// The elements of the split shaft: (stiffness N m/rad, damping N m s/rad, own inertia kg m^2) of
     /// each of the `segments` pieces, first end to second. Geometric shafts are split into pieces of equal
     /// length, each with the exact stiffness and inertia of its stretch; others into equal parts.
@@ -171,6 +190,99 @@ pub struct Gear {
     pub span: Option<Range<usize>>,
 }
 
+/// Kind of torsional damper.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DamperKind {
+    /// An inertia ring coupled to its hub by a viscous film (no spring).
+    Viscous,
+    /// A ring on a rubber (or spring) element with damping: a tuned absorber.
+    Tuned,
+}
+
+/// A torsional damper: a ring (own node `<name>#ring`) coupled to the hub node `at`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Damper {
+    /// Unique among shafts, gears and dampers.
+    pub name: String,
+    /// Viscous or tuned.
+    pub kind: DamperKind,
+    /// Hub node, index into [`Model::inertias`].
+    pub at: usize,
+    /// Inertia of the ring, kg m^2, > 0.
+    pub ring_inertia: f64,
+    /// Viscous damping between ring and hub, N m s/rad.
+    pub damping: f64,
+    /// Stiffness between ring and hub, N m/rad (0 for a viscous damper).
+    pub stiffness: f64,
+    /// Hysteretic loss factor of the spring element.
+    pub loss_factor: f64,
+    /// Where it is written in the model file.
+    pub span: Option<Range<usize>>,
+}
+
+/// How the amplitude of a [`TorqueSource`] depends on speed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Scaling {
+    /// The same at every speed.
+    Constant,
+    /// amplitude (n / n_ref)^2, with n the speed of the node it acts on (propeller-like).
+    SpeedSquared {
+        /// Speed at which the amplitude is the given one, rad/s.
+        reference_speed: f64,
+    },
+    /// Linear interpolation in a table over the node's speed (rad/s, ascending), clamped at the ends.
+    Table {
+        /// Speeds, rad/s, strictly ascending.
+        speeds: Vec<f64>,
+        /// Amplitudes, N m.
+        amplitudes: Vec<f64>,
+    },
+}
+
+/// A harmonic excitation torque T = A(n) cos(q theta + phase) at a node, with theta the angle of that
+/// node (so the order q counts per revolution of that node): electric-motor ripple, propeller orders.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TorqueSource {
+    /// Label.
+    pub name: String,
+    /// Node it acts on, index into [`Model::inertias`].
+    pub at: usize,
+    /// Order per revolution of the node.
+    pub order: f64,
+    /// Amplitude, N m (at the reference speed for [`Scaling::SpeedSquared`]; unused for a table).
+    pub amplitude: f64,
+    /// Phase, rad.
+    pub phase: f64,
+    /// Speed dependence.
+    pub scaling: Scaling,
+    /// Where it is written in the model file.
+    pub span: Option<Range<usize>>,
+}
+
+impl TorqueSource {
+    /// Amplitude, N m, when the node turns at `speed` (rad/s).
+    pub fn amplitude_at(&self, speed: f64) -> f64 {
+        match &self.scaling {
+            Scaling::Constant => self.amplitude,
+            Scaling::SpeedSquared { reference_speed } => {
+                self.amplitude * (speed / reference_speed).powi(2)
+            }
+            Scaling::Table { speeds, amplitudes } => {
+                let w = speed.abs();
+                let k = speeds.partition_point(|&s| s <= w);
+                if k == 0 {
+                    amplitudes[0]
+                } else if k == speeds.len() {
+                    amplitudes[k - 1]
+                } else {
+                    let t = (w - speeds[k - 1]) / (speeds[k] - speeds[k - 1]);
+                    amplitudes[k - 1] + t * (amplitudes[k] - amplitudes[k - 1])
+                }
+            }
+        }
+    }
+}
+
 /// Analysis defaults stored in the model file (`[analysis]`); command-line options override them.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct AnalysisSettings {
@@ -180,6 +292,8 @@ pub struct AnalysisSettings {
     pub speed_range: Option<(f64, f64)>,
     /// Name of the node whose speed the model is reduced to.
     pub reference: Option<String>,
+    /// Pairs of nodes whose relative twist the forced response reports.
+    pub twists: Vec<(String, String)>,
 }
 
 /// A validated torsional model in SI units.
@@ -193,6 +307,12 @@ pub struct Model {
     pub shafts: Vec<Shaft>,
     /// Gear meshes, in file order.
     pub gears: Vec<Gear>,
+    /// Torsional dampers.
+    pub dampers: Vec<Damper>,
+    /// Harmonic torque sources (`[[excitation]]`).
+    pub excitations: Vec<TorqueSource>,
+    /// Modal damping ratio applied to every elastic mode in forced response (`[damping] modal_ratio`).
+    pub modal_damping: f64,
     /// `[analysis]` defaults.
     pub analysis: AnalysisSettings,
     /// The text it was read from, if any.

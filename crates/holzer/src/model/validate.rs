@@ -7,17 +7,17 @@ use std::sync::Arc;
 
 use toml::Spanned;
 
-use super::file::{RawAnalysis, RawGear, RawInertia, RawModel, RawOrders, RawShaft, RawValue};
-use super::{
-    material, AnalysisSettings, End, Gear, Inertia, Material, Model, ModelSource, Section, Shaft,
-};
-use super::{ShaftGeometry, GROUND};
+use super::file::{RawGear, RawInertia, RawModel, RawShaft, RawValue};
+use super::{material, End, Gear, Inertia, Material, Model, ModelSource, Section, Shaft};
+use super::{Damper, ShaftGeometry, GROUND};
 use crate::error::{Diagnostic, ModelError};
 use crate::units::{parse_quantity, Quantity};
 
 /// Sign rule of a field.
 #[derive(Clone, Copy)]
 pub(crate) enum Rule {
+    /// Any finite value.
+    Any,
     Positive,
     NonNegative,
     /// A speed ratio: nonzero, magnitude within [1e-6, 1e6] (beyond that a typo, and n^2 reduction would
@@ -45,17 +45,17 @@ pub(crate) fn rule_message(v: f64, rule: Rule) -> Option<String> {
 /// million-node model).
 const MAX_SEGMENTS: i64 = 10_000;
 
-struct Validator {
+pub(super) struct Validator {
     diags: Vec<Diagnostic>,
     text: String,
 }
 
-fn span<T>(s: &Spanned<T>) -> Option<Range<usize>> {
+pub(super) fn span<T>(s: &Spanned<T>) -> Option<Range<usize>> {
     Some(s.span())
 }
 
 impl Validator {
-    fn push(
+    pub(super) fn push(
         &mut self,
         element: &str,
         field: &str,
@@ -67,7 +67,7 @@ impl Validator {
     }
 
     /// A quantity that must be present.
-    fn required(
+    pub(super) fn required(
         &mut self,
         v: &Option<Spanned<RawValue>>,
         q: Quantity,
@@ -90,7 +90,7 @@ impl Validator {
         }
     }
 
-    fn quantity(
+    pub(super) fn quantity(
         &mut self,
         v: &Spanned<RawValue>,
         q: Quantity,
@@ -115,7 +115,7 @@ impl Validator {
         Some(value)
     }
 
-    fn optional(
+    pub(super) fn optional(
         &mut self,
         v: &Option<Spanned<RawValue>>,
         q: Quantity,
@@ -183,11 +183,17 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
             gears.push(gr);
         }
     }
-    unique_connection_names(&mut v, &shafts, &gears);
+    let dampers = super::dynamics::dampers(&mut v, &raw.damper, &names);
+    unique_connection_names(&mut v, &shafts, &gears, &dampers);
+    let excitations = super::dynamics::excitations(&mut v, &raw.excitation, &names);
+    let modal_damping = raw
+        .damping
+        .as_ref()
+        .map_or(0.0, |d| super::dynamics::damping(&mut v, d));
     let analysis = raw
         .analysis
         .as_ref()
-        .map(|a| analysis(&mut v, a, &names))
+        .map(|a| super::dynamics::analysis(&mut v, a, &names))
         .unwrap_or_default();
 
     if !v.diags.is_empty() {
@@ -200,6 +206,9 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
         inertias,
         shafts,
         gears,
+        dampers,
+        excitations,
+        modal_damping,
         analysis,
         source: Some(source),
     })
@@ -249,7 +258,7 @@ fn toml_message(message: &str) -> String {
     }
 }
 
-fn name_ok(v: &mut Validator, name: &Spanned<String>, element: &str) -> bool {
+pub(super) fn name_ok(v: &mut Validator, name: &Spanned<String>, element: &str) -> bool {
     let n = name.get_ref();
     let msg = if n.trim().is_empty() {
         Some("must not be empty".to_string())
@@ -589,6 +598,7 @@ fn shaft(
         );
         return None;
     }
+    let loss_factor = super::dynamics::loss_factor(v, &r.loss_factor, &r.dynamic_magnifier, &el);
     let ends = ends?;
     let name = match &r.name {
         Some(n) => n.get_ref().clone(),
@@ -606,6 +616,7 @@ fn shaft(
         own_inertia,
         geometry,
         segments,
+        loss_factor,
         span: span(s),
     })
 }
@@ -775,12 +786,18 @@ fn gear(
     })
 }
 
-fn unique_connection_names(v: &mut Validator, shafts: &[Shaft], gears: &[Gear]) {
+fn unique_connection_names(
+    v: &mut Validator,
+    shafts: &[Shaft],
+    gears: &[Gear],
+    dampers: &[Damper],
+) {
     let mut seen: HashMap<&str, &Option<Range<usize>>> = HashMap::new();
     let all = shafts
         .iter()
         .map(|s| (&s.name, &s.span, "shaft"))
-        .chain(gears.iter().map(|g| (&g.name, &g.span, "gear")));
+        .chain(gears.iter().map(|g| (&g.name, &g.span, "gear")))
+        .chain(dampers.iter().map(|d| (&d.name, &d.span, "damper")));
     for (name, sp, kind) in all {
         if let Some(prev) = seen.get(name.as_str()) {
             let line = prev
@@ -801,66 +818,6 @@ fn unique_connection_names(v: &mut Validator, shafts: &[Shaft], gears: &[Gear]) 
         } else {
             seen.insert(name.as_str(), sp);
         }
-    }
-}
-
-fn analysis(
-    v: &mut Validator,
-    a: &Spanned<RawAnalysis>,
-    names: &HashMap<&str, usize>,
-) -> AnalysisSettings {
-    let r = a.get_ref();
-    let el = "[analysis]";
-    let orders = r.orders.as_ref().and_then(|o| {
-        let parsed = match o.get_ref() {
-            RawOrders::List(list) => crate::campbell::check_orders(list.clone()),
-            RawOrders::Range(text) => crate::campbell::parse_orders(text),
-        };
-        parsed.map_err(|e| v.push(el, "orders", e, span(o))).ok()
-    });
-    let speed_range = r.speed_range.as_ref().and_then(|sr| {
-        let list = sr.get_ref();
-        if list.len() != 2 {
-            v.push(
-                el,
-                "speed_range",
-                format!("expected [min, max], got {} values", list.len()),
-                span(sr),
-            );
-            return None;
-        }
-        let lo = v.quantity(
-            &list[0],
-            Quantity::Speed,
-            Rule::NonNegative,
-            el,
-            "speed_range",
-        );
-        let hi = v.quantity(&list[1], Quantity::Speed, Rule::Positive, el, "speed_range");
-        let (lo, hi) = (lo?, hi?);
-        if hi <= lo {
-            v.push(el, "speed_range", "max must be greater than min", span(sr));
-            return None;
-        }
-        Some((lo, hi))
-    });
-    let reference = r.reference.as_ref().and_then(|n| {
-        if names.contains_key(n.get_ref().as_str()) {
-            Some(n.get_ref().clone())
-        } else {
-            v.push(
-                el,
-                "reference",
-                format!("unknown inertia '{}'", n.get_ref()),
-                span(n),
-            );
-            None
-        }
-    });
-    AnalysisSettings {
-        orders,
-        speed_range,
-        reference,
     }
 }
 

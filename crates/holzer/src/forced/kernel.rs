@@ -1,0 +1,283 @@
+//! The dynamic stiffness D(w) = K (1 + i eta) + i w C - w^2 J and its solution D X = T, exactly.
+//!
+//! - Trees of elements (every chain and branched driveline): complex Gaussian elimination from the leaves,
+//!   no fill-in, O(N) per frequency, no allocation per solve.
+//! - Loops of elements, or modal damping (whose matrix is dense): faer's dense LU, O(N^3) per frequency.
+//!   Modal damping adds C_modal = (J Phi) diag(2 zeta w_k) (J Phi)^T, with Phi the J-normalised elastic
+//!   modes, to the element dampers, so that every mode gets the modal damping ratio zeta on top of what
+//!   the elements give: C = C_modal + C_elements, solved in physical coordinates without approximation.
+
+use faer::linalg::solvers::Solve;
+use faer::{c64, Mat};
+
+use crate::error::Error;
+use crate::system::System;
+
+/// One element between two DOFs (or a DOF and the ground), reduced to the reference frame.
+#[derive(Clone, Copy, Debug)]
+struct Edge {
+    a: usize,
+    b: usize,
+    k: f64,
+    c: f64,
+    eta: f64,
+}
+
+const GROUND: usize = usize::MAX;
+
+/// Prepared once per system; [`DynamicStiffness::solve`] then costs O(N) on trees.
+#[derive(Clone, Debug)]
+pub struct DynamicStiffness {
+    n: usize,
+    j: Vec<f64>,
+    c_abs: Vec<f64>,
+    edges: Vec<Edge>,
+    /// Tree path: elimination order (children first), parent, and the merged edge to the parent.
+    tree: Option<Tree>,
+    /// Dense modal damping matrix, when `[damping] modal_ratio` is set.
+    c_modal: Option<Mat<f64>>,
+}
+
+#[derive(Clone, Debug)]
+struct Tree {
+    order: Vec<usize>,
+    parent: Vec<usize>,
+    /// Indices of the edges from each DOF to its parent (parallel elements are summed).
+    to_parent: Vec<Vec<usize>>,
+}
+
+impl DynamicStiffness {
+    /// Prepares the solver. `modal_ratio` > 0 adds modal damping on every elastic mode (dense path).
+    ///
+    /// # Errors
+    /// [`Error::Analysis`] when the modes needed for modal damping cannot be computed.
+    pub fn new(system: &System, modal_ratio: f64) -> Result<DynamicStiffness, Error> {
+        let n = system.dofs();
+        let edges: Vec<Edge> = system
+            .springs
+            .iter()
+            .map(|s| Edge {
+                a: s.dofs[0].unwrap_or(GROUND),
+                b: s.dofs[1].unwrap_or(GROUND),
+                k: s.stiffness,
+                c: s.damping,
+                eta: s.loss_factor,
+            })
+            .collect();
+        let c_modal = if modal_ratio > 0.0 {
+            let modes = crate::modal::modes(system, &crate::modal::ModalOptions::default())?;
+            let mut c = Mat::<f64>::zeros(n, n);
+            for m in modes.modes.iter().filter(|m| !m.rigid_body) {
+                let w = 2.0 * std::f64::consts::PI * m.frequency_hz;
+                let jphi: Vec<f64> = (0..n).map(|d| system.inertia[d] * m.dof_shape[d]).collect();
+                let g = 2.0 * modal_ratio * w;
+                for r in 0..n {
+                    for s in 0..n {
+                        c[(r, s)] += g * jphi[r] * jphi[s];
+                    }
+                }
+            }
+            Some(c)
+        } else {
+            None
+        };
+        let tree = if c_modal.is_none() {
+            build_tree(n, &edges)
+        } else {
+            None
+        };
+        Ok(DynamicStiffness {
+            n,
+            j: system.inertia.clone(),
+            c_abs: system.damping.clone(),
+            edges,
+            tree,
+            c_modal,
+        })
+    }
+
+    /// Number of DOFs.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// True when there are no DOFs.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// True when solves take the O(N) tree path.
+    pub fn is_tree(&self) -> bool {
+        self.tree.is_some()
+    }
+
+    /// Solves D(w) x = t in place (`t` in, x out), w in rad/s. `scratch` has length N.
+    ///
+    /// # Errors
+    /// [`Error::Analysis`] when D(w) is singular (an undamped system driven exactly at a natural
+    /// frequency, or a free system at w = 0).
+    pub fn solve(&self, w: f64, t: &mut [c64], scratch: &mut [c64]) -> Result<(), Error> {
+        match &self.tree {
+            Some(tree) => self.solve_tree(tree, w, t, scratch),
+            None => self.solve_dense(w, t),
+        }?;
+        if t.iter().all(|x| x.re.is_finite() && x.im.is_finite()) {
+            Ok(())
+        } else {
+            Err(Error::Analysis(format!(
+                "the dynamic stiffness is singular at {:.6} Hz: an undamped mode is excited exactly at resonance (add damping)",
+                w / (2.0 * std::f64::consts::PI)
+            )))
+        }
+    }
+
+    fn element(&self, e: &Edge, w: f64) -> c64 {
+        c64::new(e.k, e.k * e.eta + w * e.c)
+    }
+
+    fn diagonal(&self, w: f64, d: &mut [c64]) {
+        for i in 0..self.n {
+            d[i] = c64::new(-w * w * self.j[i], w * self.c_abs[i]);
+        }
+        for e in &self.edges {
+            let z = self.element(e, w);
+            if e.a != GROUND {
+                d[e.a] += z;
+            }
+            if e.b != GROUND {
+                d[e.b] += z;
+            }
+        }
+    }
+
+    fn solve_tree(&self, tree: &Tree, w: f64, t: &mut [c64], d: &mut [c64]) -> Result<(), Error> {
+        self.diagonal(w, d);
+        // Forward elimination: fold each DOF into its parent.
+        for &i in &tree.order {
+            let up = tree.parent[i];
+            if up == GROUND {
+                continue;
+            }
+            let off: c64 = -tree.to_parent[i]
+                .iter()
+                .map(|&e| self.element(&self.edges[e], w))
+                .sum::<c64>();
+            let l = off / d[i];
+            d[up] -= l * off;
+            let ti = t[i];
+            t[up] -= l * ti;
+        }
+        // Back substitution from the roots.
+        for &i in tree.order.iter().rev() {
+            let up = tree.parent[i];
+            let coupling = if up == GROUND {
+                c64::new(0.0, 0.0)
+            } else {
+                -tree.to_parent[i]
+                    .iter()
+                    .map(|&e| self.element(&self.edges[e], w))
+                    .sum::<c64>()
+                    * t[up]
+            };
+            t[i] = (t[i] - coupling) / d[i];
+        }
+        Ok(())
+    }
+
+    fn solve_dense(&self, w: f64, t: &mut [c64]) -> Result<(), Error> {
+        let n = self.n;
+        let mut a = Mat::<c64>::zeros(n, n);
+        let mut d = vec![c64::new(0.0, 0.0); n];
+        self.diagonal(w, &mut d);
+        for i in 0..n {
+            a[(i, i)] = d[i];
+        }
+        for e in &self.edges {
+            if e.a != GROUND && e.b != GROUND {
+                let z = self.element(e, w);
+                a[(e.a, e.b)] -= z;
+                a[(e.b, e.a)] -= z;
+            }
+        }
+        if let Some(cm) = &self.c_modal {
+            for r in 0..n {
+                for s in 0..n {
+                    a[(r, s)] += c64::new(0.0, w * cm[(r, s)]);
+                }
+            }
+        }
+        let rhs = Mat::from_fn(n, 1, |i, _| t[i]);
+        let x = a.partial_piv_lu().solve(&rhs);
+        for i in 0..n {
+            t[i] = x[(i, 0)];
+        }
+        Ok(())
+    }
+}
+
+/// A spanning forest of all elements; `None` when they form a loop.
+fn build_tree(n: usize, edges: &[Edge]) -> Option<Tree> {
+    let mut adj: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
+    for (k, e) in edges.iter().enumerate() {
+        if e.a != GROUND && e.b != GROUND {
+            adj[e.a].push((e.b, k));
+            adj[e.b].push((e.a, k));
+        }
+    }
+    let mut parent = vec![GROUND; n];
+    let mut to_parent = vec![Vec::new(); n];
+    let mut seen = vec![false; n];
+    let mut bfs = Vec::with_capacity(n);
+    let mut tree_edges = 0;
+    let mut pairs = std::collections::HashSet::new();
+    for e in edges.iter().filter(|e| e.a != GROUND && e.b != GROUND) {
+        pairs.insert((e.a.min(e.b), e.a.max(e.b)));
+    }
+    for root in 0..n {
+        if seen[root] {
+            continue;
+        }
+        seen[root] = true;
+        let start = bfs.len();
+        bfs.push(root);
+        let mut head = start;
+        while head < bfs.len() {
+            let u = bfs[head];
+            head += 1;
+            for &(v, k) in &adj[u] {
+                if !seen[v] {
+                    seen[v] = true;
+                    parent[v] = u;
+                    tree_edges += 1;
+                    bfs.push(v);
+                }
+                if parent[v] == u {
+                    to_parent[v].push(k);
+                }
+            }
+        }
+    }
+    if tree_edges != pairs.len() {
+        return None;
+    }
+    // Parallel elements between the same pair were all recorded on the child; drop duplicates recorded
+    // from the other direction (none: only u -> v with parent[v] == u is recorded).
+    bfs.reverse();
+    Some(Tree {
+        order: bfs,
+        parent,
+        to_parent,
+    })
+}
+
+/// Dense complex solve used by tests as an independent method.
+#[doc(hidden)]
+pub fn dense_reference(system: &System, w: f64, t: &[c64]) -> Vec<c64> {
+    let ds = DynamicStiffness {
+        tree: None,
+        ..DynamicStiffness::new(system, 0.0).expect("no modal damping")
+    };
+    let mut x = t.to_vec();
+    ds.solve_dense(w, &mut x).expect("dense solve");
+    x
+}

@@ -1,0 +1,542 @@
+//! Steady-state forced response over a speed range, per order and in phase-correct synthesis.
+//!
+//! At each speed Omega of the reference node and each excitation order q (per revolution of the reference),
+//! the harmonic torque vector T solves D(w) X = T with w = q Omega and D = K (1 + i eta) + i w C - w^2 J
+//! ([`kernel`], O(N) per solve on trees). From X follow, in each node's own speed frame:
+//!
+//! | quantity | at | unit | meaning |
+//! |---|---|---|---|
+//! | `angle` | every node | rad | vibratory angle |
+//! | `twist` | every shaft (end to end), every damper (ring to hub), every `[analysis] twists` pair | rad | relative angle |
+//! | `torque` | every shaft element | N m | (k (1 + i eta) + i w c) x twist of the element |
+//! | `stress` | every element of a geometric shaft | Pa | tau = 16 T do / (pi (do^4 - di^4)) in its most stressed section |
+//! | `damper_power` | every damper | W | mean dissipated power (w^2 c + w eta k) |dtheta|^2 / 2 |
+//!
+//! A shaft split into n > 1 segments reports `torque` and `stress` per element at `<shaft>/1` ..
+//! `<shaft>/n` (torque varies along a shaft with inertia) and `twist` end to end at `<shaft>`.
+//! Per order the value is the single amplitude |X|; the synthesis of all orders over one cycle is reported
+//! as its half-range (max - min) / 2 ([`synthesis`]); for `damper_power` the synthesis is the total power.
+//!
+//! Cost: O(N) per speed and order on trees (O(N^3) with loops or modal damping), plus the synthesis,
+//! O(P Q) per output per speed for P samples of the cycle and Q orders.
+
+pub mod kernel;
+pub mod synthesis;
+
+use faer::c64;
+use serde::ser::SerializeStruct;
+use serde::{Serialize, Serializer};
+
+use crate::error::Error;
+use crate::model::{Model, TorqueSource};
+use crate::system::System;
+use kernel::DynamicStiffness;
+use synthesis::Synthesizer;
+
+/// Harmonic excitation at one order: a torque on every DOF (reference frame, N m).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Load {
+    /// Order per revolution of the reference node.
+    pub order: f64,
+    /// Complex torque amplitude on each DOF, N m, such that T(t) = Re(torque e^{i order Omega t}).
+    pub torque: Vec<c64>,
+}
+
+/// Anything that excites the system: gives its loads at a speed of the reference node (rad/s).
+pub trait Excitation {
+    /// Loads at reference speed `speed` (rad/s); orders may repeat (they are summed).
+    fn loads(&self, system: &System, speed: f64) -> Result<Vec<Load>, Error>;
+}
+
+/// The `[[excitation]]` torque sources of a model.
+pub struct TorqueSources<'a>(pub &'a [TorqueSource]);
+
+impl Excitation for TorqueSources<'_> {
+    fn loads(&self, system: &System, speed: f64) -> Result<Vec<Load>, Error> {
+        Ok(self
+            .0
+            .iter()
+            .map(|s| {
+                let node = &system.nodes[s.at];
+                let mut torque = vec![c64::new(0.0, 0.0); system.dofs()];
+                // Virtual work: a torque T on a node of speed ratio n acts as n T on its DOF.
+                torque[node.dof] = c64::from_polar(
+                    s.amplitude_at(speed * node.ratio.abs()) * node.ratio,
+                    s.phase,
+                );
+                Load {
+                    order: s.order * node.ratio.abs(),
+                    torque,
+                }
+            })
+            .collect())
+    }
+}
+
+/// What to compute.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ForcedOptions {
+    /// Speeds of the reference node, rpm.
+    pub speeds_rpm: Vec<f64>,
+    /// Keep only these orders (per revolution of the reference); all when `None`.
+    pub orders: Option<Vec<f64>>,
+    /// Extra pairs of nodes whose relative twist is reported (added to the model's `[analysis] twists`).
+    pub twists: Vec<(String, String)>,
+}
+
+/// The order of a series: one order, or the synthesis of all.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OrderKey {
+    /// A single order.
+    Order(f64),
+    /// All orders together.
+    Synthesis,
+}
+
+impl Serialize for OrderKey {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            OrderKey::Order(q) => s.serialize_f64(*q),
+            OrderKey::Synthesis => s.serialize_str("synthesis"),
+        }
+    }
+}
+
+/// One quantity at one place for one order (or the synthesis), over the speeds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Series {
+    /// `angle`, `twist`, `torque`, `stress` or `damper_power`.
+    pub quantity: &'static str,
+    /// Node, shaft (element), damper or node pair.
+    pub at: String,
+    /// Order or synthesis.
+    pub order: OrderKey,
+    /// Unit of the values.
+    pub unit: &'static str,
+    /// Values aligned with [`ForcedResponse::speeds_rpm`]: single amplitudes; the synthesis' half-range.
+    pub values: Vec<f64>,
+}
+
+/// The forced response over the speed range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ForcedResponse {
+    /// Reference node.
+    pub reference: String,
+    /// Speeds of the reference node, rpm.
+    pub speeds_rpm: Vec<f64>,
+    /// Orders present (per revolution of the reference).
+    pub orders: Vec<f64>,
+    /// All series.
+    pub series: Vec<Series>,
+}
+
+impl Serialize for ForcedResponse {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut st = s.serialize_struct("ForcedResponse", 4)?;
+        st.serialize_field("reference", &self.reference)?;
+        st.serialize_field("speeds_rpm", &self.speeds_rpm)?;
+        st.serialize_field("orders", &self.orders)?;
+        st.serialize_field("series", &self.series)?;
+        st.end()
+    }
+}
+
+impl ForcedResponse {
+    /// The series of `quantity` at `at` for `order`, if present.
+    pub fn find(&self, quantity: &str, at: &str, order: OrderKey) -> Option<&Series> {
+        self.series
+            .iter()
+            .find(|s| s.quantity == quantity && s.at == at && s.order == order)
+    }
+}
+
+/// A linear read-out of the DOF amplitudes.
+#[derive(Clone, Debug)]
+enum Probe {
+    /// n x[dof].
+    Angle { dof: usize, ratio: f64 },
+    /// own-frame twist r (x[a] - x[b]); the ground is `usize::MAX`.
+    Twist { a: usize, b: usize, r: f64 },
+    /// Element torque, own frame: (k (1 + i eta) + i w c) r (x[a] - x[b]), scaled by `stress` for stress.
+    Torque {
+        a: usize,
+        b: usize,
+        r: f64,
+        k: f64,
+        c: f64,
+        eta: f64,
+        scale: f64,
+    },
+    /// Mean power: (w^2 c + w eta k) |r (x[a] - x[b])|^2 / 2.
+    Power {
+        a: usize,
+        b: usize,
+        r: f64,
+        k: f64,
+        c: f64,
+        eta: f64,
+    },
+}
+
+impl Probe {
+    fn read(&self, x: &[c64], w: f64) -> c64 {
+        let at = |d: usize| {
+            if d == usize::MAX {
+                c64::new(0.0, 0.0)
+            } else {
+                x[d]
+            }
+        };
+        match *self {
+            Probe::Angle { dof, ratio } => x[dof] * ratio,
+            Probe::Twist { a, b, r } => (at(a) - at(b)) * r,
+            Probe::Torque {
+                a,
+                b,
+                r,
+                k,
+                c,
+                eta,
+                scale,
+            } => (at(a) - at(b)) * r * c64::new(k, k * eta + w * c) * scale,
+            Probe::Power { a, b, r, k, c, eta } => {
+                let d = ((at(a) - at(b)) * r).norm_sqr();
+                c64::new(0.5 * (w * w * c + w * eta * k) * d, 0.0)
+            }
+        }
+    }
+}
+
+struct Output {
+    quantity: &'static str,
+    at: String,
+    unit: &'static str,
+    probe: Probe,
+}
+
+fn outputs(
+    model: &Model,
+    system: &System,
+    twists: &[(String, String)],
+) -> Result<Vec<Output>, Error> {
+    const G: usize = usize::MAX;
+    let mut out = Vec::new();
+    for n in &system.nodes {
+        out.push(Output {
+            quantity: "angle",
+            at: n.name.clone(),
+            unit: "rad",
+            probe: Probe::Angle {
+                dof: n.dof,
+                ratio: n.ratio,
+            },
+        });
+    }
+    let dof = |node: Option<usize>| node.map_or(G, |i| system.nodes[i].dof);
+    let nshafts = model.shafts.len();
+    for (si, shaft) in model.shafts.iter().enumerate() {
+        let elems: Vec<_> = system.springs.iter().filter(|s| s.shaft == si).collect();
+        let Some(first) = elems.first() else { continue };
+        let last = elems.last().unwrap_or(first);
+        let r = first.ratio;
+        out.push(Output {
+            quantity: "twist",
+            at: shaft.name.clone(),
+            unit: "rad",
+            probe: Probe::Twist {
+                a: dof(first.nodes[0]),
+                b: dof(last.nodes[1]),
+                r,
+            },
+        });
+        let n = elems.len();
+        for s in &elems {
+            let place = if n == 1 {
+                shaft.name.clone()
+            } else {
+                format!("{}/{}", shaft.name, s.segment + 1)
+            };
+            let (a, b) = (dof(s.nodes[0]), dof(s.nodes[1]));
+            let (k, c) = (s.stiffness / (r * r), s.damping / (r * r));
+            let eta = s.loss_factor;
+            out.push(Output {
+                quantity: "torque",
+                at: place.clone(),
+                unit: "N m",
+                probe: Probe::Torque {
+                    a,
+                    b,
+                    r,
+                    k,
+                    c,
+                    eta,
+                    scale: 1.0,
+                },
+            });
+            if let Some(g) = &shaft.geometry {
+                let l = g.length();
+                let (x0, x1) = (
+                    l * s.segment as f64 / n as f64,
+                    l * (s.segment + 1) as f64 / n as f64,
+                );
+                let mut start = 0.0;
+                let mut factor: f64 = 0.0;
+                for sec in &g.sections {
+                    let end = start + sec.length;
+                    if end.min(x1) - start.max(x0) > 0.0 {
+                        let d4 = sec.outer_diameter.powi(4) - sec.inner_diameter.powi(4);
+                        factor =
+                            factor.max(16.0 * sec.outer_diameter / (std::f64::consts::PI * d4));
+                    }
+                    start = end;
+                }
+                out.push(Output {
+                    quantity: "stress",
+                    at: place,
+                    unit: "Pa",
+                    probe: Probe::Torque {
+                        a,
+                        b,
+                        r,
+                        k,
+                        c,
+                        eta,
+                        scale: factor,
+                    },
+                });
+            }
+        }
+    }
+    for (di, d) in model.dampers.iter().enumerate() {
+        if let Some(s) = system.springs.iter().find(|s| s.shaft == nshafts + di) {
+            let (a, b, r) = (dof(s.nodes[0]), dof(s.nodes[1]), s.ratio);
+            let (k, c, eta) = (s.stiffness / (r * r), s.damping / (r * r), s.loss_factor);
+            out.push(Output {
+                quantity: "twist",
+                at: d.name.clone(),
+                unit: "rad",
+                probe: Probe::Twist { a, b, r },
+            });
+            out.push(Output {
+                quantity: "torque",
+                at: d.name.clone(),
+                unit: "N m",
+                probe: Probe::Torque {
+                    a,
+                    b,
+                    r,
+                    k,
+                    c,
+                    eta,
+                    scale: 1.0,
+                },
+            });
+            out.push(Output {
+                quantity: "damper_power",
+                at: d.name.clone(),
+                unit: "W",
+                probe: Probe::Power { a, b, r, k, c, eta },
+            });
+        }
+    }
+    for (p, q) in model.analysis.twists.iter().chain(twists) {
+        let find = |name: &str| {
+            system
+                .node_index(name)
+                .ok_or_else(|| Error::Input(format!("twist {p}:{q}: unknown node '{name}'")))
+        };
+        let (ia, ib) = (find(p)?, find(q)?);
+        let (na, nb) = (&system.nodes[ia], &system.nodes[ib]);
+        if (na.ratio - nb.ratio).abs() > 1e-9 * na.ratio.abs() {
+            return Err(Error::Input(format!(
+                "twist {p}:{q}: the nodes turn at different speeds (ratios {} and {}); a twist needs one speed frame",
+                na.ratio, nb.ratio
+            )));
+        }
+        out.push(Output {
+            quantity: "twist",
+            at: format!("{p}-{q}"),
+            unit: "rad",
+            probe: Probe::Twist {
+                a: na.dof,
+                b: nb.dof,
+                r: na.ratio,
+            },
+        });
+    }
+    Ok(out)
+}
+
+/// Relative tolerance for two orders to be the same.
+const ORDER_TOLERANCE: f64 = 1e-9;
+
+/// The steady-state response of `system` (assembled from `model`) to `excitation` at every speed.
+///
+/// # Errors
+/// [`Error::Input`] for an empty speed list, unknown twist nodes or twist across speed frames;
+/// [`Error::Analysis`] when an undamped system is driven exactly at a natural frequency.
+pub fn forced_response(
+    model: &Model,
+    system: &System,
+    excitation: &dyn Excitation,
+    options: &ForcedOptions,
+) -> Result<ForcedResponse, Error> {
+    if options.speeds_rpm.is_empty() {
+        return Err(Error::Input("no speeds to compute".into()));
+    }
+    let ds = DynamicStiffness::new(system, model.modal_damping)?;
+    let outs = outputs(model, system, &options.twists)?;
+    let n = system.dofs();
+    let rpm_to_rad = 2.0 * std::f64::consts::PI / 60.0;
+
+    // Loads per speed; the set of orders is the union over speeds.
+    let mut per_speed: Vec<Vec<Load>> = Vec::with_capacity(options.speeds_rpm.len());
+    let mut orders: Vec<f64> = Vec::new();
+    for &rpm in &options.speeds_rpm {
+        let mut merged: Vec<Load> = Vec::new();
+        for l in excitation.loads(system, rpm * rpm_to_rad)? {
+            if let Some(keep) = &options.orders {
+                if !keep
+                    .iter()
+                    .any(|q| (q - l.order).abs() <= ORDER_TOLERANCE * q)
+                {
+                    continue;
+                }
+            }
+            match merged
+                .iter_mut()
+                .find(|m| (m.order - l.order).abs() <= ORDER_TOLERANCE * l.order)
+            {
+                Some(m) => m
+                    .torque
+                    .iter_mut()
+                    .zip(&l.torque)
+                    .for_each(|(a, b)| *a += b),
+                None => merged.push(l),
+            }
+        }
+        for l in &merged {
+            if !orders
+                .iter()
+                .any(|q| (q - l.order).abs() <= ORDER_TOLERANCE * l.order)
+            {
+                orders.push(l.order);
+            }
+        }
+        per_speed.push(merged);
+    }
+    orders.sort_by(f64::total_cmp);
+    let synth = Synthesizer::new(&orders);
+    let nq = orders.len();
+    let ns = options.speeds_rpm.len();
+    // values[output][order or synthesis (index nq)][speed]
+    let mut values = vec![vec![vec![0.0; ns]; nq + 1]; outs.len()];
+    let mut x = vec![c64::new(0.0, 0.0); n];
+    let mut scratch = vec![c64::new(0.0, 0.0); n];
+    let mut amplitudes = vec![vec![c64::new(0.0, 0.0); nq]; outs.len()];
+    let mut buf = Vec::new();
+    for (si, loads) in per_speed.iter().enumerate() {
+        let omega = options.speeds_rpm[si] * rpm_to_rad;
+        amplitudes
+            .iter_mut()
+            .for_each(|a| a.iter_mut().for_each(|z| *z = c64::new(0.0, 0.0)));
+        for load in loads {
+            let qi = orders
+                .iter()
+                .position(|q| (q - load.order).abs() <= ORDER_TOLERANCE * load.order)
+                .unwrap_or(0);
+            let w = load.order * omega;
+            if w == 0.0 {
+                continue;
+            }
+            x.copy_from_slice(&load.torque);
+            ds.solve(w, &mut x, &mut scratch)?;
+            for (oi, o) in outs.iter().enumerate() {
+                let z = o.probe.read(&x, w);
+                amplitudes[oi][qi] = z;
+                values[oi][qi][si] = if matches!(o.probe, Probe::Power { .. }) {
+                    z.re
+                } else {
+                    z.norm()
+                };
+            }
+        }
+        for (oi, o) in outs.iter().enumerate() {
+            values[oi][nq][si] = if matches!(o.probe, Probe::Power { .. }) {
+                amplitudes[oi].iter().map(|z| z.re).sum()
+            } else {
+                synth.half_range(&amplitudes[oi], &mut buf)
+            };
+        }
+    }
+    let mut series = Vec::with_capacity(outs.len() * (nq + 1));
+    for (o, vals) in outs.iter().zip(values) {
+        for (qi, v) in vals.into_iter().enumerate() {
+            let order = if qi < nq {
+                OrderKey::Order(orders[qi])
+            } else {
+                OrderKey::Synthesis
+            };
+            series.push(Series {
+                quantity: o.quantity,
+                at: o.at.clone(),
+                order,
+                unit: o.unit,
+                values: v,
+            });
+        }
+    }
+    Ok(ForcedResponse {
+        reference: system.nodes[system.reference].name.clone(),
+        speeds_rpm: options.speeds_rpm.clone(),
+        orders,
+        series,
+    })
+}
+
+/// Speeds `start:stop:step` in rpm, both ends included.
+///
+/// # Errors
+/// A message saying what was expected.
+///
+/// ```
+/// assert_eq!(holzer::forced::parse_speeds("1100:1130:10").unwrap(), vec![1100.0, 1110.0, 1120.0, 1130.0]);
+/// ```
+pub fn parse_speeds(text: &str) -> Result<Vec<f64>, String> {
+    let parts: Vec<&str> = text.split(':').collect();
+    let num = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("'{}' is not a number of rpm in '{text}'", s.trim()))
+    };
+    let (start, stop, step) = match parts[..] {
+        [a] => {
+            let v = num(a)?;
+            (v, v, 1.0)
+        }
+        [a, b, c] => (num(a)?, num(b)?, num(c)?),
+        _ => {
+            return Err(format!(
+                "speeds '{text}': expected start:stop:step in rpm, e.g. 1100:2400:10"
+            ))
+        }
+    };
+    if !(start >= 0.0 && stop >= start && step > 0.0 && stop.is_finite()) {
+        return Err(format!(
+            "speeds '{text}': need 0 <= start <= stop and step > 0"
+        ));
+    }
+    let count = ((stop - start) / step + 1e-9).floor() as usize + 1;
+    if count > 1_000_000 {
+        return Err(format!(
+            "speeds '{text}' gives {count} speeds; at most 1000000"
+        ));
+    }
+    let mut v: Vec<f64> = (0..count)
+        .map(|i| ((start + i as f64 * step) * 1e9).round() / 1e9)
+        .collect();
+    if (v[count - 1] - stop).abs() > 1e-9 * stop.max(1.0) {
+        v.push(stop);
+    }
+    Ok(v)
+}

@@ -1,0 +1,404 @@
+//! Forced response against closed forms, an independent dense solve, a long time-domain integration, energy
+//! balance and Den Hartog's optimum absorber.
+
+use std::f64::consts::PI;
+
+use approx::assert_relative_eq;
+use faer::c64;
+use holzer::forced::{self, ForcedOptions, ForcedResponse, OrderKey, TorqueSources};
+use holzer::{Model, System};
+
+fn run(text: &str, speeds: Vec<f64>) -> (Model, System, ForcedResponse) {
+    let model = Model::from_toml(text, "test").unwrap_or_else(|e| panic!("{e}"));
+    let system = System::new(&model, None).unwrap();
+    let r = forced::forced_response(
+        &model,
+        &system,
+        &TorqueSources(&model.excitations),
+        &ForcedOptions {
+            speeds_rpm: speeds,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    (model, system, r)
+}
+
+fn values<'a>(r: &'a ForcedResponse, q: &str, at: &str, order: OrderKey) -> &'a [f64] {
+    &r.find(q, at, order)
+        .unwrap_or_else(|| panic!("no {q} at {at}"))
+        .values
+}
+
+const SDOF: &str = r#"
+[[inertia]]
+name = "mass"
+inertia = 0.5
+[[shaft]]
+name = "spring"
+between = ["ground", "mass"]
+stiffness = 2.0e4
+damping = 3.0
+[[excitation]]
+at = "mass"
+order = 1.0
+amplitude = 100.0
+"#;
+
+#[test]
+fn single_dof_closed_form() {
+    // X = T / (k - w^2 J + i w c); twist = X; torque = (k + i w c) X.
+    let speeds: Vec<f64> = (1..200).map(|i| i as f64 * 10.0).collect();
+    let (_, _, r) = run(SDOF, speeds.clone());
+    let angle = values(&r, "angle", "mass", OrderKey::Order(1.0));
+    let torque = values(&r, "torque", "spring", OrderKey::Order(1.0));
+    let synth = values(&r, "angle", "mass", OrderKey::Synthesis);
+    for (i, rpm) in speeds.iter().enumerate() {
+        let w = rpm * 2.0 * PI / 60.0;
+        let x = c64::new(100.0, 0.0) / c64::new(2.0e4 - w * w * 0.5, w * 3.0);
+        assert_relative_eq!(angle[i], x.norm(), max_relative = 1e-12);
+        assert_relative_eq!(
+            torque[i],
+            (x * c64::new(2.0e4, w * 3.0)).norm(),
+            max_relative = 1e-12
+        );
+        // One order: the half-range of the synthesis is the amplitude.
+        assert_relative_eq!(synth[i], x.norm(), max_relative = 1e-10);
+    }
+}
+
+#[test]
+fn loss_factor_and_modal_damping_closed_forms() {
+    // Hysteretic: k (1 + i eta).
+    let text = SDOF.replace("damping = 3.0", "loss_factor = 0.05");
+    let (_, _, r) = run(&text, vec![1500.0, 1909.86]);
+    for (i, rpm) in [1500.0f64, 1909.86].iter().enumerate() {
+        let w = rpm * 2.0 * PI / 60.0;
+        let x = 100.0 / c64::new(2.0e4 - w * w * 0.5, 2.0e4 * 0.05).norm();
+        assert_relative_eq!(
+            values(&r, "angle", "mass", OrderKey::Order(1.0))[i],
+            x,
+            max_relative = 1e-12
+        );
+    }
+    // Modal damping zeta on the one mode: c = 2 zeta w_n J, on top of nothing else.
+    let text = SDOF.replace("damping = 3.0", "") + "[damping]\nmodal_ratio = 0.02\n";
+    let (_, _, r) = run(&text, vec![1000.0, 1909.86, 2500.0]);
+    let wn = (2.0e4f64 / 0.5).sqrt();
+    for (i, rpm) in [1000.0f64, 1909.86, 2500.0].iter().enumerate() {
+        let w = rpm * 2.0 * PI / 60.0;
+        let x = 100.0 / c64::new(2.0e4 - w * w * 0.5, w * 2.0 * 0.02 * wn * 0.5).norm();
+        assert_relative_eq!(
+            values(&r, "angle", "mass", OrderKey::Order(1.0))[i],
+            x,
+            max_relative = 1e-10
+        );
+    }
+}
+
+#[test]
+fn two_mass_closed_form() {
+    // Free-free J1 -k,c- J2 with T on J1: D = [[k' - w^2 J1, -k'], [-k', k' - w^2 J2]], k' = k + i w c.
+    let text = r#"
+        [[inertia]]
+        name = "engine"
+        inertia = 0.001
+        [[inertia]]
+        name = "receiver"
+        inertia = 0.002
+        [[shaft]]
+        name = "coupling"
+        between = ["engine", "receiver"]
+        compliance = 4e-5
+        damping = 2.0
+        [[excitation]]
+        at = "engine"
+        order = 2.0
+        amplitude = 10.0
+        phase = 30.0
+    "#;
+    let speeds: Vec<f64> = (1..100).map(|i| i as f64 * 300.0).collect();
+    let (_, _, r) = run(text, speeds.clone());
+    for (i, rpm) in speeds.iter().enumerate() {
+        let w = 2.0 * rpm * 2.0 * PI / 60.0;
+        let kc = c64::new(2.5e4, w * 2.0);
+        let (a, b, d) = (kc - w * w * 0.001, -kc, kc - w * w * 0.002);
+        let t = c64::from_polar(10.0, 30f64.to_radians());
+        let det = a * d - b * b;
+        let (x1, x2) = (d * t / det, -b * t / det);
+        assert_relative_eq!(
+            values(&r, "angle", "engine", OrderKey::Order(2.0))[i],
+            x1.norm(),
+            max_relative = 1e-10
+        );
+        assert_relative_eq!(
+            values(&r, "angle", "receiver", OrderKey::Order(2.0))[i],
+            x2.norm(),
+            max_relative = 1e-10
+        );
+        assert_relative_eq!(
+            values(&r, "twist", "coupling", OrderKey::Order(2.0))[i],
+            (x1 - x2).norm(),
+            max_relative = 1e-10
+        );
+        // The coupling torque accelerates the receiver: |T_c| = w^2 J2 |x2|.
+        assert_relative_eq!(
+            values(&r, "torque", "coupling", OrderKey::Order(2.0))[i],
+            w * w * 0.002 * x2.norm(),
+            max_relative = 1e-9
+        );
+    }
+}
+
+#[test]
+fn tree_kernel_matches_dense_solve_with_damping_and_gears() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/geared-branch.toml"
+    );
+    let model = Model::from_toml(&std::fs::read_to_string(path).unwrap(), path).unwrap();
+    let system = System::new(&model, None).unwrap();
+    let ds = forced::kernel::DynamicStiffness::new(&system, 0.0).unwrap();
+    assert!(ds.is_tree());
+    let n = system.dofs();
+    for w in [10.0, 123.4, 777.0, 3000.0] {
+        let t: Vec<c64> = (0..n)
+            .map(|i| c64::new(1.0 + i as f64, -0.5 * i as f64))
+            .collect();
+        let mut x = t.clone();
+        let mut scratch = vec![c64::new(0.0, 0.0); n];
+        ds.solve(w, &mut x, &mut scratch).unwrap();
+        let y = forced::kernel::dense_reference(&system, w, &t);
+        let scale = y.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        for (a, b) in x.iter().zip(&y) {
+            assert!((a - b).norm() <= 1e-10 * scale, "{a} vs {b}");
+        }
+    }
+}
+
+/// Integrates J x'' + C x' + K x = T(t) with classical RK4 (an integrator independent of holzer's solvers).
+fn rk4_steady_extremes(
+    system: &System,
+    torque: impl Fn(f64) -> Vec<f64>,
+    period: f64,
+    periods: usize,
+    probe: impl Fn(&[f64]) -> f64,
+) -> (f64, f64) {
+    let n = system.dofs();
+    let k = system.stiffness_matrix();
+    let c = system.damping_matrix();
+    let j = system.inertia.clone();
+    let steps_per_period = 4000;
+    let h = period / steps_per_period as f64;
+    let accel = |t: f64, x: &[f64], v: &[f64]| -> Vec<f64> {
+        let f = torque(t);
+        (0..n)
+            .map(|i| {
+                (f[i]
+                    - (0..n)
+                        .map(|m| k[(i, m)] * x[m] + c[(i, m)] * v[m])
+                        .sum::<f64>())
+                    / j[i]
+            })
+            .collect()
+    };
+    let (mut x, mut v) = (vec![0.0; n], vec![0.0; n]);
+    let (mut lo, mut hi) = (f64::MAX, f64::MIN);
+    let mut t = 0.0;
+    for step in 0..periods * steps_per_period {
+        let a1 = accel(t, &x, &v);
+        let (x2, v2): (Vec<f64>, Vec<f64>) = (0..n)
+            .map(|i| (x[i] + 0.5 * h * v[i], v[i] + 0.5 * h * a1[i]))
+            .unzip();
+        let a2 = accel(t + 0.5 * h, &x2, &v2);
+        let (x3, v3): (Vec<f64>, Vec<f64>) = (0..n)
+            .map(|i| (x[i] + 0.5 * h * v2[i], v[i] + 0.5 * h * a2[i]))
+            .unzip();
+        let a3 = accel(t + 0.5 * h, &x3, &v3);
+        let (x4, v4): (Vec<f64>, Vec<f64>) =
+            (0..n).map(|i| (x[i] + h * v3[i], v[i] + h * a3[i])).unzip();
+        let a4 = accel(t + h, &x4, &v4);
+        for i in 0..n {
+            x[i] += h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+            v[i] += h / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
+        }
+        t += h;
+        if step >= (periods - 1) * steps_per_period {
+            let p = probe(&x);
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+    }
+    (lo, hi)
+}
+
+#[test]
+fn steady_state_equals_a_long_time_integration() {
+    // Three grounded inertias, damped, two orders at once (0.5 and 1.5 per revolution): after the transient
+    // has decayed (decay time ~ 2 J / c = 0.1 s; we run 60 cycles of 0.2 s), the last cycle of the time
+    // integration has the half-range of the frequency-domain synthesis. RK4 with 4000 steps per cycle is
+    // accurate to ~1e-9; the tolerance 1e-5 covers the leftover transient (e^-120).
+    let text = r#"
+        [[inertia]]
+        name = "a"
+        inertia = 0.02
+        [[inertia]]
+        name = "b"
+        inertia = 0.05
+        [[inertia]]
+        name = "c"
+        inertia = 0.03
+        [[shaft]]
+        between = ["ground", "a"]
+        stiffness = 800.0
+        damping = 0.4
+        [[shaft]]
+        name = "ab"
+        between = ["a", "b"]
+        stiffness = 1500.0
+        damping = 0.6
+        [[shaft]]
+        between = ["b", "c"]
+        stiffness = 900.0
+        damping = 0.9
+        [[excitation]]
+        at = "a"
+        order = 0.5
+        amplitude = 3.0
+        [[excitation]]
+        at = "c"
+        order = 1.5
+        amplitude = 2.0
+        phase = 40.0
+    "#;
+    let rpm = 600.0;
+    let (_, system, r) = run(text, vec![rpm]);
+    let omega = rpm * 2.0 * PI / 60.0;
+    let cycle = 2.0 * 2.0 * PI / omega; // two revolutions: orders 0.5 and 1.5 repeat
+    let torque = |t: f64| {
+        vec![
+            3.0 * (0.5 * omega * t).cos(),
+            0.0,
+            2.0 * (1.5 * omega * t + 40f64.to_radians()).cos(),
+        ]
+    };
+    let (lo, hi) = rk4_steady_extremes(&system, torque, cycle, 60, |x| x[0] - x[1]);
+    let synth = values(&r, "twist", "ab", OrderKey::Synthesis)[0];
+    assert_relative_eq!(synth, 0.5 * (hi - lo), max_relative = 1e-5);
+    // Per order: the last cycle's Fourier content is the single amplitude; checked through the synthesis of
+    // each order alone on the angle of c.
+    let (lo, hi) = rk4_steady_extremes(&system, torque, cycle, 60, |x| x[2]);
+    assert_relative_eq!(
+        values(&r, "angle", "c", OrderKey::Synthesis)[0],
+        0.5 * (hi - lo),
+        max_relative = 1e-5
+    );
+}
+
+#[test]
+fn dissipated_power_equals_input_power() {
+    // Energy balance: mean input power of the excitation, (1/2) Re(conj(T) i w X), equals the power the
+    // damper dissipates, when the damper is the only damping.
+    let text = r#"
+        [[inertia]]
+        name = "hub"
+        inertia = 0.2
+        [[shaft]]
+        between = ["ground", "hub"]
+        stiffness = 5.0e4
+        [[damper]]
+        name = "viscous"
+        type = "viscous"
+        at = "hub"
+        ring_inertia = 0.05
+        damping = 4.0
+        [[excitation]]
+        at = "hub"
+        order = 1.0
+        amplitude = 50.0
+    "#;
+    let speeds: Vec<f64> = (1..60).map(|i| i as f64 * 50.0).collect();
+    let model = Model::from_toml(text, "t").unwrap();
+    let system = System::new(&model, None).unwrap();
+    let r = forced::forced_response(
+        &model,
+        &system,
+        &TorqueSources(&model.excitations),
+        &ForcedOptions {
+            speeds_rpm: speeds.clone(),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let ds = forced::kernel::DynamicStiffness::new(&system, 0.0).unwrap();
+    let hub = system.nodes[0].dof;
+    for (i, rpm) in speeds.iter().enumerate() {
+        let w = rpm * 2.0 * PI / 60.0;
+        let mut x = vec![c64::new(0.0, 0.0); system.dofs()];
+        x[hub] = c64::new(50.0, 0.0);
+        let mut s = x.clone();
+        ds.solve(w, &mut x, &mut s).unwrap();
+        let input = 0.5 * (c64::new(50.0, 0.0).conj() * c64::new(0.0, w) * x[hub]).re;
+        let p = values(&r, "damper_power", "viscous", OrderKey::Synthesis)[i];
+        assert_relative_eq!(p, input, max_relative = 1e-10);
+        assert_relative_eq!(
+            values(&r, "damper_power", "viscous", OrderKey::Order(1.0))[i],
+            p,
+            max_relative = 1e-12
+        );
+    }
+}
+
+#[test]
+fn den_hartog_optimum_absorber() {
+    // Main system M, k (undamped); absorber m = mu M tuned to f = 1/(1 + mu) with
+    // zeta = c / (2 m w_n), zeta^2 = 3 mu / (8 (1 + mu)^3). Den Hartog: peak |X| k / T = sqrt(1 + 2/mu).
+    // His damping optimum is itself approximate (the two fixed points are made maxima on average), so the
+    // computed peak lies within 2 % of it; a mistuned absorber is clearly worse.
+    let (big_m, k, mu): (f64, f64, f64) = (1.0, 1.0e4, 0.1);
+    let m = mu * big_m;
+    let wn = (k / big_m).sqrt();
+    let f = 1.0 / (1.0 + mu);
+    let ka = m * (f * wn).powi(2);
+    let zeta = (3.0 * mu / (8.0 * (1.0 + mu).powi(3))).sqrt();
+    let c = 2.0 * m * wn * zeta;
+    let peak = |ka: f64, c: f64| {
+        let text = format!(
+            r#"
+            [[inertia]]
+            name = "main"
+            inertia = {big_m}
+            [[shaft]]
+            between = ["ground", "main"]
+            stiffness = {k}
+            [[damper]]
+            name = "absorber"
+            type = "tuned"
+            at = "main"
+            ring_inertia = {m}
+            stiffness = {ka}
+            damping = {c}
+            [[excitation]]
+            at = "main"
+            order = 1.0
+            amplitude = 1.0
+        "#
+        );
+        // Sweep 0.6 .. 1.4 w_n finely (the peaks are broad with optimum damping).
+        let speeds: Vec<f64> = (0..4001)
+            .map(|i| (0.6 + 0.8 * i as f64 / 4000.0) * wn * 60.0 / (2.0 * PI))
+            .collect();
+        let (_, _, r) = run(&text, speeds);
+        values(&r, "angle", "main", OrderKey::Order(1.0))
+            .iter()
+            .fold(0.0_f64, |a, &b| a.max(b))
+            * k
+    };
+    let best = peak(ka, c);
+    let want = (1.0 + 2.0 / mu).sqrt();
+    assert!(
+        (best - want).abs() / want < 0.02,
+        "peak {best} vs Den Hartog {want}"
+    );
+    assert!(peak(ka * 1.3, c) > 1.2 * best);
+}

@@ -24,6 +24,8 @@ enum Command {
     Modes(ModesArgs),
     /// Campbell diagram and critical speeds.
     Campbell(CampbellArgs),
+    /// Steady-state forced response over a speed range: per order and synthesised.
+    Forced(commands::forced::ForcedArgs),
     /// Validate a model file and print the assembled system.
     Check(CheckArgs),
 }
@@ -138,6 +140,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Modes(a) => commands::modes::run(&a),
         Command::Campbell(a) => commands::campbell::run(&a),
+        Command::Forced(a) => commands::forced::run(&a),
         Command::Check(a) => commands::check::run(&a),
     };
     match result {

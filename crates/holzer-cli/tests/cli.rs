@@ -311,3 +311,85 @@ fn check_and_table_outputs() {
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("frequency [Hz]"));
 }
+
+#[test]
+fn forced_json_and_csv_contract() {
+    let v = json(&[
+        "forced",
+        "examples/geared-branch.toml",
+        "--speed",
+        "200:400:100",
+        "--format",
+        "json",
+        "--twist",
+        "engine:flywheel",
+    ]);
+    let speeds = v["speeds_rpm"].as_array().unwrap();
+    assert_eq!(speeds.len(), 3);
+    assert_eq!(speeds[0], 200.0);
+    let series = v["series"].as_array().unwrap();
+    for s in series {
+        assert_eq!(s["values"].as_array().unwrap().len(), 3);
+        for key in ["quantity", "at", "order", "unit", "values"] {
+            assert!(s.get(key).is_some(), "missing {key}");
+        }
+        assert!(s["order"].is_number() || s["order"] == "synthesis");
+        assert!(s["values"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|x| x.as_f64().unwrap().is_finite()));
+    }
+    let has = |q: &str, at: &str| {
+        series
+            .iter()
+            .any(|s| s["quantity"] == q && s["at"] == at && s["order"] == "synthesis")
+    };
+    assert!(has("angle", "propeller"));
+    assert!(has("twist", "coupling"));
+    assert!(has("torque", "coupling"));
+    assert!(has("stress", "propeller_shaft/1"));
+    assert!(has("twist", "engine-flywheel"));
+    let out = holzer(&[
+        "forced",
+        "examples/geared-branch.toml",
+        "--speed",
+        "200:400:100",
+        "--format",
+        "csv",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.starts_with("quantity,at,order,unit,speed_rpm,value\n"));
+    // Bad speeds and twists are input errors.
+    assert_eq!(
+        holzer(&[
+            "forced",
+            "examples/geared-branch.toml",
+            "--speed",
+            "400:200:10"
+        ])
+        .status
+        .code(),
+        Some(2)
+    );
+    assert_eq!(
+        holzer(&[
+            "forced",
+            "examples/geared-branch.toml",
+            "--speed",
+            "200:400:10",
+            "--twist",
+            "engine:propeller"
+        ])
+        .status
+        .code(),
+        Some(2)
+    );
+    assert_eq!(
+        holzer(&["forced", "examples/two-mass.toml", "--speed", "200:400:10"])
+            .status
+            .code(),
+        Some(2)
+    );
+}

@@ -2,4 +2,5 @@
 
 pub mod campbell;
 pub mod check;
+pub mod forced;
 pub mod modes;

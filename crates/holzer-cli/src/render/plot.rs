@@ -303,3 +303,134 @@ where
     root.present()?;
     Ok(())
 }
+
+/// Draws one quantity at one place against speed: the synthesis (half-range) and the significant orders
+/// (at least 5 % of the synthesis' peak; at most 8, the largest).
+pub fn order_response(
+    model: &Model,
+    r: &holzer::forced::ForcedResponse,
+    quantity: &str,
+    at: &str,
+    path: &Path,
+    kind: PlotKind,
+) -> Result<(), Failure> {
+    let title = model
+        .title
+        .clone()
+        .unwrap_or_else(|| "Forced response".into());
+    render(
+        path,
+        kind,
+        |root| order_chart(&root, &title, r, quantity, at),
+        |root| order_chart(&root, &title, r, quantity, at),
+    )
+}
+
+fn order_chart<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    r: &holzer::forced::ForcedResponse,
+    quantity: &str,
+    at: &str,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    use holzer::forced::OrderKey;
+    root.fill(&WHITE)?;
+    let synth = r
+        .find(quantity, at, OrderKey::Synthesis)
+        .ok_or("no such series")?;
+    // Stress in MPa reads better than Pa.
+    let (scale, unit) = if synth.unit == "Pa" {
+        (1e-6, "MPa")
+    } else {
+        (1.0, synth.unit)
+    };
+    let top = synth.values.iter().fold(0.0_f64, |a, &b| a.max(b)) * scale;
+    let mut orders: Vec<(&holzer::forced::Series, f64)> = r
+        .series
+        .iter()
+        .filter(|s| s.quantity == quantity && s.at == at && s.order != OrderKey::Synthesis)
+        .map(|s| (s, s.values.iter().fold(0.0_f64, |a, &b| a.max(b)) * scale))
+        .filter(|(_, m)| *m >= 0.05 * top)
+        .collect();
+    orders.sort_by(|a, b| b.1.total_cmp(&a.1));
+    orders.truncate(8);
+    let (x0, x1) = (
+        r.speeds_rpm[0],
+        *r.speeds_rpm.last().unwrap_or(&r.speeds_rpm[0]),
+    );
+    let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
+    let ymax = if top > 0.0 { top * 1.1 } else { 1.0 };
+    let what = if quantity == "damper_power" {
+        "mean power"
+    } else {
+        "amplitude (synthesis: half range)"
+    };
+    let mut chart = ChartBuilder::on(root)
+        .caption(format!("{quantity} at '{at}': {title}"), (FONT, 24))
+        .margin(16)
+        .x_label_area_size(55)
+        .y_label_area_size(95)
+        .build_cartesian_2d(x0..x1, 0f64..ymax)?;
+    chart
+        .configure_mesh()
+        .x_desc(format!("speed of '{}', rpm", r.reference))
+        .y_desc(format!("{quantity} {what}, {unit}"))
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| axis_number(*y, ymax))
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .light_line_style(BLACK.mix(0.05))
+        .draw()?;
+    let pts = |s: &holzer::forced::Series| -> Vec<(f64, f64)> {
+        r.speeds_rpm
+            .iter()
+            .zip(&s.values)
+            .map(|(&n, &v)| (n, v * scale))
+            .collect()
+    };
+    chart
+        .draw_series(LineSeries::new(pts(synth), BLACK.stroke_width(3)))?
+        .label(if quantity == "damper_power" {
+            "total"
+        } else {
+            "synthesis"
+        })
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
+    for (k, (s, _)) in orders.iter().enumerate() {
+        let colour = COLOURS[k % COLOURS.len()];
+        let label = match s.order {
+            OrderKey::Order(q) => format!("order {}", crate::render::table::order_label(q)),
+            OrderKey::Synthesis => String::new(),
+        };
+        chart
+            .draw_series(LineSeries::new(pts(s), colour.stroke_width(2)))?
+            .label(label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK.mix(0.5))
+        .label_font((FONT, 15))
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Axis numbers: plain decimals for everyday magnitudes, powers of ten beyond.
+fn axis_number(y: f64, top: f64) -> String {
+    if y == 0.0 {
+        return "0".into();
+    }
+    if !(1e-2..1e5).contains(&top) {
+        return format!("{y:.2e}");
+    }
+    let decimals = (2 - top.log10().floor() as i32).max(0) as usize;
+    format!("{y:.decimals$}")
+}

@@ -68,3 +68,10 @@ pub fn sig(x: f64, digits: usize) -> String {
     let decimals = (digits as i32 - 1 - mag).max(0) as usize;
     format!("{x:.decimals$}")
 }
+
+/// An order for people: at most 6 decimals, trailing zeros removed (8/7 reads 1.142857).
+pub fn order_label(q: f64) -> String {
+    let s = format!("{q:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
+}

@@ -1,0 +1,240 @@
+//! `holzer forced MODEL --speed 1100:2400:10`: steady-state forced response over the speed range.
+
+use clap::Args;
+use holzer::forced::{self, ForcedOptions, ForcedResponse, OrderKey, Series};
+
+use crate::render::table::{sig, Table};
+use crate::{load, render, Failure, Format, ModelArgs};
+
+/// Options of `holzer forced`.
+#[derive(Args)]
+pub struct ForcedArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Speeds of the reference node, start:stop:step in rpm, both ends included (default: [analysis]
+    /// speed_range in 200 steps).
+    #[arg(long, value_name = "START:STOP:STEP")]
+    pub speed: Option<String>,
+    /// Keep only these orders: start:stop:step or a comma list.
+    #[arg(long, value_name = "ORDERS")]
+    pub orders: Option<String>,
+    /// Also report the twist between two nodes, e.g. --twist pulley:flywheel (repeatable).
+    #[arg(long, value_name = "A:B")]
+    pub twist: Vec<String>,
+    /// Draw the order response (each significant order and the synthesis) against speed (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<std::path::PathBuf>,
+    /// Quantity to plot: angle, twist, torque, stress or damper_power (default: the first --twist or
+    /// [analysis] twists pair, else the torque with the largest synthesis).
+    #[arg(long, value_name = "QUANTITY")]
+    pub plot_quantity: Option<String>,
+    /// Place to plot (node, shaft, damper or a twist pair `a-b`).
+    #[arg(long, value_name = "PLACE")]
+    pub plot_at: Option<String>,
+}
+
+const RPM: f64 = 60.0 / (2.0 * std::f64::consts::PI);
+
+/// Runs the command.
+pub fn run(a: &ForcedArgs) -> Result<(), Failure> {
+    let (model, system) = load::model_and_system(&a.model)?;
+    let kind = a
+        .plot
+        .as_deref()
+        .map(render::output::plot_kind)
+        .transpose()?;
+    let speeds = match &a.speed {
+        Some(text) => forced::parse_speeds(text)
+            .map_err(|e| Failure::Input(format!("error: --speed: {e}")))?,
+        None => match model.analysis.speed_range {
+            Some((lo, hi)) => {
+                let (lo, hi) = (
+                    (lo * RPM * 1e6).round() / 1e6,
+                    (hi * RPM * 1e6).round() / 1e6,
+                );
+                (0..=200)
+                    .map(|i| lo + (hi - lo) * i as f64 / 200.0)
+                    .collect()
+            }
+            None => {
+                return Err(Failure::Input(
+                    "error: give --speed START:STOP:STEP (rpm) or [analysis] speed_range".into(),
+                ))
+            }
+        },
+    };
+    let orders = a
+        .orders
+        .as_deref()
+        .map(holzer::campbell::parse_orders)
+        .transpose()
+        .map_err(|e| Failure::Input(format!("error: --orders: {e}")))?;
+    let mut twists = Vec::new();
+    for t in &a.twist {
+        let Some((p, q)) = t.split_once(':') else {
+            return Err(Failure::Input(format!(
+                "error: --twist '{t}': expected two node names as A:B"
+            )));
+        };
+        twists.push((p.trim().to_string(), q.trim().to_string()));
+    }
+    if model.excitations.is_empty() {
+        return Err(Failure::Input(format!(
+            "error: {}: nothing excites the model; add [[excitation]] entries (see docs/model-format.md)",
+            a.model.model.display()
+        )));
+    }
+    let options = ForcedOptions {
+        speeds_rpm: speeds,
+        orders,
+        twists: twists.clone(),
+    };
+    let response = forced::forced_response(
+        &model,
+        &system,
+        &forced::TorqueSources(&model.excitations),
+        &options,
+    )?;
+    match a.model.format {
+        Format::Table => {
+            print!("{}", super::modes::header(&model, &system, &a.model.model));
+            print!("{}", summary(&response));
+        }
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string(&response).map_err(|e| Failure::Run(e.to_string()))?
+        ),
+        Format::Csv => print!("{}", csv(&response)),
+    }
+    if let (Some(path), Some(kind)) = (&a.plot, kind) {
+        let (quantity, at) = plot_choice(a, &model, &twists, &response)?;
+        render::plot::order_response(&model, &response, &quantity, &at, path, kind)?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// Largest value of a series and the speed where it occurs.
+fn peak(r: &ForcedResponse, s: &Series) -> (f64, f64) {
+    let mut best = (0.0, r.speeds_rpm.first().copied().unwrap_or(0.0));
+    for (v, n) in s.values.iter().zip(&r.speeds_rpm) {
+        if *v > best.0 {
+            best = (*v, *n);
+        }
+    }
+    best
+}
+
+fn summary(r: &ForcedResponse) -> String {
+    let mut out = format!(
+        "\nForced response at {} speeds, {}..{} rpm of '{}', {} orders; synthesis as half-range (max - min)/2, peak-to-peak = 2 x half-range\n\n",
+        r.speeds_rpm.len(),
+        r.speeds_rpm.first().copied().unwrap_or(0.0),
+        r.speeds_rpm.last().copied().unwrap_or(0.0),
+        r.reference,
+        r.orders.len()
+    );
+    let mut t = Table::new([
+        "place",
+        "quantity",
+        "largest synthesis",
+        "unit",
+        "at [rpm]",
+        "dominant order",
+    ]);
+    for s in r
+        .series
+        .iter()
+        .filter(|s| s.order == OrderKey::Synthesis && s.quantity != "angle")
+    {
+        let (v, n) = peak(r, s);
+        // The order with the largest amplitude at that speed.
+        let i = r.speeds_rpm.iter().position(|x| *x == n).unwrap_or(0);
+        let dominant = r
+            .series
+            .iter()
+            .filter(|o| o.quantity == s.quantity && o.at == s.at && o.order != OrderKey::Synthesis)
+            .max_by(|a, b| a.values[i].total_cmp(&b.values[i]))
+            .map(|o| match o.order {
+                OrderKey::Order(q) => crate::render::table::order_label(q),
+                OrderKey::Synthesis => String::new(),
+            })
+            .unwrap_or_default();
+        let (v, unit) = if s.unit == "Pa" {
+            (v / 1e6, "MPa")
+        } else {
+            (v, s.unit)
+        };
+        t.row([
+            s.at.clone(),
+            s.quantity.to_string(),
+            sig(v, 5),
+            unit.to_string(),
+            format!("{n}"),
+            dominant,
+        ]);
+    }
+    out.push_str(&t.render());
+    out
+}
+
+fn csv(r: &ForcedResponse) -> String {
+    let mut out = String::from("quantity,at,order,unit,speed_rpm,value\n");
+    for s in &r.series {
+        let order = match s.order {
+            OrderKey::Order(q) => q.to_string(),
+            OrderKey::Synthesis => "synthesis".into(),
+        };
+        let at = super::modes::csv_field(&s.at);
+        for (v, n) in s.values.iter().zip(&r.speeds_rpm) {
+            out.push_str(&format!("{},{at},{order},{},{n},{v}\n", s.quantity, s.unit));
+        }
+    }
+    out
+}
+
+fn plot_choice(
+    a: &ForcedArgs,
+    model: &holzer::Model,
+    twists: &[(String, String)],
+    r: &ForcedResponse,
+) -> Result<(String, String), Failure> {
+    let pair = twists
+        .first()
+        .or(model.analysis.twists.first())
+        .map(|(p, q)| format!("{p}-{q}"));
+    let (quantity, at) = match (&a.plot_quantity, &a.plot_at, pair) {
+        (Some(q), Some(at), _) => (q.clone(), at.clone()),
+        (None, Some(at), _) => {
+            let q = ["twist", "torque", "angle", "damper_power", "stress"]
+                .into_iter()
+                .find(|q| r.find(q, at, OrderKey::Synthesis).is_some())
+                .unwrap_or("angle");
+            (q.to_string(), at.clone())
+        }
+        (q, None, Some(pair)) if q.as_deref().is_none_or(|q| q == "twist") => {
+            ("twist".into(), pair)
+        }
+        (q, None, _) => {
+            let quantity = q.clone().unwrap_or_else(|| "torque".into());
+            let best = r
+                .series
+                .iter()
+                .filter(|s| s.quantity == quantity && s.order == OrderKey::Synthesis)
+                .max_by(|x, y| peak(r, x).0.total_cmp(&peak(r, y).0))
+                .map(|s| s.at.clone())
+                .ok_or_else(|| {
+                    Failure::Input(format!(
+                        "error: --plot-quantity '{quantity}': no such quantity in the results"
+                    ))
+                })?;
+            (quantity, best)
+        }
+    };
+    if r.find(&quantity, &at, OrderKey::Synthesis).is_none() {
+        return Err(Failure::Input(format!(
+            "error: nothing to plot: no '{quantity}' at '{at}'"
+        )));
+    }
+    Ok((quantity, at))
+}

@@ -42,8 +42,10 @@ pub struct DynamicStiffness {
 struct Tree {
     order: Vec<usize>,
     parent: Vec<usize>,
-    /// Indices of the edges from each DOF to its parent (parallel elements are summed).
-    to_parent: Vec<Vec<usize>>,
+    /// Sum over the elements from each DOF to its parent (parallel elements add): k, k eta, c.
+    to_parent: Vec<(f64, f64, f64)>,
+    /// Diagonal sums over all elements at each DOF: k, k eta, c (absolute dampers included).
+    diag: Vec<(f64, f64, f64)>,
 }
 
 impl DynamicStiffness {
@@ -81,11 +83,24 @@ impl DynamicStiffness {
         } else {
             None
         };
-        let tree = if c_modal.is_none() {
+        let mut tree = if c_modal.is_none() {
             build_tree(n, &edges)
         } else {
             None
         };
+        if let Some(t) = &mut tree {
+            t.diag = (0..n).map(|i| (0.0, 0.0, system.damping[i])).collect();
+            for e in &edges {
+                for end in [e.a, e.b] {
+                    if end != GROUND {
+                        let d = &mut t.diag[end];
+                        d.0 += e.k;
+                        d.1 += e.k * e.eta;
+                        d.2 += e.c;
+                    }
+                }
+            }
+        }
         Ok(DynamicStiffness {
             n,
             j: system.inertia.clone(),
@@ -151,17 +166,18 @@ impl DynamicStiffness {
     }
 
     fn solve_tree(&self, tree: &Tree, w: f64, t: &mut [c64], d: &mut [c64]) -> Result<(), Error> {
-        self.diagonal(w, d);
+        let w2 = w * w;
+        for (i, &(k, ke, c)) in tree.diag.iter().enumerate() {
+            d[i] = c64::new(k - w2 * self.j[i], ke + w * c);
+        }
         // Forward elimination: fold each DOF into its parent.
         for &i in &tree.order {
             let up = tree.parent[i];
             if up == GROUND {
                 continue;
             }
-            let off: c64 = -tree.to_parent[i]
-                .iter()
-                .map(|&e| self.element(&self.edges[e], w))
-                .sum::<c64>();
+            let (k, ke, c) = tree.to_parent[i];
+            let off = c64::new(-k, -(ke + w * c));
             let l = off / d[i];
             d[up] -= l * off;
             let ti = t[i];
@@ -173,11 +189,8 @@ impl DynamicStiffness {
             let coupling = if up == GROUND {
                 c64::new(0.0, 0.0)
             } else {
-                -tree.to_parent[i]
-                    .iter()
-                    .map(|&e| self.element(&self.edges[e], w))
-                    .sum::<c64>()
-                    * t[up]
+                let (k, ke, c) = tree.to_parent[i];
+                c64::new(-k, -(ke + w * c)) * t[up]
             };
             t[i] = (t[i] - coupling) / d[i];
         }
@@ -225,7 +238,7 @@ fn build_tree(n: usize, edges: &[Edge]) -> Option<Tree> {
         }
     }
     let mut parent = vec![GROUND; n];
-    let mut to_parent = vec![Vec::new(); n];
+    let mut to_parent = vec![(0.0, 0.0, 0.0); n];
     let mut seen = vec![false; n];
     let mut bfs = Vec::with_capacity(n);
     let mut tree_edges = 0;
@@ -252,7 +265,11 @@ fn build_tree(n: usize, edges: &[Edge]) -> Option<Tree> {
                     bfs.push(v);
                 }
                 if parent[v] == u {
-                    to_parent[v].push(k);
+                    let e = &edges[k];
+                    let p: &mut (f64, f64, f64) = &mut to_parent[v];
+                    p.0 += e.k;
+                    p.1 += e.k * e.eta;
+                    p.2 += e.c;
                 }
             }
         }
@@ -260,13 +277,14 @@ fn build_tree(n: usize, edges: &[Edge]) -> Option<Tree> {
     if tree_edges != pairs.len() {
         return None;
     }
-    // Parallel elements between the same pair were all recorded on the child; drop duplicates recorded
-    // from the other direction (none: only u -> v with parent[v] == u is recorded).
+    // Parallel elements between the same pair are summed on the child (only u -> v with parent[v] == u is
+    // recorded, so nothing is counted twice).
     bfs.reverse();
     Some(Tree {
         order: bfs,
         parent,
         to_parent,
+        diag: Vec::new(),
     })
 }
 

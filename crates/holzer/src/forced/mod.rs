@@ -434,7 +434,7 @@ pub fn forced_response(
     let mut x = vec![c64::new(0.0, 0.0); n];
     let mut scratch = vec![c64::new(0.0, 0.0); n];
     let mut amplitudes = vec![vec![c64::new(0.0, 0.0); nq]; outs.len()];
-    let mut buf = Vec::new();
+    let mut buf = synth.scratch();
     for (si, loads) in per_speed.iter().enumerate() {
         let omega = options.speeds_rpm[si] * rpm_to_rad;
         amplitudes

@@ -3,28 +3,47 @@
 //! A quantity with complex amplitudes z_q at orders q (per revolution of the reference) is
 //! x(phi) = sum_q Re(z_q exp(i q phi)). Over a window of R revolutions, with R the smallest whole number that
 //! makes every q R whole (R = 2 for the half orders of a four-stroke engine), x is periodic; it is sampled at
-//! P points (at least 16 per period of the highest harmonic, so the sampled extremes are the right ones),
+//! P points (8 per period of the highest harmonic, so that the sampled extremes lie in the right lobes),
 //! then each extreme is refined by Newton steps on the exact trigonometric sum: the half-range is exact to
 //! rounding, not to the sampling.
 
+use std::sync::Arc;
+
 use faer::c64;
+use realfft::{ComplexToReal, RealFftPlanner};
 
 /// Largest window tried, in revolutions of the reference; orders that do not fit any smaller window are
 /// treated over this one (documented approximation for incommensurate geared orders).
 const MAX_REVOLUTIONS: usize = 16;
-/// Samples per period of the highest harmonic.
-const SAMPLES_PER_PERIOD: usize = 16;
+/// Samples per period of the highest harmonic (at least; the count is rounded up to a power of two).
+const SAMPLES_PER_PERIOD: usize = 8;
+/// Newton steps on each extreme.
+const NEWTON_STEPS: usize = 2;
 
-/// A precomputed table of exp(i h_q phi_p) for a set of orders: built once, used for every quantity and
-/// speed (like an FFT plan).
-#[derive(Clone, Debug)]
+/// Sampling plan for a set of orders, built once and used for every quantity and speed (like an FFT
+/// plan): harmonic index of each order in the window, and the inverse real FFT that samples the cycle.
+#[derive(Clone)]
 pub struct Synthesizer {
-    /// Harmonic index of each order in the window.
     harmonics: Vec<usize>,
-    points: usize,
-    /// cos and sin tables, harmonics x points.
-    cos: Vec<f64>,
-    sin: Vec<f64>,
+    top: usize,
+    fft: Arc<dyn ComplexToReal<f64>>,
+}
+
+impl std::fmt::Debug for Synthesizer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Synthesizer")
+            .field("harmonics", &self.harmonics)
+            .field("points", &self.fft.len())
+            .finish()
+    }
+}
+
+/// Work buffers of a [`Synthesizer`], one per thread.
+pub struct SynthesisScratch {
+    spectrum: Vec<c64>,
+    signal: Vec<f64>,
+    fft: Vec<c64>,
+    powers: Vec<c64>,
 }
 
 impl Synthesizer {
@@ -42,21 +61,22 @@ impl Synthesizer {
             .map(|q| (q * revolutions as f64).round().max(0.0) as usize)
             .collect();
         let top = harmonics.iter().copied().max().unwrap_or(1).max(1);
-        let points = (SAMPLES_PER_PERIOD * top).max(64);
-        let mut cos = Vec::with_capacity(harmonics.len() * points);
-        let mut sin = Vec::with_capacity(harmonics.len() * points);
-        for &h in &harmonics {
-            for p in 0..points {
-                let phi = 2.0 * std::f64::consts::PI * ((h * p) % points) as f64 / points as f64;
-                cos.push(phi.cos());
-                sin.push(phi.sin());
-            }
-        }
+        let points = (SAMPLES_PER_PERIOD * top).max(64).next_power_of_two();
+        let fft = RealFftPlanner::<f64>::new().plan_fft_inverse(points);
         Synthesizer {
             harmonics,
-            points,
-            cos,
-            sin,
+            top,
+            fft,
+        }
+    }
+
+    /// Fresh work buffers.
+    pub fn scratch(&self) -> SynthesisScratch {
+        SynthesisScratch {
+            spectrum: self.fft.make_input_vec(),
+            signal: self.fft.make_output_vec(),
+            fft: self.fft.make_scratch_vec(),
+            powers: vec![c64::new(1.0, 0.0); self.top + 1],
         }
     }
 
@@ -71,42 +91,41 @@ impl Synthesizer {
     }
 
     /// (max - min) / 2 of the synthesised signal over the window; `z[q]` aligned with the orders.
-    /// `buf` is scratch of any length (resized).
-    pub fn half_range(&self, z: &[c64], buf: &mut Vec<f64>) -> f64 {
-        let p = self.points;
-        buf.clear();
-        buf.resize(p, 0.0);
-        for (q, zq) in z.iter().enumerate() {
-            if zq.re == 0.0 && zq.im == 0.0 {
-                continue;
-            }
-            let (c, s) = (&self.cos[q * p..(q + 1) * p], &self.sin[q * p..(q + 1) * p]);
-            for i in 0..p {
-                buf[i] += zq.re * c[i] - zq.im * s[i];
+    pub fn half_range(&self, z: &[c64], w: &mut SynthesisScratch) -> f64 {
+        w.spectrum.iter_mut().for_each(|x| *x = c64::new(0.0, 0.0));
+        // Re(z e^{i h phi}) = (z/2) e^{i h phi} + conj: bin h of the Hermitian spectrum holds z/2.
+        for (zq, &h) in z.iter().zip(&self.harmonics) {
+            if h > 0 {
+                w.spectrum[h] += zq * 0.5;
             }
         }
+        // Bins 0 and N/2 are real by construction (no order has h = 0 or N/2), so this cannot fail.
+        let _ = self
+            .fft
+            .process_with_scratch(&mut w.spectrum, &mut w.signal, &mut w.fft);
+        let p = w.signal.len();
         let (mut imax, mut imin) = (0, 0);
         for i in 1..p {
-            if buf[i] > buf[imax] {
+            if w.signal[i] > w.signal[imax] {
                 imax = i;
             }
-            if buf[i] < buf[imin] {
+            if w.signal[i] < w.signal[imin] {
                 imin = i;
             }
         }
         let step = 2.0 * std::f64::consts::PI / p as f64;
-        0.5 * (self.refine(z, imax as f64 * step, buf[imax], true)
-            - self.refine(z, imin as f64 * step, buf[imin], false))
+        let (xmax, xmin) = (w.signal[imax], w.signal[imin]);
+        let hi = self.refine(z, imax as f64 * step, xmax, true, &mut w.powers);
+        let lo = self.refine(z, imin as f64 * step, xmin, false, &mut w.powers);
+        0.5 * (hi - lo)
     }
 
     /// The exact extreme near a sampled one: Newton steps on x'(phi) = 0 with the exact trigonometric sum
-    /// (e^{i h phi} by powers of e^{i phi}); keeps the sample if a step does not improve it.
-    fn refine(&self, z: &[c64], phi0: f64, x0: f64, maximum: bool) -> f64 {
-        let top = self.harmonics.iter().copied().max().unwrap_or(0);
-        let mut powers = vec![c64::new(1.0, 0.0); top + 1];
-        let eval = |phi: f64, powers: &mut Vec<c64>| -> (f64, f64, f64) {
+    /// (e^{i h phi} by powers of e^{i phi}); a step that does not improve the extreme is not taken.
+    fn refine(&self, z: &[c64], phi0: f64, x0: f64, maximum: bool, powers: &mut [c64]) -> f64 {
+        let eval = |phi: f64, powers: &mut [c64]| -> (f64, f64, f64) {
             let base = c64::from_polar(1.0, phi);
-            for h in 1..=top {
+            for h in 1..=self.top {
                 powers[h] = powers[h - 1] * base;
             }
             let (mut x, mut d1, mut d2) = (0.0, 0.0, 0.0);
@@ -120,17 +139,18 @@ impl Synthesizer {
             (x, d1, d2)
         };
         let (mut phi, mut best) = (phi0, x0);
-        for _ in 0..3 {
-            let (_, d1, d2) = eval(phi, &mut powers);
+        let (_, mut d1, mut d2) = eval(phi, powers);
+        for _ in 0..NEWTON_STEPS {
             if d2 == 0.0 {
                 break;
             }
             let next = phi - d1 / d2;
-            let (x, _, _) = eval(next, &mut powers);
-            // Newton on a maximum lands on a larger value, on a minimum on a smaller one.
+            let (x, n1, n2) = eval(next, powers);
             if (maximum && x >= best) || (!maximum && x <= best) {
                 best = x;
                 phi = next;
+                d1 = n1;
+                d2 = n2;
             } else {
                 break;
             }
@@ -146,10 +166,12 @@ mod tests {
     #[test]
     fn half_range_of_known_signals() {
         let s = Synthesizer::new(&[1.0]);
-        let mut buf = Vec::new();
+        let mut buf = s.scratch();
+
         assert!((s.half_range(&[c64::new(3.0, 4.0)], &mut buf) - 5.0).abs() < 1e-12);
         // Two orders with a phase shift: compare with brute-force dense sampling (error ~ (2 pi / 2e5)^2).
         let s = Synthesizer::new(&[0.5, 1.5]);
+        let mut buf = s.scratch();
         let z = [c64::new(1.0, 0.0), c64::new(0.7, -0.4)];
         let (mut lo, mut hi) = (f64::MAX, f64::MIN);
         for k in 0..200_000 {

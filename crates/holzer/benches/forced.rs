@@ -1,0 +1,111 @@
+//! Forced-response benchmarks: `cargo bench -p holzer --bench forced`.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use faer::c64;
+use holzer::forced::kernel::DynamicStiffness;
+use holzer::forced::{self, ForcedOptions, TorqueSources};
+use holzer::model::{End, Inertia, Model, Scaling, Shaft, TorqueSource};
+use holzer::System;
+
+fn chain(n: usize, sources: Vec<TorqueSource>) -> Model {
+    let inertias = (0..n)
+        .map(|i| Inertia {
+            name: format!("n{i}"),
+            inertia: 0.05 + 0.01 * (i % 7) as f64,
+            damping: 0.02,
+            span: None,
+        })
+        .collect();
+    let shafts = (1..n)
+        .map(|i| {
+            let mut s = Shaft::with_stiffness(
+                format!("s{i}"),
+                End::Node(i - 1),
+                End::Node(i),
+                2e5 + 1e4 * (i % 5) as f64,
+            );
+            s.damping = 1.0;
+            s
+        })
+        .collect();
+    Model {
+        inertias,
+        shafts,
+        excitations: sources,
+        ..Default::default()
+    }
+}
+
+fn time(name: &str, mut f: impl FnMut()) {
+    f();
+    let mut runs = Vec::new();
+    let start = Instant::now();
+    while runs.len() < 5 || (start.elapsed() < Duration::from_secs(2) && runs.len() < 10_000) {
+        let t = Instant::now();
+        f();
+        runs.push(t.elapsed());
+    }
+    runs.sort();
+    let med = runs[runs.len() / 2].as_secs_f64();
+    let shown = if med < 1e-3 {
+        format!("{:.1} us", med * 1e6)
+    } else {
+        format!("{:.2} ms", med * 1e3)
+    };
+    println!("{name:<56} {shown:>12}   ({} runs)", runs.len());
+}
+
+fn main() {
+    let filter: Option<String> = std::env::args().skip(1).find(|a| !a.starts_with('-'));
+    let run = |name: &str| filter.as_deref().is_none_or(|f| name.contains(f));
+    println!("{:<56} {:>12}", "case", "median");
+    for n in [19, 100] {
+        let name = format!("forced/1000-frequencies/chain-{n} (one solve each)");
+        if run(&name) {
+            let model = chain(n, Vec::new());
+            let system = System::new(&model, None).unwrap();
+            let ds = DynamicStiffness::new(&system, 0.0).unwrap();
+            let mut x = vec![c64::new(0.0, 0.0); n];
+            let mut scratch = x.clone();
+            time(&name, || {
+                for k in 0..1000 {
+                    x.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
+                    x[0] = c64::new(1.0, 0.0);
+                    ds.solve(1.0 + k as f64, &mut x, &mut scratch).unwrap();
+                    black_box(&x);
+                }
+            });
+        }
+    }
+    let name = "forced/sweep/19-dof 48 orders x 1000 speeds, all outputs";
+    if run(name) {
+        // 48 half orders on six "throws" (nodes 10..16), as an engine would load them.
+        let sources = (1..=48)
+            .flat_map(|q| {
+                (10..16).map(move |node| TorqueSource {
+                    name: format!("q{q}n{node}"),
+                    at: node,
+                    order: q as f64 * 0.5,
+                    amplitude: 100.0 / q as f64,
+                    phase: (node * q) as f64,
+                    scaling: Scaling::Constant,
+                    span: None,
+                })
+            })
+            .collect();
+        let model = chain(19, sources);
+        let system = System::new(&model, None).unwrap();
+        let opts = ForcedOptions {
+            speeds_rpm: (0..1000).map(|i| 500.0 + 2.0 * i as f64).collect(),
+            ..Default::default()
+        };
+        time(name, || {
+            black_box(
+                forced::forced_response(&model, &system, &TorqueSources(&model.excitations), &opts)
+                    .unwrap(),
+            );
+        });
+    }
+}

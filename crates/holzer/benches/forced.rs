@@ -79,6 +79,24 @@ fn main() {
             });
         }
     }
+    for n in [19, 100] {
+        let name = format!("forced/1000-frequencies/chain-{n} (solve_many, 4 interleaved)");
+        if run(&name) {
+            let model = chain(n, Vec::new());
+            let system = System::new(&model, None).unwrap();
+            let ds = DynamicStiffness::new(&system, 0.0).unwrap();
+            let ws: Vec<f64> = (0..1000).map(|k| 1.0 + k as f64).collect();
+            let mut rhs = vec![vec![c64::new(0.0, 0.0); n]; 1000];
+            time(&name, || {
+                for r in rhs.iter_mut() {
+                    r.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
+                    r[0] = c64::new(1.0, 0.0);
+                }
+                ds.solve_many(&ws, &mut rhs).unwrap();
+                black_box(&rhs);
+            });
+        }
+    }
     let name = "forced/sweep/19-dof 48 orders x 1000 speeds, all outputs";
     if run(name) {
         // 48 half orders on six "throws" (nodes 10..16), as an engine would load them.

@@ -402,3 +402,25 @@ fn den_hartog_optimum_absorber() {
     );
     assert!(peak(ka * 1.3, c) > 1.2 * best);
 }
+
+#[test]
+fn interleaved_solves_equal_single_solves() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/cold-test.toml");
+    let model = Model::from_toml(&std::fs::read_to_string(path).unwrap(), path).unwrap();
+    let system = System::new(&model, None).unwrap();
+    let ds = forced::kernel::DynamicStiffness::new(&system, 0.0).unwrap();
+    let n = system.dofs();
+    // 7 frequencies: one full group of four and a partial group of three.
+    let ws: Vec<f64> = (0..7).map(|k| 50.0 + 311.0 * k as f64).collect();
+    let rhs: Vec<Vec<c64>> = (0..7)
+        .map(|k| (0..n).map(|i| c64::new((i + k) as f64, 1.0)).collect())
+        .collect();
+    let mut many = rhs.clone();
+    ds.solve_many(&ws, &mut many).unwrap();
+    for (k, w) in ws.iter().enumerate() {
+        let mut x = rhs[k].clone();
+        let mut s = x.clone();
+        ds.solve(*w, &mut x, &mut s).unwrap();
+        assert_eq!(x, many[k]);
+    }
+}

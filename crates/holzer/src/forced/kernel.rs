@@ -146,6 +146,82 @@ impl DynamicStiffness {
         }
     }
 
+    /// Solves D(w_k) x_k = t_k for several frequencies at once (`t[k]` in, x out; each of length N). On
+    /// the tree path four frequencies are eliminated side by side: the chains of dependent divisions
+    /// interleave, which hides their latency (the single solve is latency-bound).
+    ///
+    /// # Errors
+    /// As [`DynamicStiffness::solve`].
+    pub fn solve_many(&self, ws: &[f64], t: &mut [Vec<c64>]) -> Result<(), Error> {
+        const LANES: usize = 4;
+        let Some(tree) = &self.tree else {
+            let mut scratch = vec![c64::new(0.0, 0.0); self.n];
+            for (w, x) in ws.iter().zip(t.iter_mut()) {
+                self.solve(*w, x, &mut scratch)?;
+            }
+            return Ok(());
+        };
+        let zero = c64::new(0.0, 0.0);
+        let mut d = vec![[zero; LANES]; self.n];
+        let mut x = vec![[zero; LANES]; self.n];
+        for (wc, tc) in ws.chunks(LANES).zip(t.chunks_mut(LANES)) {
+            let m = wc.len();
+            let mut w = [0.0; LANES];
+            w[..m].copy_from_slice(wc);
+            for (i, &(k, ke, c)) in tree.diag.iter().enumerate() {
+                for l in 0..LANES {
+                    d[i][l] = c64::new(k - w[l] * w[l] * self.j[i], ke + w[l] * c);
+                    x[i][l] = if l < m { tc[l][i] } else { zero };
+                }
+                // Unused lanes solve a harmless copy of lane 0.
+                for l in m..LANES {
+                    d[i][l] = d[i][0];
+                }
+            }
+            for &i in &tree.order {
+                let up = tree.parent[i];
+                if up == GROUND {
+                    continue;
+                }
+                let (k, ke, c) = tree.to_parent[i];
+                for l in 0..LANES {
+                    let off = c64::new(-k, -(ke + w[l] * c));
+                    let f = off / d[i][l];
+                    d[up][l] -= f * off;
+                    let xi = x[i][l];
+                    x[up][l] -= f * xi;
+                }
+            }
+            for &i in tree.order.iter().rev() {
+                let up = tree.parent[i];
+                for l in 0..LANES {
+                    let coupling = if up == GROUND {
+                        zero
+                    } else {
+                        let (k, ke, c) = tree.to_parent[i];
+                        c64::new(-k, -(ke + w[l] * c)) * x[up][l]
+                    };
+                    x[i][l] = (x[i][l] - coupling) / d[i][l];
+                }
+            }
+            for l in 0..m {
+                for i in 0..self.n {
+                    tc[l][i] = x[i][l];
+                }
+                if tc[l]
+                    .iter()
+                    .any(|v| !(v.re.is_finite() && v.im.is_finite()))
+                {
+                    return Err(Error::Analysis(format!(
+                        "the dynamic stiffness is singular at {:.6} Hz: an undamped mode is excited exactly at resonance (add damping)",
+                        w[l] / (2.0 * std::f64::consts::PI)
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn element(&self, e: &Edge, w: f64) -> c64 {
         c64::new(e.k, e.k * e.eta + w * e.c)
     }

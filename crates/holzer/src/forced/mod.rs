@@ -431,8 +431,6 @@ pub fn forced_response(
     let ns = options.speeds_rpm.len();
     // values[output][order or synthesis (index nq)][speed]
     let mut values = vec![vec![vec![0.0; ns]; nq + 1]; outs.len()];
-    let mut x = vec![c64::new(0.0, 0.0); n];
-    let mut scratch = vec![c64::new(0.0, 0.0); n];
     let mut amplitudes = vec![vec![c64::new(0.0, 0.0); nq]; outs.len()];
     let mut buf = synth.scratch();
     for (si, loads) in per_speed.iter().enumerate() {
@@ -440,19 +438,17 @@ pub fn forced_response(
         amplitudes
             .iter_mut()
             .for_each(|a| a.iter_mut().for_each(|z| *z = c64::new(0.0, 0.0)));
-        for load in loads {
+        let active: Vec<&Load> = loads.iter().filter(|l| l.order * omega != 0.0).collect();
+        let ws: Vec<f64> = active.iter().map(|l| l.order * omega).collect();
+        let mut xs: Vec<Vec<c64>> = active.iter().map(|l| l.torque.clone()).collect();
+        ds.solve_many(&ws, &mut xs)?;
+        for ((load, x), &w) in active.iter().zip(&xs).zip(&ws) {
             let qi = orders
                 .iter()
                 .position(|q| (q - load.order).abs() <= ORDER_TOLERANCE * load.order)
                 .unwrap_or(0);
-            let w = load.order * omega;
-            if w == 0.0 {
-                continue;
-            }
-            x.copy_from_slice(&load.torque);
-            ds.solve(w, &mut x, &mut scratch)?;
             for (oi, o) in outs.iter().enumerate() {
-                let z = o.probe.read(&x, w);
+                let z = o.probe.read(x, w);
                 amplitudes[oi][qi] = z;
                 values[oi][qi][si] = if matches!(o.probe, Probe::Power { .. }) {
                     z.re

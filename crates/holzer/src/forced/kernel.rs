@@ -227,8 +227,8 @@ impl DynamicStiffness {
     }
 
     fn diagonal(&self, w: f64, d: &mut [c64]) {
-        for i in 0..self.n {
-            d[i] = c64::new(-w * w * self.j[i], w * self.c_abs[i]);
+        for ((d, j), c) in d.iter_mut().zip(&self.j).zip(&self.c_abs) {
+            *d = c64::new(-w * w * j, w * c);
         }
         for e in &self.edges {
             let z = self.element(e, w);

@@ -386,7 +386,6 @@ pub fn forced_response(
     }
     let ds = DynamicStiffness::new(system, model.modal_damping)?;
     let outs = outputs(model, system, &options.twists)?;
-    let n = system.dofs();
     let rpm_to_rad = 2.0 * std::f64::consts::PI / 60.0;
 
     // Loads per speed; the set of orders is the union over speeds.

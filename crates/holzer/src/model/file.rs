@@ -122,6 +122,9 @@ pub(crate) struct RawDamping {
     pub modal_ratio: Option<Spanned<RawValue>>,
 }
 
+/// Two node names, as written.
+pub(crate) type NodePair = Vec<Spanned<String>>;
+
 /// `orders = [1, 2, 4.5]` or `orders = "0.5:12:0.5"`.
 #[derive(Debug, Deserialize)]
 #[serde(untagged)]
@@ -137,5 +140,5 @@ pub(crate) struct RawAnalysis {
     pub speed_range: Option<Spanned<Vec<Spanned<RawValue>>>>,
     pub reference: Option<Spanned<String>>,
     /// Pairs of nodes whose relative twist is reported: `twists = [["pulley", "flywheel"]]`.
-    pub twists: Option<Spanned<Vec<Spanned<Vec<Spanned<String>>>>>>,
+    pub twists: Option<Spanned<Vec<Spanned<NodePair>>>>,
 }

@@ -8,14 +8,10 @@ use crate::{Failure, ModelArgs, SelectArgs};
 /// Reads, validates and assembles the model named on the command line.
 pub fn model_and_system(args: &ModelArgs) -> Result<(Model, System), Failure> {
     let path = &args.model;
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        Failure::Input(format!(
-            "error: cannot read model file '{}': {e}",
-            path.display()
-        ))
-    })?;
-    let model = Model::from_toml(&text, &path.display().to_string())
-        .map_err(|e| Failure::Input(render_model_error(&e)))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Failure::Input(format!("error: cannot read model file '{}': {e}", path.display())))?;
+    let model =
+        Model::from_toml(&text, &path.display().to_string()).map_err(|e| Failure::Input(render_model_error(&e)))?;
     let system = System::new(&model, args.reference.as_deref())?;
     Ok((model, system))
 }
@@ -34,11 +30,7 @@ pub fn render_model_error(e: &ModelError) -> String {
         }
     }
     let n = e.diagnostics.len();
-    out.push_str(&format!(
-        "{n} problem{} in {}",
-        if n == 1 { "" } else { "s" },
-        e.source_name
-    ));
+    out.push_str(&format!("{n} problem{} in {}", if n == 1 { "" } else { "s" }, e.source_name));
     out
 }
 
@@ -47,9 +39,7 @@ pub fn modal_options(s: &SelectArgs) -> Result<holzer::modal::ModalOptions, Fail
     use holzer::modal::Method;
     if let Some(f) = s.max_frequency {
         if !(f.is_finite() && f > 0.0) {
-            return Err(Failure::Input(format!(
-                "error: --max-frequency must be a positive number of Hz, got {f}"
-            )));
+            return Err(Failure::Input(format!("error: --max-frequency must be a positive number of Hz, got {f}")));
         }
     }
     if s.modes == Some(0) {

@@ -26,6 +26,8 @@ enum Command {
     Campbell(CampbellArgs),
     /// Steady-state forced response over a speed range: per order and synthesised.
     Forced(commands::forced::ForcedArgs),
+    /// Engine excitation at one speed: torque over the cycle, orders, vector sums.
+    Excitation(commands::excitation::ExcitationArgs),
     /// Validate a model file and print the assembled system.
     Check(CheckArgs),
 }
@@ -141,6 +143,7 @@ fn main() -> ExitCode {
         Command::Modes(a) => commands::modes::run(&a),
         Command::Campbell(a) => commands::campbell::run(&a),
         Command::Forced(a) => commands::forced::run(&a),
+        Command::Excitation(a) => commands::excitation::run(&a),
         Command::Check(a) => commands::check::run(&a),
     };
     match result {

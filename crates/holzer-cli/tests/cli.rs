@@ -4,11 +4,7 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 
 fn holzer(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_holzer"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run holzer")
+    Command::new(env!("CARGO_BIN_EXE_holzer")).args(args).current_dir(root()).output().expect("run holzer")
 }
 
 fn root() -> PathBuf {
@@ -17,11 +13,7 @@ fn root() -> PathBuf {
 
 fn json(args: &[&str]) -> serde_json::Value {
     let out = holzer(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     serde_json::from_slice(&out.stdout).expect("valid JSON")
 }
 
@@ -44,35 +36,15 @@ fn modes_json_contract() {
 
 #[test]
 fn modes_selection_flags() {
-    let v = json(&[
-        "modes",
-        "examples/cold-test.toml",
-        "--format",
-        "json",
-        "--modes",
-        "3",
-    ]);
+    let v = json(&["modes", "examples/cold-test.toml", "--format", "json", "--modes", "3"]);
     assert_eq!(v["modes"].as_array().unwrap().len(), 3);
-    let v = json(&[
-        "modes",
-        "examples/cold-test.toml",
-        "--format",
-        "json",
-        "--max-frequency",
-        "300",
-    ]);
+    let v = json(&["modes", "examples/cold-test.toml", "--format", "json", "--max-frequency", "300"]);
     let list = v["modes"].as_array().unwrap();
     assert!(!list.is_empty());
-    assert!(list
-        .iter()
-        .all(|m| m["frequency_hz"].as_f64().unwrap() <= 300.0));
+    assert!(list.iter().all(|m| m["frequency_hz"].as_f64().unwrap() <= 300.0));
     let all = json(&["modes", "examples/cold-test.toml", "--format", "json"]);
-    let below = all["modes"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|m| m["frequency_hz"].as_f64().unwrap() <= 300.0)
-        .count();
+    let below =
+        all["modes"].as_array().unwrap().iter().filter(|m| m["frequency_hz"].as_f64().unwrap() <= 300.0).count();
     assert_eq!(list.len(), below);
     // Internal nodes of split shafts are reported by name.
     assert!(all["modes"][1]["shape"].get("spindle#1").is_some());
@@ -80,30 +52,9 @@ fn modes_selection_flags() {
 
 #[test]
 fn solvers_agree_through_the_command_line() {
-    let a = json(&[
-        "modes",
-        "examples/cold-test.toml",
-        "--format",
-        "json",
-        "--method",
-        "dense",
-    ]);
-    let b = json(&[
-        "modes",
-        "examples/cold-test.toml",
-        "--format",
-        "json",
-        "--method",
-        "bisection",
-    ]);
-    let c = json(&[
-        "modes",
-        "examples/cold-test.toml",
-        "--format",
-        "json",
-        "--method",
-        "tridiagonal",
-    ]);
+    let a = json(&["modes", "examples/cold-test.toml", "--format", "json", "--method", "dense"]);
+    let b = json(&["modes", "examples/cold-test.toml", "--format", "json", "--method", "bisection"]);
+    let c = json(&["modes", "examples/cold-test.toml", "--format", "json", "--method", "tridiagonal"]);
     for i in 1..19 {
         let fa = a["modes"][i]["frequency_hz"].as_f64().unwrap();
         for other in [&b, &c] {
@@ -131,16 +82,7 @@ fn modes_csv_is_flat() {
 
 #[test]
 fn campbell_json_contract() {
-    let v = json(&[
-        "campbell",
-        "examples/two-mass.toml",
-        "--speed",
-        "0:6000",
-        "--orders",
-        "10,12",
-        "--format",
-        "json",
-    ]);
+    let v = json(&["campbell", "examples/two-mass.toml", "--speed", "0:6000", "--orders", "10,12", "--format", "json"]);
     let cs = v["critical_speeds"].as_array().unwrap();
     // f = 974.62 Hz: order 10 at 5847.7 rpm, order 12 at 4873.1 rpm.
     assert_eq!(cs.len(), 2);
@@ -184,24 +126,10 @@ fn campbell_defaults_and_range() {
 fn plots_are_written_whole_as_svg_and_png() {
     let dir = std::env::temp_dir().join(format!("holzer-cli-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    for (cmd, name) in [
-        ("modes", "m.svg"),
-        ("modes", "m.png"),
-        ("campbell", "c.svg"),
-        ("campbell", "c.png"),
-    ] {
+    for (cmd, name) in [("modes", "m.svg"), ("modes", "m.png"), ("campbell", "c.svg"), ("campbell", "c.png")] {
         let path = dir.join(name);
-        let out = holzer(&[
-            cmd,
-            "examples/cold-test.toml",
-            "--plot",
-            path.to_str().unwrap(),
-        ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let out = holzer(&[cmd, "examples/cold-test.toml", "--plot", path.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
         let bytes = std::fs::read(&path).unwrap();
         if name.ends_with(".png") {
             assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
@@ -219,12 +147,7 @@ fn plots_are_written_whole_as_svg_and_png() {
         .filter(|e| e.file_name().to_string_lossy().contains(".tmp."))
         .collect();
     assert!(left.is_empty());
-    let out = holzer(&[
-        "modes",
-        "examples/two-mass.toml",
-        "--plot",
-        dir.join("m.pdf").to_str().unwrap(),
-    ]);
+    let out = holzer(&["modes", "examples/two-mass.toml", "--plot", dir.join("m.pdf").to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -255,14 +178,7 @@ fn bad_input_exits_2_with_file_and_line() {
 #[test]
 fn geared_reference_changes_frames_not_frequencies() {
     let a = json(&["modes", "examples/geared-branch.toml", "--format", "json"]);
-    let b = json(&[
-        "modes",
-        "examples/geared-branch.toml",
-        "--format",
-        "json",
-        "--reference",
-        "propeller",
-    ]);
+    let b = json(&["modes", "examples/geared-branch.toml", "--format", "json", "--reference", "propeller"]);
     for i in 0..a["modes"].as_array().unwrap().len() {
         let fa = a["modes"][i]["frequency_hz"].as_f64().unwrap();
         let fb = b["modes"][i]["frequency_hz"].as_f64().unwrap();
@@ -273,16 +189,8 @@ fn geared_reference_changes_frames_not_frequencies() {
         assert!((sa - sb).abs() < 1e-8, "mode {i}: {sa} vs {sb}");
     }
     // Critical speeds are in rpm of the reference: the propeller turns 3.5 times slower.
-    let ca = json(&[
-        "campbell",
-        "examples/geared-branch.toml",
-        "--format",
-        "json",
-        "--orders",
-        "1",
-        "--speed",
-        "0:100000",
-    ]);
+    let ca =
+        json(&["campbell", "examples/geared-branch.toml", "--format", "json", "--orders", "1", "--speed", "0:100000"]);
     let cb = json(&[
         "campbell",
         "examples/geared-branch.toml",
@@ -334,62 +242,26 @@ fn forced_json_and_csv_contract() {
             assert!(s.get(key).is_some(), "missing {key}");
         }
         assert!(s["order"].is_number() || s["order"] == "synthesis");
-        assert!(s["values"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .all(|x| x.as_f64().unwrap().is_finite()));
+        assert!(s["values"].as_array().unwrap().iter().all(|x| x.as_f64().unwrap().is_finite()));
     }
-    let has = |q: &str, at: &str| {
-        series
-            .iter()
-            .any(|s| s["quantity"] == q && s["at"] == at && s["order"] == "synthesis")
-    };
+    let has =
+        |q: &str, at: &str| series.iter().any(|s| s["quantity"] == q && s["at"] == at && s["order"] == "synthesis");
     assert!(has("angle", "propeller"));
     assert!(has("twist", "coupling"));
     assert!(has("torque", "coupling"));
     assert!(has("stress", "propeller_shaft/1"));
     assert!(has("twist", "engine-flywheel"));
-    let out = holzer(&[
-        "forced",
-        "examples/geared-branch.toml",
-        "--speed",
-        "200:400:100",
-        "--format",
-        "csv",
-    ]);
+    let out = holzer(&["forced", "examples/geared-branch.toml", "--speed", "200:400:100", "--format", "csv"]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.starts_with("quantity,at,order,unit,speed_rpm,value\n"));
     // Bad speeds and twists are input errors.
+    assert_eq!(holzer(&["forced", "examples/geared-branch.toml", "--speed", "400:200:10"]).status.code(), Some(2));
     assert_eq!(
-        holzer(&[
-            "forced",
-            "examples/geared-branch.toml",
-            "--speed",
-            "400:200:10"
-        ])
-        .status
-        .code(),
-        Some(2)
-    );
-    assert_eq!(
-        holzer(&[
-            "forced",
-            "examples/geared-branch.toml",
-            "--speed",
-            "200:400:10",
-            "--twist",
-            "engine:propeller"
-        ])
-        .status
-        .code(),
-        Some(2)
-    );
-    assert_eq!(
-        holzer(&["forced", "examples/two-mass.toml", "--speed", "200:400:10"])
+        holzer(&["forced", "examples/geared-branch.toml", "--speed", "200:400:10", "--twist", "engine:propeller"])
             .status
             .code(),
         Some(2)
     );
+    assert_eq!(holzer(&["forced", "examples/two-mass.toml", "--speed", "200:400:10"]).status.code(), Some(2));
 }

@@ -11,31 +11,17 @@ use holzer::System;
 
 fn chain(n: usize, sources: Vec<TorqueSource>) -> Model {
     let inertias = (0..n)
-        .map(|i| Inertia {
-            name: format!("n{i}"),
-            inertia: 0.05 + 0.01 * (i % 7) as f64,
-            damping: 0.02,
-            span: None,
-        })
+        .map(|i| Inertia { name: format!("n{i}"), inertia: 0.05 + 0.01 * (i % 7) as f64, damping: 0.02, span: None })
         .collect();
     let shafts = (1..n)
         .map(|i| {
-            let mut s = Shaft::with_stiffness(
-                format!("s{i}"),
-                End::Node(i - 1),
-                End::Node(i),
-                2e5 + 1e4 * (i % 5) as f64,
-            );
+            let mut s =
+                Shaft::with_stiffness(format!("s{i}"), End::Node(i - 1), End::Node(i), 2e5 + 1e4 * (i % 5) as f64);
             s.damping = 1.0;
             s
         })
         .collect();
-    Model {
-        inertias,
-        shafts,
-        excitations: sources,
-        ..Default::default()
-    }
+    Model { inertias, shafts, excitations: sources, ..Default::default() }
 }
 
 fn time(name: &str, mut f: impl FnMut()) {
@@ -49,11 +35,7 @@ fn time(name: &str, mut f: impl FnMut()) {
     }
     runs.sort();
     let med = runs[runs.len() / 2].as_secs_f64();
-    let shown = if med < 1e-3 {
-        format!("{:.1} us", med * 1e6)
-    } else {
-        format!("{:.2} ms", med * 1e3)
-    };
+    let shown = if med < 1e-3 { format!("{:.1} us", med * 1e6) } else { format!("{:.2} ms", med * 1e3) };
     println!("{name:<56} {shown:>12}   ({} runs)", runs.len());
 }
 
@@ -115,15 +97,10 @@ fn main() {
             .collect();
         let model = chain(19, sources);
         let system = System::new(&model, None).unwrap();
-        let opts = ForcedOptions {
-            speeds_rpm: (0..1000).map(|i| 500.0 + 2.0 * i as f64).collect(),
-            ..Default::default()
-        };
+        let opts =
+            ForcedOptions { speeds_rpm: (0..1000).map(|i| 500.0 + 2.0 * i as f64).collect(), ..Default::default() };
         time(name, || {
-            black_box(
-                forced::forced_response(&model, &system, &TorqueSources(&model.excitations), &opts)
-                    .unwrap(),
-            );
+            black_box(forced::forced_response(&model, &system, &TorqueSources(&model.excitations), &opts).unwrap());
         });
     }
 }

@@ -25,14 +25,7 @@ fn shaft(a: usize, b: usize, k: f64) -> Shaft {
 }
 
 fn inertias(n: usize, seed: &mut u64) -> Vec<Inertia> {
-    (0..n)
-        .map(|i| Inertia {
-            name: format!("n{i}"),
-            inertia: 0.5 + rand(seed),
-            damping: 0.0,
-            span: None,
-        })
-        .collect()
+    (0..n).map(|i| Inertia { name: format!("n{i}"), inertia: 0.5 + rand(seed), damping: 0.0, span: None }).collect()
 }
 
 /// A small deterministic generator (xorshift) so that every run times the same model.
@@ -46,14 +39,8 @@ fn rand(state: &mut u64) -> f64 {
 fn chain(n: usize) -> System {
     let mut seed = 0x9E37_79B9_7F4A_7C15;
     let inertia = inertias(n, &mut seed);
-    let shafts = (1..n)
-        .map(|i| shaft(i - 1, i, 1e5 * (1.0 + rand(&mut seed))))
-        .collect();
-    let model = Model {
-        inertias: inertia,
-        shafts,
-        ..Default::default()
-    };
+    let shafts = (1..n).map(|i| shaft(i - 1, i, 1e5 * (1.0 + rand(&mut seed)))).collect();
+    let model = Model { inertias: inertia, shafts, ..Default::default() };
     System::new(&model, None).expect("valid chain")
 }
 
@@ -67,11 +54,7 @@ fn tree(n: usize) -> System {
             shaft(i.saturating_sub(back), i, 1e5 * (1.0 + rand(&mut seed)))
         })
         .collect();
-    let model = Model {
-        inertias: inertia,
-        shafts,
-        ..Default::default()
-    };
+    let model = Model { inertias: inertia, shafts, ..Default::default() };
     System::new(&model, None).expect("valid tree")
 }
 
@@ -93,11 +76,7 @@ fn time(name: &str, budget: Duration, mut f: impl FnMut()) {
     }
     runs.sort();
     let med = runs[runs.len() / 2];
-    println!(
-        "{name:<48} {:>12}   ({} runs)",
-        format_duration(med),
-        runs.len()
-    );
+    println!("{name:<48} {:>12}   ({} runs)", format_duration(med), runs.len());
 }
 
 fn format_duration(d: Duration) -> String {
@@ -115,10 +94,7 @@ fn main() {
     let filter: Option<String> = std::env::args().skip(1).find(|a| !a.starts_with('-'));
     let run = |name: &str| filter.as_deref().is_none_or(|f| name.contains(f));
     let all = ModalOptions::default();
-    let lowest20 = ModalOptions {
-        max_modes: Some(20),
-        ..Default::default()
-    };
+    let lowest20 = ModalOptions { max_modes: Some(20), ..Default::default() };
     let short = Duration::from_secs(2);
     println!("{:<48} {:>12}", "case", "median");
 
@@ -159,11 +135,7 @@ fn main() {
         let mut seed = 1;
         let inertia = inertias(100_000, &mut seed);
         let shafts = (1..100_000).map(|i| shaft(i - 1, i, 1e5)).collect();
-        let model = Model {
-            inertias: inertia,
-            shafts,
-            ..Default::default()
-        };
+        let model = Model { inertias: inertia, shafts, ..Default::default() };
         time("assemble/chain-100000", short, || {
             black_box(System::new(&model, None).unwrap());
         });

@@ -80,28 +80,20 @@ pub fn check_orders(mut list: Vec<f64>) -> Result<Vec<f64>, String> {
 /// ```
 pub fn parse_orders(text: &str) -> Result<Vec<f64>, String> {
     let num = |s: &str| -> Result<f64, String> {
-        s.trim()
-            .parse::<f64>()
-            .map_err(|_| format!("'{}' is not a number in orders '{text}'", s.trim()))
+        s.trim().parse::<f64>().map_err(|_| format!("'{}' is not a number in orders '{text}'", s.trim()))
     };
     if text.contains(':') {
         let parts: Vec<&str> = text.split(':').collect();
         let [a, b, c] = parts[..] else {
-            return Err(format!(
-                "orders '{text}': expected start:stop:step, e.g. 0.5:12:0.5"
-            ));
+            return Err(format!("orders '{text}': expected start:stop:step, e.g. 0.5:12:0.5"));
         };
         let (start, stop, step) = (num(a)?, num(b)?, num(c)?);
         if !(step > 0.0 && step.is_finite() && start > 0.0 && stop >= start && stop.is_finite()) {
-            return Err(format!(
-                "orders '{text}': need 0 < start <= stop and step > 0"
-            ));
+            return Err(format!("orders '{text}': need 0 < start <= stop and step > 0"));
         }
         let count = ((stop - start) / step + 1e-9).floor() as usize + 1;
         if count > 100_000 {
-            return Err(format!(
-                "orders '{text}' gives {count} orders; at most 100000"
-            ));
+            return Err(format!("orders '{text}' gives {count} orders; at most 100000"));
         }
         // Multiply, do not accumulate, so 0.1:1:0.1 ends on 1.0, then round off the last bits.
         let round = |x: f64| (x * 1e9).round() / 1e9;
@@ -118,31 +110,21 @@ pub fn parse_orders(text: &str) -> Result<Vec<f64>, String> {
 pub fn campbell(modes: &Modes, orders: &[f64], speed_rpm: (f64, f64)) -> Result<Campbell, Error> {
     let (lo, hi) = speed_rpm;
     if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
-        return Err(Error::Input(format!(
-            "speed range {lo}:{hi} rpm: need 0 <= min < max"
-        )));
+        return Err(Error::Input(format!("speed range {lo}:{hi} rpm: need 0 <= min < max")));
     }
     let orders = check_orders(orders.to_vec()).map_err(Error::Input)?;
     let lines: Vec<ModeLine> = modes
         .modes
         .iter()
         .filter(|m| !m.rigid_body)
-        .map(|m| ModeLine {
-            mode: m.index,
-            frequency_hz: m.frequency_hz,
-        })
+        .map(|m| ModeLine { mode: m.index, frequency_hz: m.frequency_hz })
         .collect();
     let mut critical = Vec::new();
     for l in &lines {
         for &q in &orders {
             let n = 60.0 * l.frequency_hz / q;
             if n >= lo && n <= hi {
-                critical.push(CriticalSpeed {
-                    mode: l.mode,
-                    order: q,
-                    speed_rpm: n,
-                    frequency_hz: l.frequency_hz,
-                });
+                critical.push(CriticalSpeed { mode: l.mode, order: q, speed_rpm: n, frequency_hz: l.frequency_hz });
             }
         }
     }

@@ -17,17 +17,8 @@ pub struct Diagnostic {
 }
 
 impl Diagnostic {
-    pub(crate) fn new(
-        element: impl Into<String>,
-        field: impl Into<String>,
-        message: impl Into<String>,
-    ) -> Self {
-        Diagnostic {
-            element: element.into(),
-            field: field.into(),
-            message: message.into(),
-            span: None,
-        }
+    pub(crate) fn new(element: impl Into<String>, field: impl Into<String>, message: impl Into<String>) -> Self {
+        Diagnostic { element: element.into(), field: field.into(), message: message.into(), span: None }
     }
     pub(crate) fn at(mut self, span: Option<Range<usize>>) -> Self {
         self.span = span;
@@ -53,10 +44,7 @@ pub fn locate(text: &str, offset: usize) -> Location {
     let before = &text[..offset];
     let line = before.matches('\n').count() + 1;
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    Location {
-        line,
-        column: before[line_start..].chars().count() + 1,
-    }
+    Location { line, column: before[line_start..].chars().count() + 1 }
 }
 
 /// A model that could not be read: every problem found, with the text to locate them in.

@@ -13,6 +13,7 @@
 
 pub mod campbell;
 pub mod error;
+pub mod excitation;
 pub mod forced;
 pub mod modal;
 pub mod model;

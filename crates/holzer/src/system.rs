@@ -114,15 +114,12 @@ impl System {
         let reference_name = reference.or(model.analysis.reference.as_deref());
         let reference = match reference_name {
             None => 0,
-            Some(name) => model.inertia_index(name).ok_or_else(|| {
-                Error::Input(format!(
-                    "unknown reference node '{name}': not an inertia of the model"
-                ))
-            })?,
+            Some(name) => model
+                .inertia_index(name)
+                .ok_or_else(|| Error::Input(format!("unknown reference node '{name}': not an inertia of the model")))?,
         };
-        let fail = |el: String, msg: String, span| {
-            Error::Model(model.error(vec![Diagnostic::new(el, "", msg).at(span)]))
-        };
+        let fail =
+            |el: String, msg: String, span| Error::Model(model.error(vec![Diagnostic::new(el, "", msg).at(span)]));
 
         // Nodes and shaft elements (node indices; usize::MAX for the ground).
         const G: usize = usize::MAX;
@@ -175,16 +172,15 @@ impl System {
                         nodes[end].inertia += 0.5 * j;
                     }
                 }
-                elems.push(Elem {
-                    a: prev,
-                    b: next,
-                    k,
-                    c,
-                    eta: s.loss_factor,
-                    shaft: si,
-                    segment: p,
-                });
+                elems.push(Elem { a: prev, b: next, k, c, eta: s.loss_factor, shaft: si, segment: p });
                 prev = next;
+            }
+        }
+
+        // The engine's crank mechanism: rotating m r^2 + reciprocating m r^2 (1/2 + lambda^2/8) per throw.
+        if let Some(engine) = &model.engine {
+            for (node, j) in engine.node_inertias() {
+                nodes[node].inertia += j;
             }
         }
 
@@ -216,10 +212,7 @@ impl System {
         for e in &elems {
             let what = match model.shafts.get(e.shaft) {
                 Some(s) => format!("shaft '{}'", s.name),
-                None => format!(
-                    "damper '{}'",
-                    model.dampers[e.shaft - model.shafts.len()].name
-                ),
+                None => format!("damper '{}'", model.dampers[e.shaft - model.shafts.len()].name),
             };
             match (e.a, e.b) {
                 (G, b) => grounded_node[b] = true,
@@ -284,22 +277,16 @@ impl System {
         }
         // Connected through the ground counts as connected; anything else is an error.
         if ncomp > 1 {
-            let comp_grounded: Vec<bool> = (0..ncomp)
-                .map(|c| (0..nn).any(|i| ratio_component[i] == c && grounded_node[i]))
-                .collect();
+            let comp_grounded: Vec<bool> =
+                (0..ncomp).map(|c| (0..nn).any(|i| ratio_component[i] == c && grounded_node[i])).collect();
             let all_grounded = comp_grounded.iter().all(|&g| g);
             if !all_grounded {
-                let c = (0..ncomp)
-                    .find(|&c| c != 0 && !comp_grounded[c])
-                    .unwrap_or_else(|| (1..ncomp).next().unwrap_or(0));
-                let names: Vec<&str> = (0..nn)
-                    .filter(|&i| ratio_component[i] == c)
-                    .map(|i| nodes[i].name.as_str())
-                    .collect();
-                let first = names
-                    .first()
-                    .and_then(|n| model.inertia_index(n))
-                    .and_then(|i| model.inertias[i].span.clone());
+                let c =
+                    (0..ncomp).find(|&c| c != 0 && !comp_grounded[c]).unwrap_or_else(|| (1..ncomp).next().unwrap_or(0));
+                let names: Vec<&str> =
+                    (0..nn).filter(|&i| ratio_component[i] == c).map(|i| nodes[i].name.as_str()).collect();
+                let first =
+                    names.first().and_then(|n| model.inertia_index(n)).and_then(|i| model.inertias[i].span.clone());
                 return Err(fail(
                     String::new(),
                     format!(
@@ -368,27 +355,15 @@ impl System {
         // Singular: a free component (no spring to the ground) with no inertia at all.
         let ncomp = topology.grounded.len();
         for c in 0..ncomp {
-            let total: f64 = (0..ndof)
-                .filter(|&d| topology.component[d] == c)
-                .map(|d| inertia[d])
-                .sum();
+            let total: f64 = (0..ndof).filter(|&d| topology.component[d] == c).map(|d| inertia[d]).sum();
             if total <= 0.0 && !topology.grounded[c] {
-                let members: Vec<&Node> = nodes
-                    .iter()
-                    .filter(|n| topology.component[n.dof] == c)
-                    .collect();
+                let members: Vec<&Node> = nodes.iter().filter(|n| topology.component[n.dof] == c).collect();
                 let names: Vec<&str> = members.iter().map(|n| n.name.as_str()).collect();
                 // Point at the first model inertia of the free part.
-                let first = members
-                    .iter()
-                    .find_map(|n| n.inertia_index)
-                    .and_then(|i| model.inertias[i].span.clone());
+                let first = members.iter().find_map(|n| n.inertia_index).and_then(|i| model.inertias[i].span.clone());
                 return Err(fail(
                     String::new(),
-                    format!(
-                        "the system is singular: {} can turn freely but carry no inertia",
-                        quote_list(&names)
-                    ),
+                    format!("the system is singular: {} can turn freely but carry no inertia", quote_list(&names)),
                     first,
                 ));
             }
@@ -549,23 +524,10 @@ fn topology(ndof: usize, springs: &[Spring]) -> Topology {
         path
     });
     bfs.reverse();
-    Topology {
-        parent,
-        order: bfs,
-        parent_stiffness,
-        parent_damping,
-        is_tree,
-        chain,
-        component,
-        grounded,
-    }
+    Topology { parent, order: bfs, parent_stiffness, parent_damping, is_tree, chain, component, grounded }
 }
 
-fn display_order(
-    nodes: &[Node],
-    adj: &[Vec<(usize, f64, String)>],
-    reference: usize,
-) -> Vec<usize> {
+fn display_order(nodes: &[Node], adj: &[Vec<(usize, f64, String)>], reference: usize) -> Vec<usize> {
     let n = nodes.len();
     let mut seen = vec![false; n];
     let mut out = Vec::with_capacity(n);

@@ -83,11 +83,7 @@ impl TreeKernel {
             *d = k - s * j;
         }
         for &i in &self.order {
-            let p = if inv_pivots[i] == 0.0 {
-                ZERO_PIVOT
-            } else {
-                inv_pivots[i]
-            };
+            let p = if inv_pivots[i] == 0.0 { ZERO_PIVOT } else { inv_pivots[i] };
             let inv = 1.0 / p;
             inv_pivots[i] = inv;
             let up = self.parent[i];
@@ -107,11 +103,7 @@ impl TreeKernel {
         }
         for &i in self.order.iter().rev() {
             let up = self.parent[i];
-            let coupling = if up != usize::MAX {
-                self.offdiag[i] * b[up]
-            } else {
-                0.0
-            };
+            let coupling = if up != usize::MAX { self.offdiag[i] * b[up] } else { 0.0 };
             b[i] = (b[i] - coupling) * inv_pivots[i];
         }
     }

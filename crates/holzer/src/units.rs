@@ -174,12 +174,9 @@ impl fmt::Display for UnitError {
             UnitError::NoNumber(s) => write!(f, "'{s}' does not start with a number"),
             UnitError::UnknownUnit(u) => write!(f, "unknown unit '{u}'"),
             UnitError::Malformed(s) => write!(f, "cannot read the unit '{s}'"),
-            UnitError::WrongKind { unit, expected } => write!(
-                f,
-                "'{unit}' is not a unit of {}; expected e.g. {}",
-                expected.name(),
-                expected.examples()
-            ),
+            UnitError::WrongKind { unit, expected } => {
+                write!(f, "'{unit}' is not a unit of {}; expected e.g. {}", expected.name(), expected.examples())
+            }
             UnitError::MissingUnit { expected } => write!(
                 f,
                 "a string needs a unit of {} (e.g. {}); or give a bare number in {}",
@@ -351,9 +348,7 @@ impl UnitParser<'_> {
                 self.pos += 1;
                 self.integer().ok_or_else(|| self.malformed())
             }
-            Some(c) if c.is_ascii_digit() || c == '-' => {
-                self.integer().ok_or_else(|| self.malformed())
-            }
+            Some(c) if c.is_ascii_digit() || c == '-' => self.integer().ok_or_else(|| self.malformed()),
             _ => Ok(1),
         }
     }
@@ -372,11 +367,7 @@ impl UnitParser<'_> {
 }
 
 fn parse_unit(text: &str) -> Result<(f64, Dim), UnitError> {
-    let mut p = UnitParser {
-        chars: text.chars().collect(),
-        pos: 0,
-        text,
-    };
+    let mut p = UnitParser { chars: text.chars().collect(), pos: 0, text };
     let r = p.product()?;
     p.skip_ws();
     if p.pos != p.chars.len() {
@@ -394,9 +385,7 @@ fn split_number(text: &str) -> Result<(f64, &str), UnitError> {
     if end < bytes.len() && (bytes[end] == b'+' || bytes[end] == b'-') {
         end += 1;
     }
-    while end < bytes.len()
-        && (bytes[end].is_ascii_digit() || bytes[end] == b'.' || bytes[end] == b'_')
-    {
+    while end < bytes.len() && (bytes[end].is_ascii_digit() || bytes[end] == b'.' || bytes[end] == b'_') {
         seen_digit |= bytes[end].is_ascii_digit();
         end += 1;
     }
@@ -417,9 +406,7 @@ fn split_number(text: &str) -> Result<(f64, &str), UnitError> {
         }
     }
     let num: String = t[..end].chars().filter(|&c| c != '_').collect();
-    let v: f64 = num
-        .parse()
-        .map_err(|_| UnitError::NoNumber(text.to_string()))?;
+    let v: f64 = num.parse().map_err(|_| UnitError::NoNumber(text.to_string()))?;
     Ok((v, t[end..].trim()))
 }
 
@@ -445,10 +432,7 @@ pub fn parse_quantity(text: &str, expected: Quantity) -> Result<f64, UnitError> 
     } else {
         let (scale, dim) = parse_unit(unit)?;
         if dim != expected.dim() {
-            return Err(UnitError::WrongKind {
-                unit: unit.to_string(),
-                expected,
-            });
+            return Err(UnitError::WrongKind { unit: unit.to_string(), expected });
         }
         value * scale
     };
@@ -496,33 +480,15 @@ mod tests {
 
     #[test]
     fn rejects_wrong_unknown_and_missing_units() {
-        assert!(matches!(
-            parse_quantity("50 kg", Quantity::Length),
-            Err(UnitError::WrongKind { .. })
-        ));
-        assert!(matches!(
-            parse_quantity("50 furlong", Quantity::Length),
-            Err(UnitError::UnknownUnit(_))
-        ));
-        assert!(matches!(
-            parse_quantity("50", Quantity::Length),
-            Err(UnitError::MissingUnit { .. })
-        ));
-        assert!(matches!(
-            parse_quantity("mm", Quantity::Length),
-            Err(UnitError::NoNumber(_))
-        ));
+        assert!(matches!(parse_quantity("50 kg", Quantity::Length), Err(UnitError::WrongKind { .. })));
+        assert!(matches!(parse_quantity("50 furlong", Quantity::Length), Err(UnitError::UnknownUnit(_))));
+        assert!(matches!(parse_quantity("50", Quantity::Length), Err(UnitError::MissingUnit { .. })));
+        assert!(matches!(parse_quantity("mm", Quantity::Length), Err(UnitError::NoNumber(_))));
         // Stiffness must be per angle; `N m` alone is a torque.
-        assert!(matches!(
-            parse_quantity("100 N m", Quantity::Stiffness),
-            Err(UnitError::WrongKind { .. })
-        ));
+        assert!(matches!(parse_quantity("100 N m", Quantity::Stiffness), Err(UnitError::WrongKind { .. })));
         // `/` binds to the next factor only: `rad/N m` is rad m / N, not a compliance.
         assert!(parse_quantity("1 rad/N m", Quantity::Compliance).is_err());
-        assert!(matches!(
-            parse_quantity("1e999 m", Quantity::Length),
-            Err(UnitError::NotFinite)
-        ));
+        assert!(matches!(parse_quantity("1e999 m", Quantity::Length), Err(UnitError::NotFinite)));
         assert!(parse_quantity("1 (m", Quantity::Length).is_err());
     }
 }

@@ -35,10 +35,7 @@ fn expectation(path: &Path, text: &str) -> Expectation {
             expect.push(e.trim().to_string());
         } else if let Some(n) = comment.strip_prefix("line:") {
             let n = n.trim();
-            line = Some(
-                n.parse()
-                    .unwrap_or_else(|_| panic!("{}: bad `# line: {n}`", path.display())),
-            );
+            line = Some(n.parse().unwrap_or_else(|_| panic!("{}: bad `# line: {n}`", path.display())));
         }
     }
     assert!(
@@ -79,9 +76,7 @@ fn check(path: &Path) -> Result<(), String> {
         }
     }
     if !rendered.starts_with(&name) || !rendered.lines().all(|l| l.starts_with(&name)) {
-        problems.push(format!(
-            "not every line of the error names the file {name:?}"
-        ));
+        problems.push(format!("not every line of the error names the file {name:?}"));
     }
     let first = err.diagnostics.first();
     if first.is_none() {
@@ -90,41 +85,24 @@ fn check(path: &Path) -> Result<(), String> {
     if let (Some(line), Some(d)) = (want.line, first) {
         match err.location(d) {
             Some(loc) if loc.line == line => {}
-            Some(loc) => problems.push(format!(
-                "the first diagnostic points at line {}, expected {line}",
-                loc.line
-            )),
-            None => problems.push(format!(
-                "the first diagnostic has no location, expected line {line}"
-            )),
+            Some(loc) => problems.push(format!("the first diagnostic points at line {}, expected {line}", loc.line)),
+            None => problems.push(format!("the first diagnostic has no location, expected line {line}")),
         }
     }
     if problems.is_empty() {
         Ok(())
     } else {
-        Err(format!(
-            "{}\n  got:\n    {}",
-            problems.join("; "),
-            rendered.replace('\n', "\n    ")
-        ))
+        Err(format!("{}\n  got:\n    {}", problems.join("; "), rendered.replace('\n', "\n    ")))
     }
 }
 
 #[test]
 fn every_bad_model_is_rejected_with_a_clear_message() {
     let files = bad_files();
-    assert!(
-        files.len() >= 20,
-        "the catalogue should hold at least 20 bad models, found {}",
-        files.len()
-    );
+    assert!(files.len() >= 20, "the catalogue should hold at least 20 bad models, found {}", files.len());
     let failures: Vec<String> = files
         .iter()
-        .filter_map(|p| {
-            check(p)
-                .err()
-                .map(|e| format!("{}: {e}", p.file_name().unwrap().to_string_lossy()))
-        })
+        .filter_map(|p| check(p).err().map(|e| format!("{}: {e}", p.file_name().unwrap().to_string_lossy())))
         .collect();
     assert!(
         failures.is_empty(),

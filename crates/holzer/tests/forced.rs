@@ -15,19 +15,14 @@ fn run(text: &str, speeds: Vec<f64>) -> (Model, System, ForcedResponse) {
         &model,
         &system,
         &TorqueSources(&model.excitations),
-        &ForcedOptions {
-            speeds_rpm: speeds,
-            ..Default::default()
-        },
+        &ForcedOptions { speeds_rpm: speeds, ..Default::default() },
     )
     .unwrap();
     (model, system, r)
 }
 
 fn values<'a>(r: &'a ForcedResponse, q: &str, at: &str, order: OrderKey) -> &'a [f64] {
-    &r.find(q, at, order)
-        .unwrap_or_else(|| panic!("no {q} at {at}"))
-        .values
+    &r.find(q, at, order).unwrap_or_else(|| panic!("no {q} at {at}")).values
 }
 
 const SDOF: &str = r#"
@@ -57,11 +52,7 @@ fn single_dof_closed_form() {
         let w = rpm * 2.0 * PI / 60.0;
         let x = c64::new(100.0, 0.0) / c64::new(2.0e4 - w * w * 0.5, w * 3.0);
         assert_relative_eq!(angle[i], x.norm(), max_relative = 1e-12);
-        assert_relative_eq!(
-            torque[i],
-            (x * c64::new(2.0e4, w * 3.0)).norm(),
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(torque[i], (x * c64::new(2.0e4, w * 3.0)).norm(), max_relative = 1e-12);
         // One order: the half-range of the synthesis is the amplitude.
         assert_relative_eq!(synth[i], x.norm(), max_relative = 1e-10);
     }
@@ -75,11 +66,7 @@ fn loss_factor_and_modal_damping_closed_forms() {
     for (i, rpm) in [1500.0f64, 1909.86].iter().enumerate() {
         let w = rpm * 2.0 * PI / 60.0;
         let x = 100.0 / c64::new(2.0e4 - w * w * 0.5, 2.0e4 * 0.05).norm();
-        assert_relative_eq!(
-            values(&r, "angle", "mass", OrderKey::Order(1.0))[i],
-            x,
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(values(&r, "angle", "mass", OrderKey::Order(1.0))[i], x, max_relative = 1e-12);
     }
     // Modal damping zeta on the one mode: c = 2 zeta w_n J, on top of nothing else.
     let text = SDOF.replace("damping = 3.0", "") + "[damping]\nmodal_ratio = 0.02\n";
@@ -88,11 +75,7 @@ fn loss_factor_and_modal_damping_closed_forms() {
     for (i, rpm) in [1000.0f64, 1909.86, 2500.0].iter().enumerate() {
         let w = rpm * 2.0 * PI / 60.0;
         let x = 100.0 / c64::new(2.0e4 - w * w * 0.5, w * 2.0 * 0.02 * wn * 0.5).norm();
-        assert_relative_eq!(
-            values(&r, "angle", "mass", OrderKey::Order(1.0))[i],
-            x,
-            max_relative = 1e-10
-        );
+        assert_relative_eq!(values(&r, "angle", "mass", OrderKey::Order(1.0))[i], x, max_relative = 1e-10);
     }
 }
 
@@ -126,16 +109,8 @@ fn two_mass_closed_form() {
         let t = c64::from_polar(10.0, 30f64.to_radians());
         let det = a * d - b * b;
         let (x1, x2) = (d * t / det, -b * t / det);
-        assert_relative_eq!(
-            values(&r, "angle", "engine", OrderKey::Order(2.0))[i],
-            x1.norm(),
-            max_relative = 1e-10
-        );
-        assert_relative_eq!(
-            values(&r, "angle", "receiver", OrderKey::Order(2.0))[i],
-            x2.norm(),
-            max_relative = 1e-10
-        );
+        assert_relative_eq!(values(&r, "angle", "engine", OrderKey::Order(2.0))[i], x1.norm(), max_relative = 1e-10);
+        assert_relative_eq!(values(&r, "angle", "receiver", OrderKey::Order(2.0))[i], x2.norm(), max_relative = 1e-10);
         assert_relative_eq!(
             values(&r, "twist", "coupling", OrderKey::Order(2.0))[i],
             (x1 - x2).norm(),
@@ -152,19 +127,14 @@ fn two_mass_closed_form() {
 
 #[test]
 fn tree_kernel_matches_dense_solve_with_damping_and_gears() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../examples/geared-branch.toml"
-    );
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/geared-branch.toml");
     let model = Model::from_toml(&std::fs::read_to_string(path).unwrap(), path).unwrap();
     let system = System::new(&model, None).unwrap();
     let ds = forced::kernel::DynamicStiffness::new(&system, 0.0).unwrap();
     assert!(ds.is_tree());
     let n = system.dofs();
     for w in [10.0, 123.4, 777.0, 3000.0] {
-        let t: Vec<c64> = (0..n)
-            .map(|i| c64::new(1.0 + i as f64, -0.5 * i as f64))
-            .collect();
+        let t: Vec<c64> = (0..n).map(|i| c64::new(1.0 + i as f64, -0.5 * i as f64)).collect();
         let mut x = t.clone();
         let mut scratch = vec![c64::new(0.0, 0.0); n];
         ds.solve(w, &mut x, &mut scratch).unwrap();
@@ -192,31 +162,18 @@ fn rk4_steady_extremes(
     let h = period / steps_per_period as f64;
     let accel = |t: f64, x: &[f64], v: &[f64]| -> Vec<f64> {
         let f = torque(t);
-        (0..n)
-            .map(|i| {
-                (f[i]
-                    - (0..n)
-                        .map(|m| k[(i, m)] * x[m] + c[(i, m)] * v[m])
-                        .sum::<f64>())
-                    / j[i]
-            })
-            .collect()
+        (0..n).map(|i| (f[i] - (0..n).map(|m| k[(i, m)] * x[m] + c[(i, m)] * v[m]).sum::<f64>()) / j[i]).collect()
     };
     let (mut x, mut v) = (vec![0.0; n], vec![0.0; n]);
     let (mut lo, mut hi) = (f64::MAX, f64::MIN);
     let mut t = 0.0;
     for step in 0..periods * steps_per_period {
         let a1 = accel(t, &x, &v);
-        let (x2, v2): (Vec<f64>, Vec<f64>) = (0..n)
-            .map(|i| (x[i] + 0.5 * h * v[i], v[i] + 0.5 * h * a1[i]))
-            .unzip();
+        let (x2, v2): (Vec<f64>, Vec<f64>) = (0..n).map(|i| (x[i] + 0.5 * h * v[i], v[i] + 0.5 * h * a1[i])).unzip();
         let a2 = accel(t + 0.5 * h, &x2, &v2);
-        let (x3, v3): (Vec<f64>, Vec<f64>) = (0..n)
-            .map(|i| (x[i] + 0.5 * h * v2[i], v[i] + 0.5 * h * a2[i]))
-            .unzip();
+        let (x3, v3): (Vec<f64>, Vec<f64>) = (0..n).map(|i| (x[i] + 0.5 * h * v2[i], v[i] + 0.5 * h * a2[i])).unzip();
         let a3 = accel(t + 0.5 * h, &x3, &v3);
-        let (x4, v4): (Vec<f64>, Vec<f64>) =
-            (0..n).map(|i| (x[i] + h * v3[i], v[i] + h * a3[i])).unzip();
+        let (x4, v4): (Vec<f64>, Vec<f64>) = (0..n).map(|i| (x[i] + h * v3[i], v[i] + h * a3[i])).unzip();
         let a4 = accel(t + h, &x4, &v4);
         for i in 0..n {
             x[i] += h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
@@ -275,24 +232,14 @@ fn steady_state_equals_a_long_time_integration() {
     let (_, system, r) = run(text, vec![rpm]);
     let omega = rpm * 2.0 * PI / 60.0;
     let cycle = 2.0 * 2.0 * PI / omega; // two revolutions: orders 0.5 and 1.5 repeat
-    let torque = |t: f64| {
-        vec![
-            3.0 * (0.5 * omega * t).cos(),
-            0.0,
-            2.0 * (1.5 * omega * t + 40f64.to_radians()).cos(),
-        ]
-    };
+    let torque = |t: f64| vec![3.0 * (0.5 * omega * t).cos(), 0.0, 2.0 * (1.5 * omega * t + 40f64.to_radians()).cos()];
     let (lo, hi) = rk4_steady_extremes(&system, torque, cycle, 60, |x| x[0] - x[1]);
     let synth = values(&r, "twist", "ab", OrderKey::Synthesis)[0];
     assert_relative_eq!(synth, 0.5 * (hi - lo), max_relative = 1e-5);
     // Per order: the last cycle's Fourier content is the single amplitude; checked through the synthesis of
     // each order alone on the angle of c.
     let (lo, hi) = rk4_steady_extremes(&system, torque, cycle, 60, |x| x[2]);
-    assert_relative_eq!(
-        values(&r, "angle", "c", OrderKey::Synthesis)[0],
-        0.5 * (hi - lo),
-        max_relative = 1e-5
-    );
+    assert_relative_eq!(values(&r, "angle", "c", OrderKey::Synthesis)[0], 0.5 * (hi - lo), max_relative = 1e-5);
 }
 
 #[test]
@@ -324,10 +271,7 @@ fn dissipated_power_equals_input_power() {
         &model,
         &system,
         &TorqueSources(&model.excitations),
-        &ForcedOptions {
-            speeds_rpm: speeds.clone(),
-            ..Default::default()
-        },
+        &ForcedOptions { speeds_rpm: speeds.clone(), ..Default::default() },
     )
     .unwrap();
     let ds = forced::kernel::DynamicStiffness::new(&system, 0.0).unwrap();
@@ -341,11 +285,7 @@ fn dissipated_power_equals_input_power() {
         let input = 0.5 * (c64::new(50.0, 0.0).conj() * c64::new(0.0, w) * x[hub]).re;
         let p = values(&r, "damper_power", "viscous", OrderKey::Synthesis)[i];
         assert_relative_eq!(p, input, max_relative = 1e-10);
-        assert_relative_eq!(
-            values(&r, "damper_power", "viscous", OrderKey::Order(1.0))[i],
-            p,
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(values(&r, "damper_power", "viscous", OrderKey::Order(1.0))[i], p, max_relative = 1e-12);
     }
 }
 
@@ -385,21 +325,13 @@ fn den_hartog_optimum_absorber() {
         "#
         );
         // Sweep 0.6 .. 1.4 w_n finely (the peaks are broad with optimum damping).
-        let speeds: Vec<f64> = (0..4001)
-            .map(|i| (0.6 + 0.8 * i as f64 / 4000.0) * wn * 60.0 / (2.0 * PI))
-            .collect();
+        let speeds: Vec<f64> = (0..4001).map(|i| (0.6 + 0.8 * i as f64 / 4000.0) * wn * 60.0 / (2.0 * PI)).collect();
         let (_, _, r) = run(&text, speeds);
-        values(&r, "angle", "main", OrderKey::Order(1.0))
-            .iter()
-            .fold(0.0_f64, |a, &b| a.max(b))
-            * k
+        values(&r, "angle", "main", OrderKey::Order(1.0)).iter().fold(0.0_f64, |a, &b| a.max(b)) * k
     };
     let best = peak(ka, c);
     let want = (1.0 + 2.0 / mu).sqrt();
-    assert!(
-        (best - want).abs() / want < 0.02,
-        "peak {best} vs Den Hartog {want}"
-    );
+    assert!((best - want).abs() / want < 0.02, "peak {best} vs Den Hartog {want}");
     assert!(peak(ka * 1.3, c) > 1.2 * best);
 }
 
@@ -412,9 +344,7 @@ fn interleaved_solves_equal_single_solves() {
     let n = system.dofs();
     // 7 frequencies: one full group of four and a partial group of three.
     let ws: Vec<f64> = (0..7).map(|k| 50.0 + 311.0 * k as f64).collect();
-    let rhs: Vec<Vec<c64>> = (0..7)
-        .map(|k| (0..n).map(|i| c64::new((i + k) as f64, 1.0)).collect())
-        .collect();
+    let rhs: Vec<Vec<c64>> = (0..7).map(|k| (0..n).map(|i| c64::new((i + k) as f64, 1.0)).collect()).collect();
     let mut many = rhs.clone();
     ds.solve_many(&ws, &mut many).unwrap();
     for (k, w) in ws.iter().enumerate() {

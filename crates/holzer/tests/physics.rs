@@ -17,14 +17,7 @@ fn model(text: &str) -> Model {
 fn solve(text: &str, method: Method) -> (System, Modes) {
     let m = model(text);
     let s = System::new(&m, None).unwrap();
-    let modes = modal::modes(
-        &s,
-        &ModalOptions {
-            method,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let modes = modal::modes(&s, &ModalOptions { method, ..Default::default() }).unwrap();
     (s, modes)
 }
 
@@ -34,10 +27,7 @@ fn chain(n: usize, j: f64, k: f64, grounded_first: bool) -> String {
         t += &format!("[[inertia]]\nname = \"m{i}\"\ninertia = {j}\n");
     }
     for i in 0..n - 1 {
-        t += &format!(
-            "[[shaft]]\nbetween = [\"m{i}\", \"m{}\"]\nstiffness = {k}\n",
-            i + 1
-        );
+        t += &format!("[[shaft]]\nbetween = [\"m{i}\", \"m{}\"]\nstiffness = {k}\n", i + 1);
     }
     if grounded_first {
         t += &format!("[[shaft]]\nbetween = [\"ground\", \"m0\"]\nstiffness = {k}\n");
@@ -61,12 +51,7 @@ compliance = "0.00004 rad/(N m)"
 #[test]
 fn two_mass_closed_form_seed_000() {
     // f = (1/2pi) sqrt(k (J1 + J2) / (J1 J2)); the paper's period is 1.0260 ms.
-    for method in [
-        Method::Auto,
-        Method::Dense,
-        Method::Tridiagonal,
-        Method::Bisection,
-    ] {
+    for method in [Method::Auto, Method::Dense, Method::Tridiagonal, Method::Bisection] {
         let (_, modes) = solve(TWO_MASS, method);
         assert_eq!(modes.modes.len(), 2);
         let rigid = &modes.modes[0];
@@ -117,8 +102,7 @@ fn fixed_free_uniform_chain() {
         assert_eq!(modes.modes.len(), n);
         for (i, m) in modes.modes.iter().enumerate() {
             let kk = (i + 1) as f64;
-            let w =
-                2.0 * (k / j).sqrt() * ((2.0 * kk - 1.0) * PI / (2.0 * (2 * n + 1) as f64)).sin();
+            let w = 2.0 * (k / j).sqrt() * ((2.0 * kk - 1.0) * PI / (2.0 * (2 * n + 1) as f64)).sin();
             assert!(!m.rigid_body);
             assert_relative_eq!(m.frequency_hz, w / (2.0 * PI), max_relative = 1e-10);
         }
@@ -131,28 +115,12 @@ fn textbook_two_and_three_rotor_systems() {
     // w^2 = (3 -+ sqrt 5)/2 k/J.
     let (j, k): (f64, f64) = (2.0, 500.0);
     let (_, modes) = solve(&chain(2, j, k, true), Method::Auto);
-    let w: Vec<f64> = modes
-        .modes
-        .iter()
-        .map(|m| 2.0 * PI * m.frequency_hz)
-        .collect();
-    assert_relative_eq!(
-        w[0] * w[0],
-        (3.0 - 5f64.sqrt()) / 2.0 * k / j,
-        max_relative = 1e-12
-    );
-    assert_relative_eq!(
-        w[1] * w[1],
-        (3.0 + 5f64.sqrt()) / 2.0 * k / j,
-        max_relative = 1e-12
-    );
+    let w: Vec<f64> = modes.modes.iter().map(|m| 2.0 * PI * m.frequency_hz).collect();
+    assert_relative_eq!(w[0] * w[0], (3.0 - 5f64.sqrt()) / 2.0 * k / j, max_relative = 1e-12);
+    assert_relative_eq!(w[1] * w[1], (3.0 + 5f64.sqrt()) / 2.0 * k / j, max_relative = 1e-12);
     // Three equal free-free disks: w^2 = 0, k/J, 3k/J; the middle disk is a node of the first mode.
     let (_, modes) = solve(&chain(3, j, k, false), Method::Auto);
-    let w2: Vec<f64> = modes
-        .modes
-        .iter()
-        .map(|m| (2.0 * PI * m.frequency_hz).powi(2))
-        .collect();
+    let w2: Vec<f64> = modes.modes.iter().map(|m| (2.0 * PI * m.frequency_hz).powi(2)).collect();
     assert_eq!(w2[0], 0.0);
     assert_relative_eq!(w2[1], k / j, max_relative = 1e-12);
     assert_relative_eq!(w2[2], 3.0 * k / j, max_relative = 1e-12);
@@ -199,11 +167,7 @@ fn shaft_geometry_formulas() {
     // Node a gets half of shaft 0; node b half of each shaft; the ground's half is lost.
     let j2 = 7850.0 * (ip1 * 0.2 + ip2 * 0.3);
     assert_relative_eq!(s.nodes[0].inertia, 1.0 + j / 2.0, max_relative = 1e-12);
-    assert_relative_eq!(
-        s.nodes[1].inertia,
-        1.0 + j / 2.0 + j2 / 2.0,
-        max_relative = 1e-12
-    );
+    assert_relative_eq!(s.nodes[1].inertia, 1.0 + j / 2.0 + j2 / 2.0, max_relative = 1e-12);
 }
 
 #[test]
@@ -223,10 +187,7 @@ fn segmented_shaft_converges_to_the_continuous_shaft() {
     let (_, modes) = solve(text, Method::Auto);
     let want = (80e9f64 / 7850.0).sqrt() / 4.0;
     assert_relative_eq!(modes.modes[0].frequency_hz, want, max_relative = 1e-5);
-    assert!(
-        (modes.modes[0].frequency_hz - want).abs() / want > 1e-8,
-        "lumping error should be visible"
-    );
+    assert!((modes.modes[0].frequency_hz - want).abs() / want > 1e-8, "lumping error should be visible");
 }
 
 #[test]
@@ -285,12 +246,7 @@ fn geared_model_equals_the_hand_reduced_chain() {
     let (_, h) = solve(&reduced, Method::Auto);
     assert_eq!(g.modes.len(), h.modes.len());
     for (a, b) in g.modes.iter().zip(&h.modes) {
-        assert_relative_eq!(
-            a.frequency_hz,
-            b.frequency_hz,
-            max_relative = 1e-12,
-            epsilon = 1e-12
-        );
+        assert_relative_eq!(a.frequency_hz, b.frequency_hz, max_relative = 1e-12, epsilon = 1e-12);
         // Own frame: the wheel and load turn 1/r as far as the reduced coordinate; the pinion as the mesh.
         let hb = &b.shape;
         let want = normalise(&[hb[0], hb[1], hb[1] / r, hb[2] / r]);
@@ -336,11 +292,7 @@ fn massless_node_between_springs_is_a_series_spring() {
     for method in [Method::Dense, Method::Bisection] {
         let (_, m) = solve(with_node, method);
         assert_eq!(m.modes.len(), 2);
-        assert_relative_eq!(
-            m.modes[1].frequency_hz,
-            s.modes[1].frequency_hz,
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(m.modes[1].frequency_hz, s.modes[1].frequency_hz, max_relative = 1e-12);
         // The flange sits at the spring-weighted point: theta_f = (k1 theta_a + k2 theta_b)/(k1 + k2).
         let sh = &m.modes[1].shape;
         assert_relative_eq!(sh[1], (3e4 * sh[0] + 6e4 * sh[2]) / 9e4, epsilon = 1e-12);
@@ -349,13 +301,7 @@ fn massless_node_between_springs_is_a_series_spring() {
 
 /// Scaled so that the largest |value| is +1, as holzer reports shapes.
 fn normalise(v: &[f64]) -> Vec<f64> {
-    let big = v.iter().fold(0.0_f64, |m, x| {
-        if x.abs() > m.abs() * (1.0 + 1e-12) {
-            *x
-        } else {
-            m
-        }
-    });
+    let big = v.iter().fold(0.0_f64, |m, x| if x.abs() > m.abs() * (1.0 + 1e-12) { *x } else { m });
     v.iter().map(|x| x / big).collect()
 }
 
@@ -367,12 +313,7 @@ fn example(name: &str) -> String {
 
 #[test]
 fn eigen_residual_holzer_and_energy_on_the_examples() {
-    for name in [
-        "two-mass.toml",
-        "cold-test.toml",
-        "inline-four.toml",
-        "geared-branch.toml",
-    ] {
+    for name in ["two-mass.toml", "cold-test.toml", "inline-four.toml", "geared-branch.toml"] {
         let m = Model::from_toml(&example(name), name).unwrap_or_else(|e| panic!("{e}"));
         let s = System::new(&m, None).unwrap();
         let modes = modal::modes(&s, &ModalOptions::default()).unwrap();
@@ -387,33 +328,17 @@ fn eigen_residual_holzer_and_energy_on_the_examples() {
             for i in 0..n {
                 let kx: f64 = (0..n).map(|j| k[(i, j)] * x[j]).sum();
                 let r = kx - w2 * s.inertia[i] * x[i];
-                assert!(
-                    r.abs() <= 1e-9 * kscale * xscale,
-                    "{name} mode {}: residual {r}",
-                    mode.index
-                );
+                assert!(r.abs() <= 1e-9 * kscale * xscale, "{name} mode {}: residual {r}", mode.index);
             }
-            assert_relative_eq!(
-                mode.kinetic_energy.iter().sum::<f64>(),
-                1.0,
-                max_relative = 1e-12
-            );
+            assert_relative_eq!(mode.kinetic_energy.iter().sum::<f64>(), 1.0, max_relative = 1e-12);
             if !mode.rigid_body {
-                assert_relative_eq!(
-                    mode.strain_energy.iter().sum::<f64>(),
-                    1.0,
-                    max_relative = 1e-12
-                );
+                assert_relative_eq!(mode.strain_energy.iter().sum::<f64>(), 1.0, max_relative = 1e-12);
                 // Holzer: the residual torque changes sign within 1e-9 relative of each natural frequency
                 // (a root of the residual lies there; chains only) and is far from zero 1 % away.
                 let w = 2.0 * PI * mode.frequency_hz;
                 if let Some(below) = holzer_table(&s, w * (1.0 - 1e-9)) {
                     let above = holzer_table(&s, w * (1.0 + 1e-9)).unwrap();
-                    assert!(
-                        below.residual * above.residual < 0.0,
-                        "{name} mode {}: no Holzer root",
-                        mode.index
-                    );
+                    assert!(below.residual * above.residual < 0.0, "{name} mode {}: no Holzer root", mode.index);
                     let off = holzer_table(&s, w * 1.01).unwrap();
                     assert!(off.residual.abs() > 1e-4 * off.scale);
                 }
@@ -438,11 +363,7 @@ fn damped_two_mass_closed_form() {
         let m = &modes.modes[1];
         assert_relative_eq!(m.damping_ratio.unwrap(), zeta, max_relative = 1e-9);
         // c = 10 N m s/rad is beyond critical (zeta = 1.22): no oscillation, damped frequency 0.
-        let fd = if zeta < 1.0 {
-            wn * (1.0 - zeta * zeta).sqrt() / (2.0 * PI)
-        } else {
-            0.0
-        };
+        let fd = if zeta < 1.0 { wn * (1.0 - zeta * zeta).sqrt() / (2.0 * PI) } else { 0.0 };
         assert_relative_eq!(m.damped_frequency_hz.unwrap(), fd, max_relative = 1e-9);
         assert!(modes.modes[0].damping_ratio.is_none());
     }
@@ -468,16 +389,8 @@ fn rigid_modes_one_per_free_part() {
     "#;
     let (_, m) = solve(text, Method::Auto);
     assert!(m.modes.iter().all(|m| !m.rigid_body));
-    assert_relative_eq!(
-        m.modes[0].frequency_hz,
-        (50.0f64).sqrt() / (2.0 * PI),
-        max_relative = 1e-12
-    );
-    assert_relative_eq!(
-        m.modes[1].frequency_hz,
-        (100.0f64).sqrt() / (2.0 * PI),
-        max_relative = 1e-12
-    );
+    assert_relative_eq!(m.modes[0].frequency_hz, (50.0f64).sqrt() / (2.0 * PI), max_relative = 1e-12);
+    assert_relative_eq!(m.modes[1].frequency_hz, (100.0f64).sqrt() / (2.0 * PI), max_relative = 1e-12);
 }
 
 #[test]
@@ -491,19 +404,9 @@ fn long_chain_vectors_by_inverse_iteration_are_exact_and_orthogonal() {
     for (i, m) in modes.modes.iter().enumerate().skip(1) {
         let want = (k / j).sqrt() / PI * (i as f64 * PI / (2 * n) as f64).sin();
         assert_relative_eq!(m.frequency_hz, want, max_relative = 1e-9);
-        assert_relative_eq!(
-            m.frequency_hz,
-            dense.modes[i].frequency_hz,
-            max_relative = 1e-9
-        );
+        assert_relative_eq!(m.frequency_hz, dense.modes[i].frequency_hz, max_relative = 1e-9);
     }
-    let dot = |a: &[f64], b: &[f64]| -> f64 {
-        a.iter()
-            .zip(b)
-            .zip(&s.inertia)
-            .map(|((x, y), j)| x * y * j)
-            .sum()
-    };
+    let dot = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).zip(&s.inertia).map(|((x, y), j)| x * y * j).sum() };
     for a in [1, 2, 150, 298, 299] {
         for b in [1, 3, 151, 299] {
             let (x, y) = (&modes.modes[a].dof_shape, &modes.modes[b].dof_shape);

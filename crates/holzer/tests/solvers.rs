@@ -42,12 +42,7 @@ fn random_model(spec: &[(usize, f64, f64, bool, bool)], ground: Option<(usize, f
         }
         let parent = p % i;
         if gear && !massless {
-            gears.push(Gear {
-                name: format!("g{i}"),
-                ends: [parent, i],
-                ratio: 0.5 + k / 1e5,
-                span: None,
-            });
+            gears.push(Gear { name: format!("g{i}"), ends: [parent, i], ratio: 0.5 + k / 1e5, span: None });
         } else {
             shafts.push(shaft(format!("s{i}"), End::Node(parent), End::Node(i), k));
         }
@@ -56,12 +51,7 @@ fn random_model(spec: &[(usize, f64, f64, bool, bool)], ground: Option<(usize, f
         let at = at % spec.len();
         shafts.push(shaft("to_ground".into(), End::Node(at), End::Ground, k));
     }
-    Model {
-        inertias,
-        shafts,
-        gears,
-        ..Default::default()
-    }
+    Model { inertias, shafts, gears, ..Default::default() }
 }
 
 proptest! {

@@ -18,11 +18,8 @@ fn to_rpm(w: f64) -> f64 {
 
 /// Parses `min:max` (rpm; a unit may be written, e.g. `0:3000 rpm` is not accepted but `0 rpm:3000 rpm` is).
 fn speed_range(text: &str) -> Result<(f64, f64), Failure> {
-    let bad = |why: String| {
-        Failure::Input(format!(
-            "error: --speed '{text}': {why}; expected min:max in rpm, e.g. 0:3000"
-        ))
-    };
+    let bad =
+        |why: String| Failure::Input(format!("error: --speed '{text}': {why}; expected min:max in rpm, e.g. 0:3000"));
     let parts: Vec<&str> = text.split(':').collect();
     let [a, b] = parts[..] else {
         return Err(bad("need exactly two values".into()));
@@ -31,9 +28,7 @@ fn speed_range(text: &str) -> Result<(f64, f64), Failure> {
         let s = s.trim();
         match s.parse::<f64>() {
             Ok(v) => Ok(v),
-            Err(_) => parse_quantity(s, Quantity::Speed)
-                .map(to_rpm)
-                .map_err(|e| bad(e.to_string())),
+            Err(_) => parse_quantity(s, Quantity::Speed).map(to_rpm).map_err(|e| bad(e.to_string())),
         }
     };
     let (lo, hi) = (value(a)?, value(b)?);
@@ -47,27 +42,14 @@ fn speed_range(text: &str) -> Result<(f64, f64), Failure> {
 pub fn run(a: &CampbellArgs) -> Result<(), Failure> {
     let (model, system) = load::model_and_system(&a.model)?;
     let options = load::modal_options(&a.select)?;
-    let kind = a
-        .plot
-        .as_deref()
-        .map(render::output::plot_kind)
-        .transpose()?;
+    let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
     let orders = match &a.orders {
-        Some(text) => campbell::parse_orders(text)
-            .map_err(|e| Failure::Input(format!("error: --orders: {e}")))?,
-        None => model
-            .analysis
-            .orders
-            .clone()
-            .unwrap_or_else(campbell::default_orders),
+        Some(text) => campbell::parse_orders(text).map_err(|e| Failure::Input(format!("error: --orders: {e}")))?,
+        None => model.analysis.orders.clone().unwrap_or_else(campbell::default_orders),
     };
     let speed = match &a.speed {
         Some(text) => speed_range(text)?,
-        None => model
-            .analysis
-            .speed_range
-            .map(|(lo, hi)| (to_rpm(lo), to_rpm(hi)))
-            .unwrap_or(DEFAULT_SPEED_RPM),
+        None => model.analysis.speed_range.map(|(lo, hi)| (to_rpm(lo), to_rpm(hi))).unwrap_or(DEFAULT_SPEED_RPM),
     };
     let modes = holzer::modal::modes(&system, &options)?;
     let diagram = campbell::campbell(&modes, &orders, speed)?;
@@ -78,10 +60,7 @@ pub fn run(a: &CampbellArgs) -> Result<(), Failure> {
             print!("{}", table(&diagram));
         }
         Format::Json => {
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&diagram).map_err(|e| Failure::Run(e.to_string()))?
-            )
+            println!("{}", serde_json::to_string_pretty(&diagram).map_err(|e| Failure::Run(e.to_string()))?)
         }
         Format::Csv => print!("{}", csv(&diagram)),
     }
@@ -95,23 +74,12 @@ pub fn run(a: &CampbellArgs) -> Result<(), Failure> {
 fn orders_text(orders: &[f64]) -> String {
     if orders.len() > 3 {
         let step = orders[1] - orders[0];
-        let even = orders
-            .windows(2)
-            .all(|w| ((w[1] - w[0]) - step).abs() < 1e-9);
+        let even = orders.windows(2).all(|w| ((w[1] - w[0]) - step).abs() < 1e-9);
         if even {
-            return format!(
-                "{}..{} step {}",
-                orders[0],
-                orders[orders.len() - 1],
-                (step * 1e9).round() / 1e9
-            );
+            return format!("{}..{} step {}", orders[0], orders[orders.len() - 1], (step * 1e9).round() / 1e9);
         }
     }
-    orders
-        .iter()
-        .map(|q| q.to_string())
-        .collect::<Vec<_>>()
-        .join(", ")
+    orders.iter().map(|q| q.to_string()).collect::<Vec<_>>().join(", ")
 }
 
 fn table(c: &Campbell) -> String {
@@ -134,12 +102,7 @@ fn table(c: &Campbell) -> String {
     }
     let mut t = Table::new(["speed [rpm]", "order", "mode", "frequency [Hz]"]);
     for k in &c.critical_speeds {
-        t.row([
-            format!("{:.1}", k.speed_rpm),
-            k.order.to_string(),
-            k.mode.to_string(),
-            sig(k.frequency_hz, 6),
-        ]);
+        t.row([format!("{:.1}", k.speed_rpm), k.order.to_string(), k.mode.to_string(), sig(k.frequency_hz, 6)]);
     }
     out.push_str(&t.render());
     out
@@ -148,10 +111,7 @@ fn table(c: &Campbell) -> String {
 fn csv(c: &Campbell) -> String {
     let mut out = String::from("mode,order,speed_rpm,frequency_hz\n");
     for k in &c.critical_speeds {
-        out.push_str(&format!(
-            "{},{},{},{}\n",
-            k.mode, k.order, k.speed_rpm, k.frequency_hz
-        ));
+        out.push_str(&format!("{},{},{},{}\n", k.mode, k.order, k.speed_rpm, k.frequency_hz));
     }
     out
 }

@@ -21,6 +21,12 @@ pub struct ForcedArgs {
     /// Also report the twist between two nodes, e.g. --twist pulley:flywheel (repeatable).
     #[arg(long, value_name = "A:B")]
     pub twist: Vec<String>,
+    /// Cylinder N (from 1) misfires: its pressure is the motored curve.
+    #[arg(long, value_name = "N")]
+    pub misfire: Option<usize>,
+    /// Cylinder N (from 1) is cut out: no gas torque (its piston's inertia torque stays).
+    #[arg(long, value_name = "N")]
+    pub cut_out: Option<usize>,
     /// Draw the order response (each significant order and the synthesis) against speed (.svg or .png).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<std::path::PathBuf>,
@@ -38,23 +44,13 @@ const RPM: f64 = 60.0 / (2.0 * std::f64::consts::PI);
 /// Runs the command.
 pub fn run(a: &ForcedArgs) -> Result<(), Failure> {
     let (model, system) = load::model_and_system(&a.model)?;
-    let kind = a
-        .plot
-        .as_deref()
-        .map(render::output::plot_kind)
-        .transpose()?;
+    let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
     let speeds = match &a.speed {
-        Some(text) => forced::parse_speeds(text)
-            .map_err(|e| Failure::Input(format!("error: --speed: {e}")))?,
+        Some(text) => forced::parse_speeds(text).map_err(|e| Failure::Input(format!("error: --speed: {e}")))?,
         None => match model.analysis.speed_range {
             Some((lo, hi)) => {
-                let (lo, hi) = (
-                    (lo * RPM * 1e6).round() / 1e6,
-                    (hi * RPM * 1e6).round() / 1e6,
-                );
-                (0..=200)
-                    .map(|i| lo + (hi - lo) * i as f64 / 200.0)
-                    .collect()
+                let (lo, hi) = ((lo * RPM * 1e6).round() / 1e6, (hi * RPM * 1e6).round() / 1e6);
+                (0..=200).map(|i| lo + (hi - lo) * i as f64 / 200.0).collect()
             }
             None => {
                 return Err(Failure::Input(
@@ -72,38 +68,40 @@ pub fn run(a: &ForcedArgs) -> Result<(), Failure> {
     let mut twists = Vec::new();
     for t in &a.twist {
         let Some((p, q)) = t.split_once(':') else {
-            return Err(Failure::Input(format!(
-                "error: --twist '{t}': expected two node names as A:B"
-            )));
+            return Err(Failure::Input(format!("error: --twist '{t}': expected two node names as A:B")));
         };
         twists.push((p.trim().to_string(), q.trim().to_string()));
     }
-    if model.excitations.is_empty() {
+    if model.excitations.is_empty() && model.engine.is_none() {
         return Err(Failure::Input(format!(
-            "error: {}: nothing excites the model; add [[excitation]] entries (see docs/model-format.md)",
+            "error: {}: nothing excites the model; add an [engine] or [[excitation]] entries (see docs/model-format.md)",
             a.model.model.display()
         )));
     }
-    let options = ForcedOptions {
-        speeds_rpm: speeds,
-        orders,
-        twists: twists.clone(),
-    };
-    let response = forced::forced_response(
-        &model,
-        &system,
-        &forced::TorqueSources(&model.excitations),
-        &options,
-    )?;
+    if (a.misfire.is_some() || a.cut_out.is_some()) && model.engine.is_none() {
+        return Err(Failure::Input("error: --misfire and --cut-out need an [engine] in the model".into()));
+    }
+    let options = ForcedOptions { speeds_rpm: speeds, orders, twists: twists.clone() };
+    let sources = forced::TorqueSources(&model.excitations);
+    let engine = model
+        .engine
+        .as_ref()
+        .map(|e| {
+            let opts = holzer::excitation::ExcitationOptions { misfire: a.misfire, cut_out: a.cut_out };
+            forced::engine::EngineExcitation::new(e, opts)
+        })
+        .transpose()?;
+    let mut parts: Vec<&dyn forced::Excitation> = vec![&sources];
+    if let Some(e) = &engine {
+        parts.push(e);
+    }
+    let response = forced::forced_response(&model, &system, &forced::engine::Combined(parts), &options)?;
     match a.model.format {
         Format::Table => {
             print!("{}", super::modes::header(&model, &system, &a.model.model));
             print!("{}", summary(&response));
         }
-        Format::Json => println!(
-            "{}",
-            serde_json::to_string(&response).map_err(|e| Failure::Run(e.to_string()))?
-        ),
+        Format::Json => println!("{}", serde_json::to_string(&response).map_err(|e| Failure::Run(e.to_string()))?),
         Format::Csv => print!("{}", csv(&response)),
     }
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
@@ -134,19 +132,8 @@ fn summary(r: &ForcedResponse) -> String {
         r.reference,
         r.orders.len()
     );
-    let mut t = Table::new([
-        "place",
-        "quantity",
-        "largest synthesis",
-        "unit",
-        "at [rpm]",
-        "dominant order",
-    ]);
-    for s in r
-        .series
-        .iter()
-        .filter(|s| s.order == OrderKey::Synthesis && s.quantity != "angle")
-    {
+    let mut t = Table::new(["place", "quantity", "largest synthesis", "unit", "at [rpm]", "dominant order"]);
+    for s in r.series.iter().filter(|s| s.order == OrderKey::Synthesis && s.quantity != "angle") {
         let (v, n) = peak(r, s);
         // The order with the largest amplitude at that speed.
         let i = r.speeds_rpm.iter().position(|x| *x == n).unwrap_or(0);
@@ -160,19 +147,8 @@ fn summary(r: &ForcedResponse) -> String {
                 OrderKey::Synthesis => String::new(),
             })
             .unwrap_or_default();
-        let (v, unit) = if s.unit == "Pa" {
-            (v / 1e6, "MPa")
-        } else {
-            (v, s.unit)
-        };
-        t.row([
-            s.at.clone(),
-            s.quantity.to_string(),
-            sig(v, 5),
-            unit.to_string(),
-            format!("{n}"),
-            dominant,
-        ]);
+        let (v, unit) = if s.unit == "Pa" { (v / 1e6, "MPa") } else { (v, s.unit) };
+        t.row([s.at.clone(), s.quantity.to_string(), sig(v, 5), unit.to_string(), format!("{n}"), dominant]);
     }
     out.push_str(&t.render());
     out
@@ -199,10 +175,7 @@ fn plot_choice(
     twists: &[(String, String)],
     r: &ForcedResponse,
 ) -> Result<(String, String), Failure> {
-    let pair = twists
-        .first()
-        .or(model.analysis.twists.first())
-        .map(|(p, q)| format!("{p}-{q}"));
+    let pair = twists.first().or(model.analysis.twists.first()).map(|(p, q)| format!("{p}-{q}"));
     let (quantity, at) = match (&a.plot_quantity, &a.plot_at, pair) {
         (Some(q), Some(at), _) => (q.clone(), at.clone()),
         (None, Some(at), _) => {
@@ -212,9 +185,7 @@ fn plot_choice(
                 .unwrap_or("angle");
             (q.to_string(), at.clone())
         }
-        (q, None, Some(pair)) if q.as_deref().is_none_or(|q| q == "twist") => {
-            ("twist".into(), pair)
-        }
+        (q, None, Some(pair)) if q.as_deref().is_none_or(|q| q == "twist") => ("twist".into(), pair),
         (q, None, _) => {
             let quantity = q.clone().unwrap_or_else(|| "torque".into());
             let best = r
@@ -224,17 +195,13 @@ fn plot_choice(
                 .max_by(|x, y| peak(r, x).0.total_cmp(&peak(r, y).0))
                 .map(|s| s.at.clone())
                 .ok_or_else(|| {
-                    Failure::Input(format!(
-                        "error: --plot-quantity '{quantity}': no such quantity in the results"
-                    ))
+                    Failure::Input(format!("error: --plot-quantity '{quantity}': no such quantity in the results"))
                 })?;
             (quantity, best)
         }
     };
     if r.find(&quantity, &at, OrderKey::Synthesis).is_none() {
-        return Err(Failure::Input(format!(
-            "error: nothing to plot: no '{quantity}' at '{at}'"
-        )));
+        return Err(Failure::Input(format!("error: nothing to plot: no '{quantity}' at '{at}'")));
     }
     Ok((quantity, at))
 }

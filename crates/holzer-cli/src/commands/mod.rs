@@ -2,5 +2,6 @@
 
 pub mod campbell;
 pub mod check;
+pub mod excitation;
 pub mod forced;
 pub mod modes;

@@ -10,18 +10,11 @@ use crate::{load, render, Failure, Format, ModesArgs};
 pub fn run(a: &ModesArgs) -> Result<(), Failure> {
     let (model, system) = load::model_and_system(&a.model)?;
     let options = load::modal_options(&a.select)?;
-    let kind = a
-        .plot
-        .as_deref()
-        .map(render::output::plot_kind)
-        .transpose()?;
+    let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
     let modes = holzer::modal::modes(&system, &options)?;
     match a.model.format {
         Format::Table => print!("{}", table(&model, &system, &modes)),
-        Format::Json => println!(
-            "{}",
-            serde_json::to_string_pretty(&modes).map_err(|e| Failure::Run(e.to_string()))?
-        ),
+        Format::Json => println!("{}", serde_json::to_string_pretty(&modes).map_err(|e| Failure::Run(e.to_string()))?),
         Format::Csv => print!("{}", csv(&modes)),
     }
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
@@ -66,19 +59,10 @@ fn pct(x: f64) -> String {
 }
 
 fn table(model: &Model, system: &System, modes: &Modes) -> String {
-    let file = std::path::Path::new(
-        model
-            .source
-            .as_ref()
-            .map(|s| s.name.as_str())
-            .unwrap_or("model"),
-    );
+    let file = std::path::Path::new(model.source.as_ref().map(|s| s.name.as_str()).unwrap_or("model"));
     let mut out = header(model, system, file);
     out.push_str(&format!("solver: {:?}\n\n", modes.method).to_lowercase());
-    let damped = modes
-        .modes
-        .iter()
-        .any(|m| m.damping_ratio.is_some() || m.damped_frequency_hz.is_some());
+    let damped = modes.modes.iter().any(|m| m.damping_ratio.is_some() || m.damped_frequency_hz.is_some());
     let mut head = vec!["mode", "frequency [Hz]"];
     if damped {
         head.extend(["damped [Hz]", "zeta"]);
@@ -86,14 +70,8 @@ fn table(model: &Model, system: &System, modes: &Modes) -> String {
     head.extend(["most kinetic energy", "most strain energy"]);
     let mut t = Table::new(head);
     for m in &modes.modes {
-        let mut row = vec![
-            m.index.to_string(),
-            if m.rigid_body {
-                "0 (rigid body)".into()
-            } else {
-                sig(m.frequency_hz, 6)
-            },
-        ];
+        let mut row =
+            vec![m.index.to_string(), if m.rigid_body { "0 (rigid body)".into() } else { sig(m.frequency_hz, 6) }];
         if damped {
             row.push(m.damped_frequency_hz.map_or("-".into(), |f| sig(f, 6)));
             row.push(m.damping_ratio.map_or("-".into(), |z| sig(z, 3)));
@@ -129,9 +107,7 @@ fn table(model: &Model, system: &System, modes: &Modes) -> String {
 }
 
 fn csv(modes: &Modes) -> String {
-    let mut out = String::from(
-        "mode,frequency_hz,rigid_body,damped_frequency_hz,damping_ratio,quantity,place,value\n",
-    );
+    let mut out = String::from("mode,frequency_hz,rigid_body,damped_frequency_hz,damping_ratio,quantity,place,value\n");
     let opt = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
     for m in &modes.modes {
         let lead = format!(

@@ -6,52 +6,29 @@ use crate::Failure;
 
 /// A temporary path next to `path`, with the same extension (plot backends choose the format by it).
 pub fn temporary_beside(path: &Path) -> PathBuf {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let ext = path
-        .extension()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let ext = path.extension().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     dir.join(format!(".{stem}.{}.tmp.{ext}", std::process::id()))
 }
 
 /// Runs `write` on a temporary path, then moves the file to `path`; removes the temporary file on failure.
-pub fn write_via_temporary(
-    path: &Path,
-    write: impl FnOnce(&Path) -> Result<(), String>,
-) -> Result<(), Failure> {
+pub fn write_via_temporary(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), Failure> {
     let tmp = temporary_beside(path);
     let result = write(&tmp).and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
-        return Err(Failure::Run(format!(
-            "error: cannot write '{}': {e}",
-            path.display()
-        )));
+        return Err(Failure::Run(format!("error: cannot write '{}': {e}", path.display())));
     }
     Ok(())
 }
 
 /// The plot format from a file name: svg or png, else a clear error.
 pub fn plot_kind(path: &Path) -> Result<PlotKind, Failure> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(|e| e.to_ascii_lowercase())
-        .as_deref()
-    {
+    match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
         Some("svg") => Ok(PlotKind::Svg),
         Some("png") => Ok(PlotKind::Png),
-        _ => Err(Failure::Input(format!(
-            "error: --plot '{}': the file name must end in .svg or .png",
-            path.display()
-        ))),
+        _ => Err(Failure::Input(format!("error: --plot '{}': the file name must end in .svg or .png", path.display()))),
     }
 }
 

@@ -62,13 +62,7 @@ fn render(
 }
 
 /// Draws the mode shapes (elastic modes, at most 6) along the driveline.
-pub fn modes(
-    model: &Model,
-    system: &System,
-    modes: &Modes,
-    path: &Path,
-    kind: PlotKind,
-) -> Result<(), Failure> {
+pub fn modes(model: &Model, system: &System, modes: &Modes, path: &Path, kind: PlotKind) -> Result<(), Failure> {
     let title = model.title.clone().unwrap_or_else(|| "Mode shapes".into());
     render(
         path,
@@ -91,12 +85,7 @@ where
     let order = &system.display_order;
     let n = order.len();
     let shown: Vec<_> = {
-        let elastic: Vec<_> = modes
-            .modes
-            .iter()
-            .filter(|m| !m.rigid_body)
-            .take(6)
-            .collect();
+        let elastic: Vec<_> = modes.modes.iter().filter(|m| !m.rigid_body).take(6).collect();
         if elastic.is_empty() {
             modes.modes.iter().take(1).collect()
         } else {
@@ -104,13 +93,7 @@ where
         }
     };
     let names: Vec<String> = order.iter().map(|&i| modes.nodes[i].clone()).collect();
-    let label_area = 30
-        + 7 * names
-            .iter()
-            .map(|s| s.chars().count())
-            .max()
-            .unwrap_or(4)
-            .min(24) as u32;
+    let label_area = 30 + 7 * names.iter().map(|s| s.chars().count()).max().unwrap_or(4).min(24) as u32;
     let mut chart = ChartBuilder::on(root)
         .caption(format!("Mode shapes: {title}"), (FONT, 26))
         .margin(16)
@@ -137,17 +120,10 @@ where
         .axis_desc_style((FONT, 17))
         .light_line_style(WHITE.mix(0.0))
         .draw()?;
-    chart.draw_series(LineSeries::new(
-        [(-0.5, 0.0), (n as f64 - 0.5, 0.0)],
-        BLACK.mix(0.4),
-    ))?;
+    chart.draw_series(LineSeries::new([(-0.5, 0.0), (n as f64 - 0.5, 0.0)], BLACK.mix(0.4)))?;
     for (k, m) in shown.iter().enumerate() {
         let colour = COLOURS[k % COLOURS.len()];
-        let pts: Vec<(f64, f64)> = order
-            .iter()
-            .enumerate()
-            .map(|(x, &i)| (x as f64, m.shape[i]))
-            .collect();
+        let pts: Vec<(f64, f64)> = order.iter().enumerate().map(|(x, &i)| (x as f64, m.shape[i])).collect();
         let label = if m.rigid_body {
             format!("mode {}: rigid body", m.index)
         } else {
@@ -156,9 +132,7 @@ where
         chart
             .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))?
             .label(label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
-            });
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3)));
         chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
     }
     chart
@@ -174,40 +148,21 @@ where
 
 /// Draws the Campbell diagram: mode lines, order lines, the speed range and the crossings.
 pub fn campbell(model: &Model, c: &Campbell, path: &Path, kind: PlotKind) -> Result<(), Failure> {
-    let title = model
-        .title
-        .clone()
-        .unwrap_or_else(|| "Campbell diagram".into());
-    render(
-        path,
-        kind,
-        |root| campbell_chart(&root, &title, c),
-        |root| campbell_chart(&root, &title, c),
-    )
+    let title = model.title.clone().unwrap_or_else(|| "Campbell diagram".into());
+    render(path, kind, |root| campbell_chart(&root, &title, c), |root| campbell_chart(&root, &title, c))
 }
 
-fn campbell_chart<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    title: &str,
-    c: &Campbell,
-) -> DrawResult
+fn campbell_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, c: &Campbell) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE)?;
     let xmax = c.speed_max_rpm * 1.08;
-    let top_crossing = c
-        .critical_speeds
-        .iter()
-        .map(|k| k.frequency_hz)
-        .fold(0.0, f64::max);
+    let top_crossing = c.critical_speeds.iter().map(|k| k.frequency_hz).fold(0.0, f64::max);
     let first_mode = c.modes.first().map_or(100.0, |m| m.frequency_hz);
     let qmax = c.orders.iter().copied().fold(0.0, f64::max);
-    let ymax = if top_crossing > 0.0 {
-        top_crossing * 1.2
-    } else {
-        (first_mode * 1.2).min(qmax * xmax / 60.0).max(1.0)
-    };
+    let ymax =
+        if top_crossing > 0.0 { top_crossing * 1.2 } else { (first_mode * 1.2).min(qmax * xmax / 60.0).max(1.0) };
     let mut chart = ChartBuilder::on(root)
         .caption(format!("Campbell diagram: {title}"), (FONT, 26))
         .margin(16)
@@ -227,69 +182,39 @@ where
     // Speed range.
     let band = RGBColor(120, 170, 230).mix(0.15);
     chart
-        .draw_series([Rectangle::new(
-            [(c.speed_min_rpm, 0.0), (c.speed_max_rpm, ymax)],
-            band.filled(),
-        )])?
-        .label(format!(
-            "speed range {}..{} rpm",
-            c.speed_min_rpm, c.speed_max_rpm
-        ))
+        .draw_series([Rectangle::new([(c.speed_min_rpm, 0.0), (c.speed_max_rpm, ymax)], band.filled())])?
+        .label(format!("speed range {}..{} rpm", c.speed_min_rpm, c.speed_max_rpm))
         .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], band.filled()));
     // Order lines f = q n / 60, clipped to the plot.
     let grey = BLACK.mix(0.35);
     let label_all = c.orders.len() <= 12;
     for (k, &q) in c.orders.iter().enumerate() {
         let x_end = xmax.min(60.0 * ymax / q);
-        let series = chart.draw_series(LineSeries::new(
-            [(0.0, 0.0), (x_end, q * x_end / 60.0)],
-            grey.stroke_width(1),
-        ))?;
+        let series =
+            chart.draw_series(LineSeries::new([(0.0, 0.0), (x_end, q * x_end / 60.0)], grey.stroke_width(1)))?;
         if k == 0 {
-            series
-                .label("engine orders")
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
+            series.label("engine orders").legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
         }
         if label_all || q.fract() == 0.0 {
             let (lx, ly) = (x_end, q * x_end / 60.0);
             let pos = (lx - xmax * 0.012, (ly - ymax * 0.035).max(ymax * 0.01));
-            let text = if q.fract() == 0.0 {
-                format!("{q:.0}")
-            } else {
-                format!("{q}")
-            };
-            chart.draw_series([Text::new(
-                text,
-                pos,
-                (FONT, 13).into_font().color(&BLACK.mix(0.7)),
-            )])?;
+            let text = if q.fract() == 0.0 { format!("{q:.0}") } else { format!("{q}") };
+            chart.draw_series([Text::new(text, pos, (FONT, 13).into_font().color(&BLACK.mix(0.7)))])?;
         }
     }
     // Mode lines.
-    for (k, m) in c
-        .modes
-        .iter()
-        .filter(|m| m.frequency_hz <= ymax)
-        .enumerate()
-    {
+    for (k, m) in c.modes.iter().filter(|m| m.frequency_hz <= ymax).enumerate() {
         let colour = COLOURS[k % COLOURS.len()];
         chart
-            .draw_series(LineSeries::new(
-                [(0.0, m.frequency_hz), (xmax, m.frequency_hz)],
-                colour.stroke_width(2),
-            ))?
+            .draw_series(LineSeries::new([(0.0, m.frequency_hz), (xmax, m.frequency_hz)], colour.stroke_width(2)))?
             .label(format!("mode {}: {:.2} Hz", m.mode, m.frequency_hz))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
-            });
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3)));
     }
     // Crossings inside the speed range.
     let red = RGBColor(200, 0, 0);
     chart
         .draw_series(
-            c.critical_speeds
-                .iter()
-                .map(|k| Circle::new((k.speed_rpm, k.frequency_hz), 5, red.stroke_width(2))),
+            c.critical_speeds.iter().map(|k| Circle::new((k.speed_rpm, k.frequency_hz), 5, red.stroke_width(2))),
         )?
         .label("critical speeds")
         .legend(move |(x, y)| Circle::new((x + 10, y), 5, red.stroke_width(2)));
@@ -314,10 +239,7 @@ pub fn order_response(
     path: &Path,
     kind: PlotKind,
 ) -> Result<(), Failure> {
-    let title = model
-        .title
-        .clone()
-        .unwrap_or_else(|| "Forced response".into());
+    let title = model.title.clone().unwrap_or_else(|| "Forced response".into());
     render(
         path,
         kind,
@@ -338,15 +260,9 @@ where
 {
     use holzer::forced::OrderKey;
     root.fill(&WHITE)?;
-    let synth = r
-        .find(quantity, at, OrderKey::Synthesis)
-        .ok_or("no such series")?;
+    let synth = r.find(quantity, at, OrderKey::Synthesis).ok_or("no such series")?;
     // Stress in MPa reads better than Pa.
-    let (scale, unit) = if synth.unit == "Pa" {
-        (1e-6, "MPa")
-    } else {
-        (1.0, synth.unit)
-    };
+    let (scale, unit) = if synth.unit == "Pa" { (1e-6, "MPa") } else { (1.0, synth.unit) };
     let top = synth.values.iter().fold(0.0_f64, |a, &b| a.max(b)) * scale;
     let mut orders: Vec<(&holzer::forced::Series, f64)> = r
         .series
@@ -357,17 +273,10 @@ where
         .collect();
     orders.sort_by(|a, b| b.1.total_cmp(&a.1));
     orders.truncate(8);
-    let (x0, x1) = (
-        r.speeds_rpm[0],
-        *r.speeds_rpm.last().unwrap_or(&r.speeds_rpm[0]),
-    );
+    let (x0, x1) = (r.speeds_rpm[0], *r.speeds_rpm.last().unwrap_or(&r.speeds_rpm[0]));
     let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
     let ymax = if top > 0.0 { top * 1.1 } else { 1.0 };
-    let what = if quantity == "damper_power" {
-        "mean power"
-    } else {
-        "amplitude (synthesis: half range)"
-    };
+    let what = if quantity == "damper_power" { "mean power" } else { "amplitude (synthesis: half range)" };
     let mut chart = ChartBuilder::on(root)
         .caption(format!("{quantity} at '{at}': {title}"), (FONT, 24))
         .margin(16)
@@ -385,19 +294,11 @@ where
         .light_line_style(BLACK.mix(0.05))
         .draw()?;
     let pts = |s: &holzer::forced::Series| -> Vec<(f64, f64)> {
-        r.speeds_rpm
-            .iter()
-            .zip(&s.values)
-            .map(|(&n, &v)| (n, v * scale))
-            .collect()
+        r.speeds_rpm.iter().zip(&s.values).map(|(&n, &v)| (n, v * scale)).collect()
     };
     chart
         .draw_series(LineSeries::new(pts(synth), BLACK.stroke_width(3)))?
-        .label(if quantity == "damper_power" {
-            "total"
-        } else {
-            "synthesis"
-        })
+        .label(if quantity == "damper_power" { "total" } else { "synthesis" })
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
     for (k, (s, _)) in orders.iter().enumerate() {
         let colour = COLOURS[k % COLOURS.len()];
@@ -408,9 +309,7 @@ where
         chart
             .draw_series(LineSeries::new(pts(s), colour.stroke_width(2)))?
             .label(label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
-            });
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3)));
     }
     chart
         .configure_series_labels()
@@ -433,4 +332,79 @@ fn axis_number(y: f64, top: f64) -> String {
     }
     let decimals = (2 - top.log10().floor() as i32).max(0) as usize;
     format!("{y:.decimals$}")
+}
+
+/// Draws the torque of every cylinder and the engine's total over one cycle.
+pub fn torque_curves(
+    model: &Model,
+    c: &crate::commands::excitation::Curves,
+    speed_rpm: f64,
+    path: &Path,
+    kind: PlotKind,
+) -> Result<(), Failure> {
+    let title = model.title.clone().unwrap_or_else(|| "Engine torque".into());
+    render(
+        path,
+        kind,
+        |root| torque_chart(&root, &title, c, speed_rpm),
+        |root| torque_chart(&root, &title, c, speed_rpm),
+    )
+}
+
+fn torque_chart<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    c: &crate::commands::excitation::Curves,
+    speed_rpm: f64,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let all = c.cylinders.iter().flatten().chain(&c.total);
+    let (lo, hi) = all.fold((0.0_f64, 0.0_f64), |(a, b), &v| (a.min(v), b.max(v)));
+    let pad = 0.05 * (hi - lo).max(1.0);
+    let xmax = c.crank_angle_deg.last().copied().unwrap_or(720.0);
+    let mut chart = ChartBuilder::on(root)
+        .caption(format!("Engine torque at {speed_rpm} rpm: {title}"), (FONT, 24))
+        .margin(16)
+        .x_label_area_size(55)
+        .y_label_area_size(85)
+        .build_cartesian_2d(0f64..xmax, (lo - pad)..(hi + pad))?;
+    chart
+        .configure_mesh()
+        .x_desc("crank angle from cylinder 1 firing TDC, deg")
+        .y_desc("torque, N m")
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{y:.0}"))
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .light_line_style(BLACK.mix(0.05))
+        .draw()?;
+    for (j, cyl) in c.cylinders.iter().enumerate() {
+        let colour = COLOURS[j % COLOURS.len()];
+        chart
+            .draw_series(LineSeries::new(
+                c.crank_angle_deg.iter().copied().zip(cyl.iter().copied()),
+                colour.stroke_width(1),
+            ))?
+            .label(format!("cylinder {}", j + 1))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+    }
+    chart
+        .draw_series(LineSeries::new(
+            c.crank_angle_deg.iter().copied().zip(c.total.iter().copied()),
+            BLACK.stroke_width(3),
+        ))?
+        .label("engine total")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK.mix(0.5))
+        .label_font((FONT, 15))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    root.present()?;
+    Ok(())
 }

@@ -83,11 +83,7 @@ impl DynamicStiffness {
         } else {
             None
         };
-        let mut tree = if c_modal.is_none() {
-            build_tree(n, &edges)
-        } else {
-            None
-        };
+        let mut tree = if c_modal.is_none() { build_tree(n, &edges) } else { None };
         if let Some(t) = &mut tree {
             t.diag = (0..n).map(|i| (0.0, 0.0, system.damping[i])).collect();
             for e in &edges {
@@ -101,14 +97,7 @@ impl DynamicStiffness {
                 }
             }
         }
-        Ok(DynamicStiffness {
-            n,
-            j: system.inertia.clone(),
-            c_abs: system.damping.clone(),
-            edges,
-            tree,
-            c_modal,
-        })
+        Ok(DynamicStiffness { n, j: system.inertia.clone(), c_abs: system.damping.clone(), edges, tree, c_modal })
     }
 
     /// Number of DOFs.
@@ -208,10 +197,7 @@ impl DynamicStiffness {
                 for i in 0..self.n {
                     tc[l][i] = x[i][l];
                 }
-                if tc[l]
-                    .iter()
-                    .any(|v| !(v.re.is_finite() && v.im.is_finite()))
-                {
+                if tc[l].iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
                     return Err(Error::Analysis(format!(
                         "the dynamic stiffness is singular at {:.6} Hz: an undamped mode is excited exactly at resonance (add damping)",
                         w[l] / (2.0 * std::f64::consts::PI)
@@ -356,21 +342,13 @@ fn build_tree(n: usize, edges: &[Edge]) -> Option<Tree> {
     // Parallel elements between the same pair are summed on the child (only u -> v with parent[v] == u is
     // recorded, so nothing is counted twice).
     bfs.reverse();
-    Some(Tree {
-        order: bfs,
-        parent,
-        to_parent,
-        diag: Vec::new(),
-    })
+    Some(Tree { order: bfs, parent, to_parent, diag: Vec::new() })
 }
 
 /// Dense complex solve used by tests as an independent method.
 #[doc(hidden)]
 pub fn dense_reference(system: &System, w: f64, t: &[c64]) -> Vec<c64> {
-    let ds = DynamicStiffness {
-        tree: None,
-        ..DynamicStiffness::new(system, 0.0).expect("no modal damping")
-    };
+    let ds = DynamicStiffness { tree: None, ..DynamicStiffness::new(system, 0.0).expect("no modal damping") };
     let mut x = t.to_vec();
     ds.solve_dense(w, &mut x).expect("dense solve");
     x

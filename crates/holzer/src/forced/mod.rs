@@ -20,6 +20,7 @@
 //! Cost: O(N) per speed and order on trees (O(N^3) with loops or modal damping), plus the synthesis,
 //! O(P Q) per output per speed for P samples of the cycle and Q orders.
 
+pub mod engine;
 pub mod kernel;
 pub mod synthesis;
 
@@ -60,14 +61,8 @@ impl Excitation for TorqueSources<'_> {
                 let node = &system.nodes[s.at];
                 let mut torque = vec![c64::new(0.0, 0.0); system.dofs()];
                 // Virtual work: a torque T on a node of speed ratio n acts as n T on its DOF.
-                torque[node.dof] = c64::from_polar(
-                    s.amplitude_at(speed * node.ratio.abs()) * node.ratio,
-                    s.phase,
-                );
-                Load {
-                    order: s.order * node.ratio.abs(),
-                    torque,
-                }
+                torque[node.dof] = c64::from_polar(s.amplitude_at(speed * node.ratio.abs()) * node.ratio, s.phase);
+                Load { order: s.order * node.ratio.abs(), torque }
             })
             .collect())
     }
@@ -144,9 +139,7 @@ impl Serialize for ForcedResponse {
 impl ForcedResponse {
     /// The series of `quantity` at `at` for `order`, if present.
     pub fn find(&self, quantity: &str, at: &str, order: OrderKey) -> Option<&Series> {
-        self.series
-            .iter()
-            .find(|s| s.quantity == quantity && s.at == at && s.order == order)
+        self.series.iter().find(|s| s.quantity == quantity && s.at == at && s.order == order)
     }
 }
 
@@ -158,24 +151,9 @@ enum Probe {
     /// own-frame twist r (x[a] - x[b]); the ground is `usize::MAX`.
     Twist { a: usize, b: usize, r: f64 },
     /// Element torque, own frame: (k (1 + i eta) + i w c) r (x[a] - x[b]), scaled by `stress` for stress.
-    Torque {
-        a: usize,
-        b: usize,
-        r: f64,
-        k: f64,
-        c: f64,
-        eta: f64,
-        scale: f64,
-    },
+    Torque { a: usize, b: usize, r: f64, k: f64, c: f64, eta: f64, scale: f64 },
     /// Mean power: (w^2 c + w eta k) |r (x[a] - x[b])|^2 / 2.
-    Power {
-        a: usize,
-        b: usize,
-        r: f64,
-        k: f64,
-        c: f64,
-        eta: f64,
-    },
+    Power { a: usize, b: usize, r: f64, k: f64, c: f64, eta: f64 },
 }
 
 impl Probe {
@@ -190,15 +168,7 @@ impl Probe {
         match *self {
             Probe::Angle { dof, ratio } => x[dof] * ratio,
             Probe::Twist { a, b, r } => (at(a) - at(b)) * r,
-            Probe::Torque {
-                a,
-                b,
-                r,
-                k,
-                c,
-                eta,
-                scale,
-            } => (at(a) - at(b)) * r * c64::new(k, k * eta + w * c) * scale,
+            Probe::Torque { a, b, r, k, c, eta, scale } => (at(a) - at(b)) * r * c64::new(k, k * eta + w * c) * scale,
             Probe::Power { a, b, r, k, c, eta } => {
                 let d = ((at(a) - at(b)) * r).norm_sqr();
                 c64::new(0.5 * (w * w * c + w * eta * k) * d, 0.0)
@@ -214,11 +184,7 @@ struct Output {
     probe: Probe,
 }
 
-fn outputs(
-    model: &Model,
-    system: &System,
-    twists: &[(String, String)],
-) -> Result<Vec<Output>, Error> {
+fn outputs(model: &Model, system: &System, twists: &[(String, String)]) -> Result<Vec<Output>, Error> {
     const G: usize = usize::MAX;
     let mut out = Vec::new();
     for n in &system.nodes {
@@ -226,10 +192,7 @@ fn outputs(
             quantity: "angle",
             at: n.name.clone(),
             unit: "rad",
-            probe: Probe::Angle {
-                dof: n.dof,
-                ratio: n.ratio,
-            },
+            probe: Probe::Angle { dof: n.dof, ratio: n.ratio },
         });
     }
     let dof = |node: Option<usize>| node.map_or(G, |i| system.nodes[i].dof);
@@ -243,19 +206,11 @@ fn outputs(
             quantity: "twist",
             at: shaft.name.clone(),
             unit: "rad",
-            probe: Probe::Twist {
-                a: dof(first.nodes[0]),
-                b: dof(last.nodes[1]),
-                r,
-            },
+            probe: Probe::Twist { a: dof(first.nodes[0]), b: dof(last.nodes[1]), r },
         });
         let n = elems.len();
         for s in &elems {
-            let place = if n == 1 {
-                shaft.name.clone()
-            } else {
-                format!("{}/{}", shaft.name, s.segment + 1)
-            };
+            let place = if n == 1 { shaft.name.clone() } else { format!("{}/{}", shaft.name, s.segment + 1) };
             let (a, b) = (dof(s.nodes[0]), dof(s.nodes[1]));
             let (k, c) = (s.stiffness / (r * r), s.damping / (r * r));
             let eta = s.loss_factor;
@@ -263,30 +218,18 @@ fn outputs(
                 quantity: "torque",
                 at: place.clone(),
                 unit: "N m",
-                probe: Probe::Torque {
-                    a,
-                    b,
-                    r,
-                    k,
-                    c,
-                    eta,
-                    scale: 1.0,
-                },
+                probe: Probe::Torque { a, b, r, k, c, eta, scale: 1.0 },
             });
             if let Some(g) = &shaft.geometry {
                 let l = g.length();
-                let (x0, x1) = (
-                    l * s.segment as f64 / n as f64,
-                    l * (s.segment + 1) as f64 / n as f64,
-                );
+                let (x0, x1) = (l * s.segment as f64 / n as f64, l * (s.segment + 1) as f64 / n as f64);
                 let mut start = 0.0;
                 let mut factor: f64 = 0.0;
                 for sec in &g.sections {
                     let end = start + sec.length;
                     if end.min(x1) - start.max(x0) > 0.0 {
                         let d4 = sec.outer_diameter.powi(4) - sec.inner_diameter.powi(4);
-                        factor =
-                            factor.max(16.0 * sec.outer_diameter / (std::f64::consts::PI * d4));
+                        factor = factor.max(16.0 * sec.outer_diameter / (std::f64::consts::PI * d4));
                     }
                     start = end;
                 }
@@ -294,15 +237,7 @@ fn outputs(
                     quantity: "stress",
                     at: place,
                     unit: "Pa",
-                    probe: Probe::Torque {
-                        a,
-                        b,
-                        r,
-                        k,
-                        c,
-                        eta,
-                        scale: factor,
-                    },
+                    probe: Probe::Torque { a, b, r, k, c, eta, scale: factor },
                 });
             }
         }
@@ -311,25 +246,12 @@ fn outputs(
         if let Some(s) = system.springs.iter().find(|s| s.shaft == nshafts + di) {
             let (a, b, r) = (dof(s.nodes[0]), dof(s.nodes[1]), s.ratio);
             let (k, c, eta) = (s.stiffness / (r * r), s.damping / (r * r), s.loss_factor);
-            out.push(Output {
-                quantity: "twist",
-                at: d.name.clone(),
-                unit: "rad",
-                probe: Probe::Twist { a, b, r },
-            });
+            out.push(Output { quantity: "twist", at: d.name.clone(), unit: "rad", probe: Probe::Twist { a, b, r } });
             out.push(Output {
                 quantity: "torque",
                 at: d.name.clone(),
                 unit: "N m",
-                probe: Probe::Torque {
-                    a,
-                    b,
-                    r,
-                    k,
-                    c,
-                    eta,
-                    scale: 1.0,
-                },
+                probe: Probe::Torque { a, b, r, k, c, eta, scale: 1.0 },
             });
             out.push(Output {
                 quantity: "damper_power",
@@ -341,9 +263,7 @@ fn outputs(
     }
     for (p, q) in model.analysis.twists.iter().chain(twists) {
         let find = |name: &str| {
-            system
-                .node_index(name)
-                .ok_or_else(|| Error::Input(format!("twist {p}:{q}: unknown node '{name}'")))
+            system.node_index(name).ok_or_else(|| Error::Input(format!("twist {p}:{q}: unknown node '{name}'")))
         };
         let (ia, ib) = (find(p)?, find(q)?);
         let (na, nb) = (&system.nodes[ia], &system.nodes[ib]);
@@ -357,11 +277,7 @@ fn outputs(
             quantity: "twist",
             at: format!("{p}-{q}"),
             unit: "rad",
-            probe: Probe::Twist {
-                a: na.dof,
-                b: nb.dof,
-                r: na.ratio,
-            },
+            probe: Probe::Twist { a: na.dof, b: nb.dof, r: na.ratio },
         });
     }
     Ok(out)
@@ -395,30 +311,17 @@ pub fn forced_response(
         let mut merged: Vec<Load> = Vec::new();
         for l in excitation.loads(system, rpm * rpm_to_rad)? {
             if let Some(keep) = &options.orders {
-                if !keep
-                    .iter()
-                    .any(|q| (q - l.order).abs() <= ORDER_TOLERANCE * q)
-                {
+                if !keep.iter().any(|q| (q - l.order).abs() <= ORDER_TOLERANCE * q) {
                     continue;
                 }
             }
-            match merged
-                .iter_mut()
-                .find(|m| (m.order - l.order).abs() <= ORDER_TOLERANCE * l.order)
-            {
-                Some(m) => m
-                    .torque
-                    .iter_mut()
-                    .zip(&l.torque)
-                    .for_each(|(a, b)| *a += b),
+            match merged.iter_mut().find(|m| (m.order - l.order).abs() <= ORDER_TOLERANCE * l.order) {
+                Some(m) => m.torque.iter_mut().zip(&l.torque).for_each(|(a, b)| *a += b),
                 None => merged.push(l),
             }
         }
         for l in &merged {
-            if !orders
-                .iter()
-                .any(|q| (q - l.order).abs() <= ORDER_TOLERANCE * l.order)
-            {
+            if !orders.iter().any(|q| (q - l.order).abs() <= ORDER_TOLERANCE * l.order) {
                 orders.push(l.order);
             }
         }
@@ -434,26 +337,17 @@ pub fn forced_response(
     let mut buf = synth.scratch();
     for (si, loads) in per_speed.iter().enumerate() {
         let omega = options.speeds_rpm[si] * rpm_to_rad;
-        amplitudes
-            .iter_mut()
-            .for_each(|a| a.iter_mut().for_each(|z| *z = c64::new(0.0, 0.0)));
+        amplitudes.iter_mut().for_each(|a| a.iter_mut().for_each(|z| *z = c64::new(0.0, 0.0)));
         let active: Vec<&Load> = loads.iter().filter(|l| l.order * omega != 0.0).collect();
         let ws: Vec<f64> = active.iter().map(|l| l.order * omega).collect();
         let mut xs: Vec<Vec<c64>> = active.iter().map(|l| l.torque.clone()).collect();
         ds.solve_many(&ws, &mut xs)?;
         for ((load, x), &w) in active.iter().zip(&xs).zip(&ws) {
-            let qi = orders
-                .iter()
-                .position(|q| (q - load.order).abs() <= ORDER_TOLERANCE * load.order)
-                .unwrap_or(0);
+            let qi = orders.iter().position(|q| (q - load.order).abs() <= ORDER_TOLERANCE * load.order).unwrap_or(0);
             for (oi, o) in outs.iter().enumerate() {
                 let z = o.probe.read(x, w);
                 amplitudes[oi][qi] = z;
-                values[oi][qi][si] = if matches!(o.probe, Probe::Power { .. }) {
-                    z.re
-                } else {
-                    z.norm()
-                };
+                values[oi][qi][si] = if matches!(o.probe, Probe::Power { .. }) { z.re } else { z.norm() };
             }
         }
         for (oi, o) in outs.iter().enumerate() {
@@ -467,18 +361,8 @@ pub fn forced_response(
     let mut series = Vec::with_capacity(outs.len() * (nq + 1));
     for (o, vals) in outs.iter().zip(values) {
         for (qi, v) in vals.into_iter().enumerate() {
-            let order = if qi < nq {
-                OrderKey::Order(orders[qi])
-            } else {
-                OrderKey::Synthesis
-            };
-            series.push(Series {
-                quantity: o.quantity,
-                at: o.at.clone(),
-                order,
-                unit: o.unit,
-                values: v,
-            });
+            let order = if qi < nq { OrderKey::Order(orders[qi]) } else { OrderKey::Synthesis };
+            series.push(Series { quantity: o.quantity, at: o.at.clone(), order, unit: o.unit, values: v });
         }
     }
     Ok(ForcedResponse {
@@ -499,37 +383,24 @@ pub fn forced_response(
 /// ```
 pub fn parse_speeds(text: &str) -> Result<Vec<f64>, String> {
     let parts: Vec<&str> = text.split(':').collect();
-    let num = |s: &str| {
-        s.trim()
-            .parse::<f64>()
-            .map_err(|_| format!("'{}' is not a number of rpm in '{text}'", s.trim()))
-    };
+    let num =
+        |s: &str| s.trim().parse::<f64>().map_err(|_| format!("'{}' is not a number of rpm in '{text}'", s.trim()));
     let (start, stop, step) = match parts[..] {
         [a] => {
             let v = num(a)?;
             (v, v, 1.0)
         }
         [a, b, c] => (num(a)?, num(b)?, num(c)?),
-        _ => {
-            return Err(format!(
-                "speeds '{text}': expected start:stop:step in rpm, e.g. 1100:2400:10"
-            ))
-        }
+        _ => return Err(format!("speeds '{text}': expected start:stop:step in rpm, e.g. 1100:2400:10")),
     };
     if !(start >= 0.0 && stop >= start && step > 0.0 && stop.is_finite()) {
-        return Err(format!(
-            "speeds '{text}': need 0 <= start <= stop and step > 0"
-        ));
+        return Err(format!("speeds '{text}': need 0 <= start <= stop and step > 0"));
     }
     let count = ((stop - start) / step + 1e-9).floor() as usize + 1;
     if count > 1_000_000 {
-        return Err(format!(
-            "speeds '{text}' gives {count} speeds; at most 1000000"
-        ));
+        return Err(format!("speeds '{text}' gives {count} speeds; at most 1000000"));
     }
-    let mut v: Vec<f64> = (0..count)
-        .map(|i| ((start + i as f64 * step) * 1e9).round() / 1e9)
-        .collect();
+    let mut v: Vec<f64> = (0..count).map(|i| ((start + i as f64 * step) * 1e9).round() / 1e9).collect();
     if (v[count - 1] - stop).abs() > 1e-9 * stop.max(1.0) {
         v.push(stop);
     }

@@ -31,10 +31,7 @@ pub struct Synthesizer {
 
 impl std::fmt::Debug for Synthesizer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Synthesizer")
-            .field("harmonics", &self.harmonics)
-            .field("points", &self.fft.len())
-            .finish()
+        f.debug_struct("Synthesizer").field("harmonics", &self.harmonics).field("points", &self.fft.len()).finish()
     }
 }
 
@@ -50,24 +47,13 @@ impl Synthesizer {
     /// A synthesizer for these orders (per revolution of the reference).
     pub fn new(orders: &[f64]) -> Synthesizer {
         let revolutions = (1..=MAX_REVOLUTIONS)
-            .find(|&r| {
-                orders
-                    .iter()
-                    .all(|q| ((q * r as f64) - (q * r as f64).round()).abs() < 1e-6)
-            })
+            .find(|&r| orders.iter().all(|q| ((q * r as f64) - (q * r as f64).round()).abs() < 1e-6))
             .unwrap_or(MAX_REVOLUTIONS);
-        let harmonics: Vec<usize> = orders
-            .iter()
-            .map(|q| (q * revolutions as f64).round().max(0.0) as usize)
-            .collect();
+        let harmonics: Vec<usize> = orders.iter().map(|q| (q * revolutions as f64).round().max(0.0) as usize).collect();
         let top = harmonics.iter().copied().max().unwrap_or(1).max(1);
         let points = (SAMPLES_PER_PERIOD * top).max(64).next_power_of_two();
         let fft = RealFftPlanner::<f64>::new().plan_fft_inverse(points);
-        Synthesizer {
-            harmonics,
-            top,
-            fft,
-        }
+        Synthesizer { harmonics, top, fft }
     }
 
     /// Fresh work buffers.
@@ -100,9 +86,7 @@ impl Synthesizer {
             }
         }
         // Bins 0 and N/2 are real by construction (no order has h = 0 or N/2), so this cannot fail.
-        let _ = self
-            .fft
-            .process_with_scratch(&mut w.spectrum, &mut w.signal, &mut w.fft);
+        let _ = self.fft.process_with_scratch(&mut w.spectrum, &mut w.signal, &mut w.fft);
         let p = w.signal.len();
         let (mut imax, mut imin) = (0, 0);
         for i in 1..p {
@@ -176,8 +160,7 @@ mod tests {
         let (mut lo, mut hi) = (f64::MAX, f64::MIN);
         for k in 0..200_000 {
             let t = 4.0 * std::f64::consts::PI * k as f64 / 200_000.0;
-            let x = (z[0] * c64::from_polar(1.0, 0.5 * t)).re
-                + (z[1] * c64::from_polar(1.0, 1.5 * t)).re;
+            let x = (z[0] * c64::from_polar(1.0, 0.5 * t)).re + (z[1] * c64::from_polar(1.0, 1.5 * t)).re;
             lo = lo.min(x);
             hi = hi.max(x);
         }

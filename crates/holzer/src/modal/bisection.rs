@@ -21,8 +21,7 @@ pub(crate) fn lowest(
     wanted: usize,
     limit: Option<f64>,
 ) -> Result<Vec<(f64, Vec<f64>)>, Error> {
-    let kernel =
-        TreeKernel::new(system).ok_or_else(|| Error::Input("bisection needs a tree".into()))?;
+    let kernel = TreeKernel::new(system).ok_or_else(|| Error::Input("bisection needs a tree".into()))?;
     let n = kernel.len();
     let r = rigid.len();
     let mut scratch = vec![0.0; n];
@@ -53,9 +52,7 @@ pub(crate) fn lowest(
     }
 
     let jd = kernel.inertia().to_vec();
-    let dot_j = |a: &[f64], b: &[f64]| -> f64 {
-        a.iter().zip(b).zip(&jd).map(|((x, y), j)| x * y * j).sum()
-    };
+    let dot_j = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).zip(&jd).map(|((x, y), j)| x * y * j).sum() };
     let mut pivots = vec![0.0; n];
     let mut kx = vec![0.0; n];
     let mut out: Vec<(f64, Vec<f64>)> = Vec::with_capacity(m);
@@ -65,9 +62,7 @@ pub(crate) fn lowest(
         // Start from a deterministic vector with components in every mode.
         let mut x = super::dense::start_vector(n, k);
         let cluster: Vec<usize> = (0..out.len())
-            .filter(|&j| {
-                (out[j].0 - sigma).abs() <= 1e3 * BISECTION_TOLERANCE * sigma.max(out[j].0)
-            })
+            .filter(|&j| (out[j].0 - sigma).abs() <= 1e3 * BISECTION_TOLERANCE * sigma.max(out[j].0))
             .collect();
         for _ in 0..INVERSE_STEPS {
             let mut b: Vec<f64> = x.iter().zip(&jd).map(|(v, j)| v * j).collect();
@@ -79,9 +74,7 @@ pub(crate) fn lowest(
             }
             let norm = dot_j(&x, &x).sqrt();
             if !(norm.is_finite() && norm > 0.0) {
-                return Err(Error::Analysis(format!(
-                    "inverse iteration failed near {sigma} rad^2/s^2"
-                )));
+                return Err(Error::Analysis(format!("inverse iteration failed near {sigma} rad^2/s^2")));
             }
             x.iter_mut().for_each(|v| *v /= norm);
         }

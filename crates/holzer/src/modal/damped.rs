@@ -55,9 +55,7 @@ pub fn damped_eigenvalues(system: &System) -> Result<DampedRoots, String> {
             a[(nr + i, nr + j)] = -c[(r[i], r[j])] / ji;
         }
     }
-    let eig = a
-        .eigenvalues()
-        .map_err(|e| format!("eigen solver failed: {e:?}"))?;
+    let eig = a.eigenvalues().map_err(|e| format!("eigen solver failed: {e:?}"))?;
     let two_pi = 2.0 * std::f64::consts::PI;
     // Rigid-body modes give s = 0 (twice); rounding scatters those roots to ~sqrt(eps) of the largest.
     let scale = eig.iter().map(|s| s.norm()).fold(0.0, f64::max);
@@ -65,17 +63,10 @@ pub fn damped_eigenvalues(system: &System) -> Result<DampedRoots, String> {
     let mut oscillatory: Vec<DampedEigen> = roots
         .clone()
         .filter(|s| s.im > 1e-9 * s.norm())
-        .map(|s| DampedEigen {
-            natural_hz: s.norm() / two_pi,
-            damped_hz: s.im / two_pi,
-            ratio: -s.re / s.norm(),
-        })
+        .map(|s| DampedEigen { natural_hz: s.norm() / two_pi, damped_hz: s.im / two_pi, ratio: -s.re / s.norm() })
         .collect();
     oscillatory.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
-    let mut real: Vec<f64> = roots
-        .filter(|s| s.im.abs() <= 1e-9 * s.norm())
-        .map(|s| s.re)
-        .collect();
+    let mut real: Vec<f64> = roots.filter(|s| s.im.abs() <= 1e-9 * s.norm()).map(|s| s.re).collect();
     real.sort_by(f64::total_cmp);
     Ok(DampedRoots { oscillatory, real })
 }

@@ -25,31 +25,19 @@ pub(crate) fn condense(system: &System, k: &Mat<f64>) -> Result<Condensed, Error
     let n = system.dofs();
     let r: Vec<usize> = (0..n).filter(|&i| system.inertia[i] > 0.0).collect();
     let m: Vec<usize> = (0..n).filter(|&i| system.inertia[i] <= 0.0).collect();
-    let pick = |rows: &[usize], cols: &[usize]| {
-        Mat::from_fn(rows.len(), cols.len(), |i, j| k[(rows[i], cols[j])])
-    };
+    let pick = |rows: &[usize], cols: &[usize]| Mat::from_fn(rows.len(), cols.len(), |i, j| k[(rows[i], cols[j])]);
     let krr = pick(&r, &r);
     if m.is_empty() {
-        return Ok(Condensed {
-            r,
-            m,
-            k: krr,
-            recover: Mat::zeros(0, 0),
-        });
+        return Ok(Condensed { r, m, k: krr, recover: Mat::zeros(0, 0) });
     }
     let kmm = pick(&m, &m);
     let kmr = pick(&m, &r);
-    let llt = kmm.llt(Side::Lower).map_err(|_| {
-        Error::Analysis("singular system: massless nodes that are not held by any spring".into())
-    })?;
+    let llt = kmm
+        .llt(Side::Lower)
+        .map_err(|_| Error::Analysis("singular system: massless nodes that are not held by any spring".into()))?;
     let recover = -llt.solve(&kmr);
     let kred = &krr + kmr.transpose() * &recover;
-    Ok(Condensed {
-        r,
-        m,
-        k: kred,
-        recover,
-    })
+    Ok(Condensed { r, m, k: kred, recover })
 }
 
 /// Expands a massive-DOF vector to all DOFs.
@@ -70,14 +58,10 @@ pub(crate) fn dense(system: &System, rigid: usize) -> Result<Vec<(f64, Vec<f64>)
     let k = system.stiffness_matrix();
     let c = condense(system, &k)?;
     let nr = c.r.len();
-    let s: Vec<f64> =
-        c.r.iter()
-            .map(|&d| 1.0 / system.inertia[d].sqrt())
-            .collect();
+    let s: Vec<f64> = c.r.iter().map(|&d| 1.0 / system.inertia[d].sqrt()).collect();
     let a = Mat::from_fn(nr, nr, |i, j| s[i] * c.k[(i, j)] * s[j]);
-    let evd = a
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|e| Error::Analysis(format!("dense eigen solver failed: {e:?}")))?;
+    let evd =
+        a.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Analysis(format!("dense eigen solver failed: {e:?}")))?;
     let (vals, vecs) = (evd.S(), evd.U());
     Ok((rigid..nr)
         .map(|j| {
@@ -100,11 +84,7 @@ const MIN_RELATIVE_GAP: f64 = 1e-8;
 /// and the eigenvalue is refined by the Rayleigh quotient: O(N^2) in all, instead of the O(N^3) of forming
 /// the vectors by divide and conquer. Otherwise faer's divide and conquer gives vectors too.
 pub(crate) fn tridiagonal(system: &System, rigid: usize) -> Result<Vec<(f64, Vec<f64>)>, Error> {
-    let chain = system
-        .topology
-        .chain
-        .as_ref()
-        .expect("tridiagonal path needs a chain");
+    let chain = system.topology.chain.as_ref().expect("tridiagonal path needs a chain");
     let n = chain.len();
     let kd = system.stiffness_diagonal();
     let j = &system.inertia;
@@ -114,11 +94,7 @@ pub(crate) fn tridiagonal(system: &System, rigid: usize) -> Result<Vec<(f64, Vec
     for i in 0..n.saturating_sub(1) {
         let (a, b) = (chain[i], chain[i + 1]);
         // The spring between neighbours is the tree edge of whichever is the child.
-        let k = if t.parent[a] == Some(b) {
-            t.parent_stiffness[a]
-        } else {
-            t.parent_stiffness[b]
-        };
+        let k = if t.parent[a] == Some(b) { t.parent_stiffness[a] } else { t.parent_stiffness[b] };
         sub[i] = -k / (j[a] * j[b]).sqrt();
     }
     let mut vals = vec![0.0; n];
@@ -139,9 +115,7 @@ pub(crate) fn tridiagonal(system: &System, rigid: usize) -> Result<Vec<(f64, Vec
         )
         .map_err(fail)?;
         let top = vals[n - 1].abs().max(f64::MIN_POSITIVE);
-        let separated = vals[rigid..]
-            .windows(2)
-            .all(|w| w[1] - w[0] > MIN_RELATIVE_GAP * top);
+        let separated = vals[rigid..].windows(2).all(|w| w[1] - w[0] > MIN_RELATIVE_GAP * top);
         if separated {
             if let Some(kernel) = TreeKernel::new(system) {
                 return Ok(inverse_iteration(&kernel, &vals[rigid..]));
@@ -203,9 +177,7 @@ pub(crate) fn start_vector(n: usize, k: usize) -> Vec<f64> {
     let seed = (k as u64).wrapping_mul(0xD1B5_4A32_D192_ED03);
     (0..n as u64)
         .map(|i| {
-            let mut h = (i ^ seed)
-                .wrapping_add(0x9E37_79B9_7F4A_7C15)
-                .wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            let mut h = (i ^ seed).wrapping_add(0x9E37_79B9_7F4A_7C15).wrapping_mul(0xBF58_476D_1CE4_E5B9);
             h ^= h >> 31;
             (h >> 11) as f64 / (1u64 << 52) as f64 - 1.0
         })

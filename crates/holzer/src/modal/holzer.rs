@@ -51,29 +51,15 @@ pub fn holzer_table(system: &System, omega: f64) -> Option<HolzerTable> {
     let (mut angle, mut torque, mut scale) = (1.0, 0.0, 0.0);
     for (i, &d) in chain.iter().enumerate() {
         let prev = if i > 0 { link(chain[i - 1], d) } else { 0.0 };
-        let next = if i + 1 < chain.len() {
-            link(d, chain[i + 1])
-        } else {
-            0.0
-        };
+        let next = if i + 1 < chain.len() { link(d, chain[i + 1]) } else { 0.0 };
         let k_ground = kd[d] - prev - next;
         let inertia_torque = (omega * omega * system.inertia[d] - k_ground) * angle;
         torque += inertia_torque;
         scale += inertia_torque.abs();
-        rows.push(HolzerRow {
-            dof: d,
-            angle,
-            inertia_torque,
-            torque,
-        });
+        rows.push(HolzerRow { dof: d, angle, inertia_torque, torque });
         if i + 1 < chain.len() {
             angle -= torque / next;
         }
     }
-    Some(HolzerTable {
-        omega,
-        rows,
-        residual: torque,
-        scale,
-    })
+    Some(HolzerTable { omega, rows, residual: torque, scale })
 }

@@ -135,35 +135,31 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
     // How many elastic modes are wanted, for the partial (bisection) path.
     let wanted_total = options.max_modes.unwrap_or(usize::MAX).min(finite);
     let partial = wanted_total < finite || options.max_frequency_hz.is_some();
-    let method =
-        match options.method {
-            Method::Auto => {
-                if is_tree && n > LARGE && (partial || !is_chain || massless) {
-                    Method::Bisection
-                } else if is_chain && !massless {
-                    Method::Tridiagonal
-                } else {
-                    Method::Dense
-                }
+    let method = match options.method {
+        Method::Auto => {
+            if is_tree && n > LARGE && (partial || !is_chain || massless) {
+                Method::Bisection
+            } else if is_chain && !massless {
+                Method::Tridiagonal
+            } else {
+                Method::Dense
             }
-            Method::Tridiagonal if !is_chain || massless => return Err(Error::Input(
-                "the tridiagonal solver needs one unbranched chain whose nodes all have inertia"
-                    .into(),
-            )),
-            Method::Bisection if !is_tree => {
-                return Err(Error::Input(
-                    "the bisection solver needs a tree (no loop of shafts)".into(),
-                ))
-            }
-            m => m,
-        };
+        }
+        Method::Tridiagonal if !is_chain || massless => {
+            return Err(Error::Input(
+                "the tridiagonal solver needs one unbranched chain whose nodes all have inertia".into(),
+            ))
+        }
+        Method::Bisection if !is_tree => {
+            return Err(Error::Input("the bisection solver needs a tree (no loop of shafts)".into()))
+        }
+        m => m,
+    };
 
     let r = rigid.len();
     let pairs: Vec<(f64, Vec<f64>)> = match method {
         Method::Bisection => {
-            let limit_s = options
-                .max_frequency_hz
-                .map(|f| (2.0 * std::f64::consts::PI * f).powi(2));
+            let limit_s = options.max_frequency_hz.map(|f| (2.0 * std::f64::consts::PI * f).powi(2));
             bisection::lowest(system, &rigid, wanted_total.saturating_sub(r), limit_s)?
         }
         Method::Tridiagonal => dense::tridiagonal(system, r)?,
@@ -192,7 +188,9 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
     let mut notes = Vec::new();
     if system.has_damping() {
         if n > DAMPED_LIMIT {
-            notes.push(format!("damped frequencies not computed: {n} DOFs is above the state-space limit of {DAMPED_LIMIT}"));
+            notes.push(format!(
+                "damped frequencies not computed: {n} DOFs is above the state-space limit of {DAMPED_LIMIT}"
+            ));
         } else {
             match damped::damped_eigenvalues(system) {
                 Ok(eigs) => damped::assign(&mut modes, &eigs, finite - r),
@@ -216,14 +214,9 @@ fn rigid_shapes(system: &System) -> Vec<Vec<f64>> {
     (0..t.grounded.len())
         .filter(|&c| !t.grounded[c])
         .map(|c| {
-            let mass: f64 = (0..system.dofs())
-                .filter(|&d| t.component[d] == c)
-                .map(|d| system.inertia[d])
-                .sum();
+            let mass: f64 = (0..system.dofs()).filter(|&d| t.component[d] == c).map(|d| system.inertia[d]).sum();
             let v = 1.0 / mass.sqrt();
-            (0..system.dofs())
-                .map(|d| if t.component[d] == c { v } else { 0.0 })
-                .collect()
+            (0..system.dofs()).map(|d| if t.component[d] == c { v } else { 0.0 }).collect()
         })
         .collect()
 }
@@ -248,26 +241,14 @@ impl Layout {
             springs: system
                 .springs
                 .iter()
-                .map(|s| {
-                    (
-                        s.dofs[0].unwrap_or(GROUND),
-                        s.dofs[1].unwrap_or(GROUND),
-                        s.stiffness,
-                        s.shaft,
-                    )
-                })
+                .map(|s| (s.dofs[0].unwrap_or(GROUND), s.dofs[1].unwrap_or(GROUND), s.stiffness, s.shaft))
                 .collect(),
             shafts: system.shaft_names.len(),
         }
     }
 
     fn mode(&self, frequency_hz: f64, dof_shape: Vec<f64>, rigid_body: bool) -> Mode {
-        let mut shape: Vec<f64> = self
-            .dof
-            .iter()
-            .zip(&self.ratio)
-            .map(|(&d, &r)| r * dof_shape[d])
-            .collect();
+        let mut shape: Vec<f64> = self.dof.iter().zip(&self.ratio).map(|(&d, &r)| r * dof_shape[d]).collect();
         let (mut big, mut at) = (0.0_f64, 0);
         for (i, v) in shape.iter().enumerate() {
             if v.abs() > big * (1.0 + 1e-12) {

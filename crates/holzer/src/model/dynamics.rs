@@ -19,32 +19,13 @@ pub(super) fn loss_factor(
 ) -> f64 {
     match (eta, magnifier) {
         (Some(_), Some(m)) => {
-            v.push(
-                el,
-                "dynamic_magnifier",
-                "give `loss_factor` or `dynamic_magnifier`, not both",
-                span(m),
-            );
+            v.push(el, "dynamic_magnifier", "give `loss_factor` or `dynamic_magnifier`, not both", span(m));
             0.0
         }
-        (Some(e), None) => v
-            .quantity(
-                e,
-                Quantity::Dimensionless,
-                Rule::NonNegative,
-                el,
-                "loss_factor",
-            )
-            .unwrap_or(0.0),
-        (None, Some(m)) => v
-            .quantity(
-                m,
-                Quantity::Dimensionless,
-                Rule::Positive,
-                el,
-                "dynamic_magnifier",
-            )
-            .map_or(0.0, |m| 1.0 / m),
+        (Some(e), None) => v.quantity(e, Quantity::Dimensionless, Rule::NonNegative, el, "loss_factor").unwrap_or(0.0),
+        (None, Some(m)) => {
+            v.quantity(m, Quantity::Dimensionless, Rule::Positive, el, "dynamic_magnifier").map_or(0.0, |m| 1.0 / m)
+        }
         (None, None) => 0.0,
     }
 }
@@ -57,33 +38,19 @@ fn node(
     names: &HashMap<&str, usize>,
 ) -> Option<usize> {
     let Some(at) = at else {
-        v.push(
-            el,
-            "at",
-            "missing; expected the name of the inertia it acts on",
-            el_span,
-        );
+        v.push(el, "at", "missing; expected the name of the inertia it acts on", el_span);
         return None;
     };
     match names.get(at.get_ref().as_str()) {
         Some(&i) => Some(i),
         None => {
-            v.push(
-                el,
-                "at",
-                format!("unknown inertia '{}'", at.get_ref()),
-                span(at),
-            );
+            v.push(el, "at", format!("unknown inertia '{}'", at.get_ref()), span(at));
             None
         }
     }
 }
 
-pub(super) fn dampers(
-    v: &mut Validator,
-    raw: &[Spanned<RawDamper>],
-    names: &HashMap<&str, usize>,
-) -> Vec<Damper> {
+pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &HashMap<&str, usize>) -> Vec<Damper> {
     let mut out = Vec::new();
     for (k, d) in raw.iter().enumerate() {
         let r = d.get_ref();
@@ -107,77 +74,32 @@ pub(super) fn dampers(
                 None
             }
             None => {
-                v.push(
-                    &el,
-                    "type",
-                    "missing; expected \"viscous\" or \"tuned\"",
-                    span(d),
-                );
+                v.push(&el, "type", "missing; expected \"viscous\" or \"tuned\"", span(d));
                 None
             }
         };
         let at = node(v, &r.at, &el, span(d), names);
-        let ring = v.required(
-            &r.ring_inertia,
-            Quantity::Inertia,
-            Rule::Positive,
-            &el,
-            "ring_inertia",
-            span(d),
-        );
-        let c = v
-            .optional(
-                &r.damping,
-                Quantity::Damping,
-                Rule::NonNegative,
-                &el,
-                "damping",
-            )
-            .unwrap_or(0.0);
-        let eta = v
-            .optional(
-                &r.loss_factor,
-                Quantity::Dimensionless,
-                Rule::NonNegative,
-                &el,
-                "loss_factor",
-            )
-            .unwrap_or(0.0);
+        let ring = v.required(&r.ring_inertia, Quantity::Inertia, Rule::Positive, &el, "ring_inertia", span(d));
+        let c = v.optional(&r.damping, Quantity::Damping, Rule::NonNegative, &el, "damping").unwrap_or(0.0);
+        let eta =
+            v.optional(&r.loss_factor, Quantity::Dimensionless, Rule::NonNegative, &el, "loss_factor").unwrap_or(0.0);
         let stiffness = match kind {
             Some(DamperKind::Viscous) => {
                 if let Some(s) = &r.stiffness {
-                    v.push(
-                        &el,
-                        "stiffness",
-                        "a viscous damper has no spring; use type = \"tuned\"",
-                        span(s),
-                    );
+                    v.push(&el, "stiffness", "a viscous damper has no spring; use type = \"tuned\"", span(s));
                 }
                 if r.damping.is_none() {
-                    v.push(
-                        &el,
-                        "damping",
-                        "missing; a viscous damper needs its film damping in N m s/rad",
-                        span(d),
-                    );
+                    v.push(&el, "damping", "missing; a viscous damper needs its film damping in N m s/rad", span(d));
                 }
                 Some(0.0)
             }
-            Some(DamperKind::Tuned) => v.required(
-                &r.stiffness,
-                Quantity::Stiffness,
-                Rule::Positive,
-                &el,
-                "stiffness",
-                span(d),
-            ),
+            Some(DamperKind::Tuned) => {
+                v.required(&r.stiffness, Quantity::Stiffness, Rule::Positive, &el, "stiffness", span(d))
+            }
             None => None,
         };
         if let (Some(kind), Some(at), Some(ring), Some(stiffness)) = (kind, at, ring, stiffness) {
-            let name = r
-                .name
-                .as_ref()
-                .map_or_else(|| format!("damper{}", k + 1), |n| n.get_ref().clone());
+            let name = r.name.as_ref().map_or_else(|| format!("damper{}", k + 1), |n| n.get_ref().clone());
             out.push(Damper {
                 name,
                 kind,
@@ -206,46 +128,29 @@ pub(super) fn excitations(
             None => format!("excitation #{}", k + 1),
         };
         let at = node(v, &r.at, &el, span(e), names);
-        let order = v.required(
-            &r.order,
-            Quantity::Dimensionless,
-            Rule::Positive,
-            &el,
-            "order",
-            span(e),
-        );
-        let phase = v
-            .optional(&r.phase, Quantity::Dimensionless, Rule::Any, &el, "phase")
-            .unwrap_or(0.0)
-            .to_radians();
+        let order = v.required(&r.order, Quantity::Dimensionless, Rule::Positive, &el, "order", span(e));
+        let phase = v.optional(&r.phase, Quantity::Dimensionless, Rule::Any, &el, "phase").unwrap_or(0.0).to_radians();
         let scaling_name = r.scaling.as_ref().map(|s| (s.get_ref().as_str(), s.span()));
         let scaling = match scaling_name {
             None | Some(("constant", _)) => Some(Scaling::Constant),
             Some(("speed_squared", _)) => v
-                .required(
-                    &r.reference_speed,
-                    Quantity::Speed,
-                    Rule::Positive,
-                    &el,
-                    "reference_speed",
-                    span(e),
-                )
+                .required(&r.reference_speed, Quantity::Speed, Rule::Positive, &el, "reference_speed", span(e))
                 .map(|w| Scaling::SpeedSquared { reference_speed: w }),
             Some(("table", sp)) => table(v, r, &el, Some(sp)),
             Some((other, sp)) => {
-                v.push(&el, "scaling", format!("unknown scaling '{other}'; expected \"constant\", \"speed_squared\" or \"table\""), Some(sp));
+                v.push(
+                    &el,
+                    "scaling",
+                    format!("unknown scaling '{other}'; expected \"constant\", \"speed_squared\" or \"table\""),
+                    Some(sp),
+                );
                 None
             }
         };
         let is_table = matches!(scaling, Some(Scaling::Table { .. }));
         let amplitude = if is_table {
             if let Some(a) = &r.amplitude {
-                v.push(
-                    &el,
-                    "amplitude",
-                    "not used with scaling = \"table\" (give `amplitudes`)",
-                    span(a),
-                );
+                v.push(&el, "amplitude", "not used with scaling = \"table\" (give `amplitudes`)", span(a));
             }
             Some(0.0)
         } else {
@@ -257,67 +162,37 @@ pub(super) fn excitations(
                     v.push(&el, field, "only used with scaling = \"table\"", Some(sp));
                 }
             }
-            v.required(
-                &r.amplitude,
-                Quantity::Torque,
-                Rule::NonNegative,
-                &el,
-                "amplitude",
-                span(e),
-            )
+            v.required(&r.amplitude, Quantity::Torque, Rule::NonNegative, &el, "amplitude", span(e))
         };
-        if let (Some(at), Some(order), Some(amplitude), Some(scaling)) =
-            (at, order, amplitude, scaling)
-        {
-            let name = r
-                .name
-                .as_ref()
-                .map_or_else(|| format!("excitation{}", k + 1), |n| n.get_ref().clone());
-            out.push(TorqueSource {
-                name,
-                at,
-                order,
-                amplitude,
-                phase,
-                scaling,
-                span: span(e),
-            });
+        if let (Some(at), Some(order), Some(amplitude), Some(scaling)) = (at, order, amplitude, scaling) {
+            let name = r.name.as_ref().map_or_else(|| format!("excitation{}", k + 1), |n| n.get_ref().clone());
+            out.push(TorqueSource { name, at, order, amplitude, phase, scaling, span: span(e) });
         }
     }
     out
 }
 
-fn table(
-    v: &mut Validator,
-    r: &RawExcitation,
-    el: &str,
-    at: Option<std::ops::Range<usize>>,
-) -> Option<Scaling> {
+fn table(v: &mut Validator, r: &RawExcitation, el: &str, at: Option<std::ops::Range<usize>>) -> Option<Scaling> {
     let (Some(speeds), Some(amps)) = (&r.speeds, &r.amplitudes) else {
-        v.push(el, "speeds", "scaling = \"table\" needs `speeds` (e.g. [\"500 rpm\", \"1500 rpm\"]) and `amplitudes` (N m)", at);
+        v.push(
+            el,
+            "speeds",
+            "scaling = \"table\" needs `speeds` (e.g. [\"500 rpm\", \"1500 rpm\"]) and `amplitudes` (N m)",
+            at,
+        );
         return None;
     };
-    let s: Vec<Option<f64>> = speeds
-        .get_ref()
-        .iter()
-        .map(|x| v.quantity(x, Quantity::Speed, Rule::NonNegative, el, "speeds"))
-        .collect();
-    let a: Vec<Option<f64>> = amps
-        .get_ref()
-        .iter()
-        .map(|x| v.quantity(x, Quantity::Torque, Rule::NonNegative, el, "amplitudes"))
-        .collect();
+    let s: Vec<Option<f64>> =
+        speeds.get_ref().iter().map(|x| v.quantity(x, Quantity::Speed, Rule::NonNegative, el, "speeds")).collect();
+    let a: Vec<Option<f64>> =
+        amps.get_ref().iter().map(|x| v.quantity(x, Quantity::Torque, Rule::NonNegative, el, "amplitudes")).collect();
     let s: Vec<f64> = s.into_iter().collect::<Option<_>>()?;
     let a: Vec<f64> = a.into_iter().collect::<Option<_>>()?;
     if s.is_empty() || s.len() != a.len() {
         v.push(
             el,
             "amplitudes",
-            format!(
-                "needs one amplitude per speed ({} speeds, {} amplitudes)",
-                s.len(),
-                a.len()
-            ),
+            format!("needs one amplitude per speed ({} speeds, {} amplitudes)", s.len(), a.len()),
             span(amps),
         );
         return None;
@@ -326,22 +201,13 @@ fn table(
         v.push(el, "speeds", "must be strictly ascending", span(speeds));
         return None;
     }
-    Some(Scaling::Table {
-        speeds: s,
-        amplitudes: a,
-    })
+    Some(Scaling::Table { speeds: s, amplitudes: a })
 }
 
 pub(super) fn damping(v: &mut Validator, d: &Spanned<RawDamping>) -> f64 {
     let r = d.get_ref();
     let zeta = v
-        .optional(
-            &r.modal_ratio,
-            Quantity::Dimensionless,
-            Rule::NonNegative,
-            "[damping]",
-            "modal_ratio",
-        )
+        .optional(&r.modal_ratio, Quantity::Dimensionless, Rule::NonNegative, "[damping]", "modal_ratio")
         .unwrap_or(0.0);
     if zeta >= 1.0 {
         let sp = r.modal_ratio.as_ref().map(|x| x.span());
@@ -356,11 +222,7 @@ pub(super) fn damping(v: &mut Validator, d: &Spanned<RawDamping>) -> f64 {
     zeta
 }
 
-pub(super) fn analysis(
-    v: &mut Validator,
-    a: &Spanned<RawAnalysis>,
-    names: &HashMap<&str, usize>,
-) -> AnalysisSettings {
+pub(super) fn analysis(v: &mut Validator, a: &Spanned<RawAnalysis>, names: &HashMap<&str, usize>) -> AnalysisSettings {
     let r = a.get_ref();
     let el = "[analysis]";
     let orders = r.orders.as_ref().and_then(|o| {
@@ -373,21 +235,10 @@ pub(super) fn analysis(
     let speed_range = r.speed_range.as_ref().and_then(|sr| {
         let list = sr.get_ref();
         if list.len() != 2 {
-            v.push(
-                el,
-                "speed_range",
-                format!("expected [min, max], got {} values", list.len()),
-                span(sr),
-            );
+            v.push(el, "speed_range", format!("expected [min, max], got {} values", list.len()), span(sr));
             return None;
         }
-        let lo = v.quantity(
-            &list[0],
-            Quantity::Speed,
-            Rule::NonNegative,
-            el,
-            "speed_range",
-        );
+        let lo = v.quantity(&list[0], Quantity::Speed, Rule::NonNegative, el, "speed_range");
         let hi = v.quantity(&list[1], Quantity::Speed, Rule::Positive, el, "speed_range");
         let (lo, hi) = (lo?, hi?);
         if hi <= lo {
@@ -400,41 +251,21 @@ pub(super) fn analysis(
         if names.contains_key(n.get_ref().as_str()) {
             Some(n.get_ref().clone())
         } else {
-            v.push(
-                el,
-                "reference",
-                format!("unknown inertia '{}'", n.get_ref()),
-                span(n),
-            );
+            v.push(el, "reference", format!("unknown inertia '{}'", n.get_ref()), span(n));
             None
         }
     });
     let mut twists = Vec::new();
-    for pair in r
-        .twists
-        .as_ref()
-        .map(|t| t.get_ref().as_slice())
-        .unwrap_or_default()
-    {
+    for pair in r.twists.as_ref().map(|t| t.get_ref().as_slice()).unwrap_or_default() {
         let p = pair.get_ref();
         if p.len() != 2 {
-            v.push(
-                el,
-                "twists",
-                format!("each entry is a pair of node names, got {} names", p.len()),
-                span(pair),
-            );
+            v.push(el, "twists", format!("each entry is a pair of node names, got {} names", p.len()), span(pair));
             continue;
         }
         let mut ok = true;
         for n in p {
             if !names.contains_key(n.get_ref().as_str()) {
-                v.push(
-                    el,
-                    "twists",
-                    format!("unknown inertia '{}'", n.get_ref()),
-                    span(n),
-                );
+                v.push(el, "twists", format!("unknown inertia '{}'", n.get_ref()), span(n));
                 ok = false;
             }
         }
@@ -442,10 +273,5 @@ pub(super) fn analysis(
             twists.push((p[0].get_ref().clone(), p[1].get_ref().clone()));
         }
     }
-    AnalysisSettings {
-        orders,
-        speed_range,
-        reference,
-        twists,
-    }
+    AnalysisSettings { orders, speed_range, reference, twists }
 }

@@ -30,6 +30,7 @@ pub(crate) struct RawModel {
     #[serde(default)]
     pub excitation: Vec<Spanned<RawExcitation>>,
     pub damping: Option<Spanned<RawDamping>>,
+    pub engine: Option<Spanned<crate::excitation::RawEngine>>,
     pub analysis: Option<Spanned<RawAnalysis>>,
 }
 

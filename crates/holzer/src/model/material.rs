@@ -24,11 +24,5 @@ pub const BUILT_IN: &[(&str, f64, f64)] = &[
 
 /// The built-in material called `name`.
 pub fn built_in(name: &str) -> Option<Material> {
-    BUILT_IN
-        .iter()
-        .find(|(n, _, _)| *n == name)
-        .map(|&(_, g, rho)| Material {
-            shear_modulus: g,
-            density: rho,
-        })
+    BUILT_IN.iter().find(|(n, _, _)| *n == name).map(|&(_, g, rho)| Material { shear_modulus: g, density: rho })
 }

@@ -164,11 +164,7 @@ impl Shaft {
                 (0..n)
                     .map(|i| {
                         let (x0, x1) = (l * i as f64 / n as f64, l * (i + 1) as f64 / n as f64);
-                        (
-                            1.0 / g.compliance_between(x0, x1),
-                            c,
-                            g.inertia_between(x0, x1),
-                        )
+                        (1.0 / g.compliance_between(x0, x1), c, g.inertia_between(x0, x1))
                     })
                     .collect()
             }
@@ -264,9 +260,7 @@ impl TorqueSource {
     pub fn amplitude_at(&self, speed: f64) -> f64 {
         match &self.scaling {
             Scaling::Constant => self.amplitude,
-            Scaling::SpeedSquared { reference_speed } => {
-                self.amplitude * (speed / reference_speed).powi(2)
-            }
+            Scaling::SpeedSquared { reference_speed } => self.amplitude * (speed / reference_speed).powi(2),
             Scaling::Table { speeds, amplitudes } => {
                 let w = speed.abs();
                 let k = speeds.partition_point(|&s| s <= w);
@@ -313,6 +307,8 @@ pub struct Model {
     pub excitations: Vec<TorqueSource>,
     /// Modal damping ratio applied to every elastic mode in forced response (`[damping] modal_ratio`).
     pub modal_damping: f64,
+    /// The reciprocating engine (`[engine]`), whose crank mechanism adds its mean inertia to the throws.
+    pub engine: Option<crate::excitation::Engine>,
     /// `[analysis]` defaults.
     pub analysis: AnalysisSettings,
     /// The text it was read from, if any.
@@ -320,7 +316,8 @@ pub struct Model {
 }
 
 impl Model {
-    /// Reads and validates a model from TOML text; `source_name` labels errors (usually the file path).
+    /// Reads and validates a model from TOML text; `source_name` labels errors and is usually the file path:
+    /// files the model names (pressure curves) are read relative to its folder.
     ///
     /// # Errors
     /// [`ModelError`] listing every problem found, each with element, field and location.
@@ -359,11 +356,7 @@ impl Model {
             Some(s) => (s.name.clone(), s.text.clone()),
             None => ("model".to_string(), String::new()),
         };
-        ModelError {
-            source_name: name,
-            source_text: text,
-            diagnostics,
-        }
+        ModelError { source_name: name, source_text: text, diagnostics }
     }
 
     /// Display name of an end.

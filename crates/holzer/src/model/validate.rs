@@ -34,9 +34,9 @@ pub(crate) fn rule_message(v: f64, rule: Rule) -> Option<String> {
         Rule::Positive if v <= 0.0 => Some(format!("must be positive, got {v}")),
         Rule::NonNegative if v < 0.0 => Some(format!("must be zero or positive, got {v}")),
         Rule::Ratio if v == 0.0 => Some("must not be zero".to_string()),
-        Rule::Ratio if !(1e-6..=1e6).contains(&v.abs()) => Some(format!(
-            "must have a magnitude between 1e-6 and 1e6, got {v}"
-        )),
+        Rule::Ratio if !(1e-6..=1e6).contains(&v.abs()) => {
+            Some(format!("must have a magnitude between 1e-6 and 1e6, got {v}"))
+        }
         _ => None,
     }
 }
@@ -55,15 +55,8 @@ pub(super) fn span<T>(s: &Spanned<T>) -> Option<Range<usize>> {
 }
 
 impl Validator {
-    pub(super) fn push(
-        &mut self,
-        element: &str,
-        field: &str,
-        message: impl Into<String>,
-        at: Option<Range<usize>>,
-    ) {
-        self.diags
-            .push(Diagnostic::new(element, field, message).at(at));
+    pub(super) fn push(&mut self, element: &str, field: &str, message: impl Into<String>, at: Option<Range<usize>>) {
+        self.diags.push(Diagnostic::new(element, field, message).at(at));
     }
 
     /// A quantity that must be present.
@@ -79,12 +72,7 @@ impl Validator {
         match v {
             Some(v) => self.quantity(v, q, rule, element, field),
             None => {
-                self.push(
-                    element,
-                    field,
-                    format!("missing; expected {} in {}", q.name(), q.si_unit()),
-                    element_span,
-                );
+                self.push(element, field, format!("missing; expected {} in {}", q.name(), q.si_unit()), element_span);
                 None
             }
         }
@@ -123,52 +111,28 @@ impl Validator {
         el: &str,
         field: &str,
     ) -> Option<f64> {
-        v.as_ref()
-            .and_then(|v| self.quantity(v, q, rule, el, field))
+        v.as_ref().and_then(|v| self.quantity(v, q, rule, el, field))
     }
 }
 
 /// Parses and validates model text.
 pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelError> {
-    let source = Arc::new(ModelSource {
-        name: source_name.to_string(),
-        text: text.to_string(),
-    });
+    let source = Arc::new(ModelSource { name: source_name.to_string(), text: text.to_string() });
     let fail = |diagnostics: Vec<Diagnostic>| ModelError {
         source_name: source_name.to_string(),
         source_text: text.to_string(),
         diagnostics,
     };
     let raw: RawModel = toml::from_str(text).map_err(|e| {
-        let element = e
-            .span()
-            .map(|sp| enclosing_table(text, sp.start))
-            .unwrap_or_default();
-        fail(vec![Diagnostic::new(
-            element,
-            "",
-            toml_message(e.message()),
-        )
-        .at(e.span())])
+        let element = e.span().map(|sp| enclosing_table(text, sp.start)).unwrap_or_default();
+        fail(vec![Diagnostic::new(element, "", toml_message(e.message())).at(e.span())])
     })?;
-    let mut v = Validator {
-        diags: Vec::new(),
-        text: text.to_string(),
-    };
+    let mut v = Validator { diags: Vec::new(), text: text.to_string() };
 
     let inertias = inertias(&mut v, &raw.inertia);
-    let names: HashMap<&str, usize> = inertias
-        .iter()
-        .enumerate()
-        .map(|(i, n)| (n.name.as_str(), i))
-        .collect();
+    let names: HashMap<&str, usize> = inertias.iter().enumerate().map(|(i, n)| (n.name.as_str(), i)).collect();
     if raw.inertia.is_empty() {
-        v.push(
-            "",
-            "inertia",
-            "the model has no [[inertia]]; at least one is needed",
-            None,
-        );
+        v.push("", "inertia", "the model has no [[inertia]]; at least one is needed", None);
     }
     let materials = user_materials(&mut v, &raw);
     let mut shafts = Vec::new();
@@ -186,19 +150,20 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
     let dampers = super::dynamics::dampers(&mut v, &raw.damper, &names);
     unique_connection_names(&mut v, &shafts, &gears, &dampers);
     let excitations = super::dynamics::excitations(&mut v, &raw.excitation, &names);
-    let modal_damping = raw
-        .damping
-        .as_ref()
-        .map_or(0.0, |d| super::dynamics::damping(&mut v, d));
-    let analysis = raw
-        .analysis
-        .as_ref()
-        .map(|a| super::dynamics::analysis(&mut v, a, &names))
-        .unwrap_or_default();
+    let modal_damping = raw.damping.as_ref().map_or(0.0, |d| super::dynamics::damping(&mut v, d));
+    let engine = raw.engine.as_ref().and_then(|e| {
+        let base = std::path::Path::new(source_name).parent().map(|p| p.to_path_buf()).unwrap_or_default();
+        let load = |name: &str| -> Result<String, String> {
+            let path = base.join(name);
+            std::fs::read_to_string(&path).map_err(|err| format!("cannot read '{}': {err}", path.display()))
+        };
+        let index = |n: &str| names.get(n).copied();
+        crate::excitation::validate_engine(e, &index, &load).map_err(|d| v.diags.extend(d)).ok()
+    });
+    let analysis = raw.analysis.as_ref().map(|a| super::dynamics::analysis(&mut v, a, &names)).unwrap_or_default();
 
     if !v.diags.is_empty() {
-        v.diags
-            .sort_by_key(|d| d.span.as_ref().map_or(usize::MAX, |s| s.start));
+        v.diags.sort_by_key(|d| d.span.as_ref().map_or(usize::MAX, |s| s.start));
         return Err(fail(v.diags));
     }
     Ok(Model {
@@ -209,6 +174,7 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
         dampers,
         excitations,
         modal_damping,
+        engine,
         analysis,
         source: Some(source),
     })
@@ -234,10 +200,7 @@ fn enclosing_table(text: &str, offset: usize) -> String {
     };
     if let Some(name) = h.strip_prefix("[[").and_then(|r| r.strip_suffix("]]")) {
         let name = name.trim();
-        let count = before
-            .lines()
-            .filter(|l| l.trim().split('#').next().unwrap_or("").trim() == h)
-            .count();
+        let count = before.lines().filter(|l| l.trim().split('#').next().unwrap_or("").trim() == h).count();
         format!("{name} #{count}")
     } else {
         h.to_string()
@@ -251,8 +214,7 @@ fn toml_message(message: &str) -> String {
     if message.contains("untagged enum RawValue") {
         "expected a number (in SI units) or a string with a unit, e.g. \"50 mm\"".to_string()
     } else if message.contains("untagged enum RawOrders") {
-        "expected a list of numbers, e.g. [1, 2, 4.5], or a string \"start:stop:step\" or \"1,2,4.5\""
-            .to_string()
+        "expected a list of numbers, e.g. [1, 2, 4.5], or a string \"start:stop:step\" or \"1,2,4.5\"".to_string()
     } else {
         message.to_string()
     }
@@ -283,12 +245,7 @@ fn inertias(v: &mut Validator, raw: &[Spanned<RawInertia>]) -> Vec<Inertia> {
         let el_span = span(r);
         let ri = r.get_ref();
         let Some(name) = &ri.name else {
-            v.push(
-                &format!("inertia #{}", k + 1),
-                "name",
-                "missing; every inertia needs a unique name",
-                el_span,
-            );
+            v.push(&format!("inertia #{}", k + 1), "name", "missing; every inertia needs a unique name", el_span);
             continue;
         };
         let element = format!("inertia '{}'", name.get_ref());
@@ -297,30 +254,12 @@ fn inertias(v: &mut Validator, raw: &[Spanned<RawInertia>]) -> Vec<Inertia> {
         }
         if let Some(prev) = first.get(name.get_ref()) {
             let line = crate::error::locate(&v.text, prev.start).line;
-            v.push(
-                &element,
-                "name",
-                format!("duplicate name: already defined on line {line}"),
-                span(name),
-            );
+            v.push(&element, "name", format!("duplicate name: already defined on line {line}"), span(name));
             continue;
         }
         first.insert(name.get_ref().clone(), name.span());
-        let inertia = v.required(
-            &ri.inertia,
-            Quantity::Inertia,
-            Rule::NonNegative,
-            &element,
-            "inertia",
-            el_span,
-        );
-        let damping = v.optional(
-            &ri.damping,
-            Quantity::Damping,
-            Rule::NonNegative,
-            &element,
-            "damping",
-        );
+        let inertia = v.required(&ri.inertia, Quantity::Inertia, Rule::NonNegative, &element, "inertia", el_span);
+        let damping = v.optional(&ri.damping, Quantity::Damping, Rule::NonNegative, &element, "damping");
         if let Some(j) = inertia {
             out.push(Inertia {
                 name: name.get_ref().clone(),
@@ -330,12 +269,7 @@ fn inertias(v: &mut Validator, raw: &[Spanned<RawInertia>]) -> Vec<Inertia> {
             });
         } else {
             // Keep the node so that references to it do not raise a second, misleading error.
-            out.push(Inertia {
-                name: name.get_ref().clone(),
-                inertia: 0.0,
-                damping: 0.0,
-                span: span(r),
-            });
+            out.push(Inertia { name: name.get_ref().clone(), inertia: 0.0, damping: 0.0, span: span(r) });
         }
     }
     out
@@ -354,30 +288,10 @@ fn user_materials(v: &mut Validator, raw: &RawModel) -> HashMap<String, Material
             v.push(&el, "name", "duplicate name", span(name));
             continue;
         }
-        let g = v.required(
-            &rm.shear_modulus,
-            Quantity::Modulus,
-            Rule::Positive,
-            &el,
-            "shear_modulus",
-            span(m),
-        );
-        let rho = v.required(
-            &rm.density,
-            Quantity::Density,
-            Rule::Positive,
-            &el,
-            "density",
-            span(m),
-        );
+        let g = v.required(&rm.shear_modulus, Quantity::Modulus, Rule::Positive, &el, "shear_modulus", span(m));
+        let rho = v.required(&rm.density, Quantity::Density, Rule::Positive, &el, "density", span(m));
         if let (Some(g), Some(rho)) = (g, rho) {
-            out.insert(
-                name.get_ref().clone(),
-                Material {
-                    shear_modulus: g,
-                    density: rho,
-                },
-            );
+            out.insert(name.get_ref().clone(), Material { shear_modulus: g, density: rho });
         }
     }
     out
@@ -393,21 +307,11 @@ fn ends(
     allow_ground: bool,
 ) -> Option<[End; 2]> {
     let Some(b) = between else {
-        v.push(
-            element,
-            "between",
-            "missing; expected two node names, e.g. between = [\"engine\", \"dyno\"]",
-            el_span,
-        );
+        v.push(element, "between", "missing; expected two node names, e.g. between = [\"engine\", \"dyno\"]", el_span);
         return None;
     };
     if b.get_ref().len() != 2 {
-        v.push(
-            element,
-            "between",
-            format!("expected exactly two node names, got {}", b.get_ref().len()),
-            span(b),
-        );
+        v.push(element, "between", format!("expected exactly two node names, got {}", b.get_ref().len()), span(b));
         return None;
     }
     let mut out = [End::Ground; 2];
@@ -416,12 +320,7 @@ fn ends(
         let name = n.get_ref().as_str();
         if name == GROUND {
             if !allow_ground {
-                v.push(
-                    element,
-                    "between",
-                    "a gear cannot mesh with the ground; use a shaft to \"ground\"",
-                    span(n),
-                );
+                v.push(element, "between", "a gear cannot mesh with the ground; use a shaft to \"ground\"", span(n));
                 ok = false;
             }
             *slot = End::Ground;
@@ -444,11 +343,7 @@ fn ends(
         }
     }
     if ok && out[0] == out[1] {
-        let what = if out[0] == End::Ground {
-            "both ends are the ground"
-        } else {
-            "both ends are the same node"
-        };
+        let what = if out[0] == End::Ground { "both ends are the ground" } else { "both ends are the same node" };
         v.push(element, "between", what, span(b));
         return None;
     }
@@ -464,11 +359,7 @@ fn element_label(
     match (name, between) {
         (Some(n), _) => format!("{kind} '{}'", n.get_ref()),
         (None, Some(b)) if b.get_ref().len() == 2 => {
-            format!(
-                "{kind} '{}-{}'",
-                b.get_ref()[0].get_ref(),
-                b.get_ref()[1].get_ref()
-            )
+            format!("{kind} '{}-{}'", b.get_ref()[0].get_ref(), b.get_ref()[1].get_ref())
         }
         _ => format!("{kind} #{}", k + 1),
     }
@@ -488,15 +379,7 @@ fn shaft(
         name_ok(v, n, &el);
     }
     let ends = ends(v, &r.between, &el, el_span.clone(), names, true);
-    let damping = v
-        .optional(
-            &r.damping,
-            Quantity::Damping,
-            Rule::NonNegative,
-            &el,
-            "damping",
-        )
-        .unwrap_or(0.0);
+    let damping = v.optional(&r.damping, Quantity::Damping, Rule::NonNegative, &el, "damping").unwrap_or(0.0);
     let segments = match &r.segments {
         None => 1,
         Some(n) if (1..=MAX_SEGMENTS).contains(n.get_ref()) => *n.get_ref() as usize,
@@ -504,21 +387,14 @@ fn shaft(
             v.push(
                 &el,
                 "segments",
-                format!(
-                    "must be an integer from 1 to {MAX_SEGMENTS}, got {}",
-                    n.get_ref()
-                ),
+                format!("must be an integer from 1 to {MAX_SEGMENTS}, got {}", n.get_ref()),
                 span(n),
             );
             1
         }
     };
 
-    let given = [
-        r.stiffness.is_some(),
-        r.compliance.is_some(),
-        r.sections.is_some(),
-    ];
+    let given = [r.stiffness.is_some(), r.compliance.is_some(), r.sections.is_some()];
     if given.iter().filter(|&&g| g).count() != 1 {
         let msg = if given.iter().any(|&g| g) {
             "give only one of `stiffness`, `compliance` or `sections` (geometry)"
@@ -541,21 +417,12 @@ fn shaft(
     let (stiffness, own_inertia, geometry) = if let Some(secs) = &r.sections {
         for (field, val) in [("stiffness", &r.stiffness), ("inertia", &r.inertia)] {
             if let Some(x) = val {
-                v.push(
-                    &el,
-                    field,
-                    "not allowed with `sections`: it follows from the geometry",
-                    span(x),
-                );
+                v.push(&el, field, "not allowed with `sections`: it follows from the geometry", span(x));
             }
         }
         let geometry = geometry(v, r, secs, &el, materials)?;
         let l = geometry.length();
-        (
-            1.0 / geometry.compliance_between(0.0, l),
-            geometry.inertia_between(0.0, l),
-            Some(geometry),
-        )
+        (1.0 / geometry.compliance_between(0.0, l), geometry.inertia_between(0.0, l), Some(geometry))
     } else {
         for (field, present) in [
             ("material", r.material.as_ref().map(|m| m.span())),
@@ -563,30 +430,15 @@ fn shaft(
             ("density", r.density.as_ref().map(|m| m.span())),
         ] {
             if let Some(sp) = present {
-                v.push(
-                    &el,
-                    field,
-                    "only used with `sections` (a shaft from geometry)",
-                    Some(sp),
-                );
+                v.push(&el, field, "only used with `sections` (a shaft from geometry)", Some(sp));
             }
         }
         let k = match (&r.stiffness, &r.compliance) {
             (Some(x), _) => v.quantity(x, Quantity::Stiffness, Rule::Positive, &el, "stiffness"),
-            (_, Some(x)) => v
-                .quantity(x, Quantity::Compliance, Rule::Positive, &el, "compliance")
-                .map(|c| 1.0 / c),
+            (_, Some(x)) => v.quantity(x, Quantity::Compliance, Rule::Positive, &el, "compliance").map(|c| 1.0 / c),
             _ => None,
         };
-        let j = v
-            .optional(
-                &r.inertia,
-                Quantity::Inertia,
-                Rule::NonNegative,
-                &el,
-                "inertia",
-            )
-            .unwrap_or(0.0);
+        let j = v.optional(&r.inertia, Quantity::Inertia, Rule::NonNegative, &el, "inertia").unwrap_or(0.0);
         (k?, j, None)
     };
     if !stiffness.is_finite() || stiffness <= 0.0 {
@@ -602,33 +454,15 @@ fn shaft(
     let ends = ends?;
     let name = match &r.name {
         Some(n) => n.get_ref().clone(),
-        None => format!(
-            "{}-{}",
-            end_label(ends[0], names),
-            end_label(ends[1], names)
-        ),
+        None => format!("{}-{}", end_label(ends[0], names), end_label(ends[1], names)),
     };
-    Some(Shaft {
-        name,
-        ends,
-        stiffness,
-        damping,
-        own_inertia,
-        geometry,
-        segments,
-        loss_factor,
-        span: span(s),
-    })
+    Some(Shaft { name, ends, stiffness, damping, own_inertia, geometry, segments, loss_factor, span: span(s) })
 }
 
 fn end_label(e: End, names: &HashMap<&str, usize>) -> String {
     match e {
         End::Ground => GROUND.to_string(),
-        End::Node(i) => names
-            .iter()
-            .find(|(_, &j)| j == i)
-            .map(|(n, _)| n.to_string())
-            .unwrap_or_default(),
+        End::Node(i) => names.iter().find(|(_, &j)| j == i).map(|(n, _)| n.to_string()).unwrap_or_default(),
     }
 }
 
@@ -642,21 +476,12 @@ fn geometry(
     let material = match (&r.material, &r.shear_modulus, &r.density) {
         (Some(m), None, None) => {
             let name = m.get_ref();
-            match materials
-                .get(name)
-                .copied()
-                .or_else(|| material::built_in(name))
-            {
+            match materials.get(name).copied().or_else(|| material::built_in(name)) {
                 Some(mat) => Some(mat),
                 None => {
                     let mut known: Vec<&str> = material::BUILT_IN.iter().map(|m| m.0).collect();
                     known.extend(materials.keys().map(|s| s.as_str()));
-                    v.push(
-                        el,
-                        "material",
-                        format!("unknown material '{name}'; known: {}", known.join(", ")),
-                        span(m),
-                    );
+                    v.push(el, "material", format!("unknown material '{name}'; known: {}", known.join(", ")), span(m));
                     None
                 }
             }
@@ -664,10 +489,7 @@ fn geometry(
         (None, Some(g), Some(rho)) => {
             let g = v.quantity(g, Quantity::Modulus, Rule::Positive, el, "shear_modulus");
             let rho = v.quantity(rho, Quantity::Density, Rule::NonNegative, el, "density");
-            Some(Material {
-                shear_modulus: g?,
-                density: rho?,
-            })
+            Some(Material { shear_modulus: g?, density: rho? })
         }
         (None, _, _) => {
             v.push(
@@ -679,12 +501,7 @@ fn geometry(
             None
         }
         (Some(m), _, _) => {
-            v.push(
-                el,
-                "material",
-                "give either `material` or `shear_modulus` and `density`, not both",
-                span(m),
-            );
+            v.push(el, "material", "give either `material` or `shear_modulus` and `density`, not both", span(m));
             None
         }
     };
@@ -696,29 +513,9 @@ fn geometry(
     for (i, s) in secs.get_ref().iter().enumerate() {
         let rs = s.get_ref();
         let f = |name: &str| format!("sections[{i}].{name}");
-        let length = v.required(
-            &rs.length,
-            Quantity::Length,
-            Rule::Positive,
-            el,
-            &f("length"),
-            span(s),
-        );
-        let outer = v.required(
-            &rs.outer_diameter,
-            Quantity::Length,
-            Rule::Positive,
-            el,
-            &f("outer_diameter"),
-            span(s),
-        );
-        let inner = v.optional(
-            &rs.inner_diameter,
-            Quantity::Length,
-            Rule::NonNegative,
-            el,
-            &f("inner_diameter"),
-        );
+        let length = v.required(&rs.length, Quantity::Length, Rule::Positive, el, &f("length"), span(s));
+        let outer = v.required(&rs.outer_diameter, Quantity::Length, Rule::Positive, el, &f("outer_diameter"), span(s));
+        let inner = v.optional(&rs.inner_diameter, Quantity::Length, Rule::NonNegative, el, &f("inner_diameter"));
         if let (Some(length), Some(outer)) = (length, outer) {
             let inner = inner.unwrap_or(0.0);
             if inner >= outer {
@@ -731,11 +528,7 @@ fn geometry(
                 );
                 continue;
             }
-            sections.push(Section {
-                length,
-                outer_diameter: outer,
-                inner_diameter: inner,
-            });
+            sections.push(Section { length, outer_diameter: outer, inner_diameter: inner });
         }
     }
     let m = material?;
@@ -746,52 +539,26 @@ fn geometry(
     })
 }
 
-fn gear(
-    v: &mut Validator,
-    g: &Spanned<RawGear>,
-    k: usize,
-    names: &HashMap<&str, usize>,
-) -> Option<Gear> {
+fn gear(v: &mut Validator, g: &Spanned<RawGear>, k: usize, names: &HashMap<&str, usize>) -> Option<Gear> {
     let r = g.get_ref();
     let el = element_label("gear", k, &r.name, &r.between);
     if let Some(n) = &r.name {
         name_ok(v, n, &el);
     }
     let ends = ends(v, &r.between, &el, span(g), names, false);
-    let ratio = v.required(
-        &r.ratio,
-        Quantity::Dimensionless,
-        Rule::Ratio,
-        &el,
-        "ratio",
-        span(g),
-    );
+    let ratio = v.required(&r.ratio, Quantity::Dimensionless, Rule::Ratio, &el, "ratio", span(g));
     let ends = ends?;
     let [End::Node(a), End::Node(b)] = ends else {
         return None;
     };
     let name = match &r.name {
         Some(n) => n.get_ref().clone(),
-        None => format!(
-            "{}-{}",
-            end_label(ends[0], names),
-            end_label(ends[1], names)
-        ),
+        None => format!("{}-{}", end_label(ends[0], names), end_label(ends[1], names)),
     };
-    Some(Gear {
-        name,
-        ends: [a, b],
-        ratio: ratio?,
-        span: span(g),
-    })
+    Some(Gear { name, ends: [a, b], ratio: ratio?, span: span(g) })
 }
 
-fn unique_connection_names(
-    v: &mut Validator,
-    shafts: &[Shaft],
-    gears: &[Gear],
-    dampers: &[Damper],
-) {
+fn unique_connection_names(v: &mut Validator, shafts: &[Shaft], gears: &[Gear], dampers: &[Damper]) {
     let mut seen: HashMap<&str, &Option<Range<usize>>> = HashMap::new();
     let all = shafts
         .iter()
@@ -802,12 +569,7 @@ fn unique_connection_names(
         if let Some(prev) = seen.get(name.as_str()) {
             let line = prev
                 .as_ref()
-                .map(|p| {
-                    format!(
-                        ": already used on line {}",
-                        crate::error::locate(&v.text, p.start).line
-                    )
-                })
+                .map(|p| format!(": already used on line {}", crate::error::locate(&v.text, p.start).line))
                 .unwrap_or_default();
             v.push(
                 &format!("{kind} '{name}'"),
@@ -829,22 +591,12 @@ pub(crate) fn check_values(m: &Model) -> Vec<Diagnostic> {
     };
     let mut names = HashMap::new();
     if m.inertias.is_empty() {
-        push(
-            String::new(),
-            "inertia",
-            "the model has no inertia".into(),
-            &None,
-        );
+        push(String::new(), "inertia", "the model has no inertia".into(), &None);
     }
     for i in &m.inertias {
         let el = format!("inertia '{}'", i.name);
         if i.name.is_empty() || i.name == GROUND || i.name.contains('#') {
-            push(
-                el.clone(),
-                "name",
-                "empty, reserved ('ground') or containing '#'".into(),
-                &i.span,
-            );
+            push(el.clone(), "name", "empty, reserved ('ground') or containing '#'".into(), &i.span);
         }
         if names.insert(i.name.as_str(), ()).is_some() {
             push(el.clone(), "name", "duplicate name".into(), &i.span);
@@ -863,12 +615,7 @@ pub(crate) fn check_values(m: &Model) -> Vec<Diagnostic> {
     for s in &m.shafts {
         let el = format!("shaft '{}'", s.name);
         if !valid(s.ends[0]) || !valid(s.ends[1]) || s.ends[0] == s.ends[1] {
-            push(
-                el.clone(),
-                "between",
-                "ends must be two different nodes of the model".into(),
-                &s.span,
-            );
+            push(el.clone(), "between", "ends must be two different nodes of the model".into(), &s.span);
         }
         if s.segments == 0 {
             push(el.clone(), "segments", "must be at least 1".into(), &s.span);
@@ -887,12 +634,7 @@ pub(crate) fn check_values(m: &Model) -> Vec<Diagnostic> {
     for g in &m.gears {
         let el = format!("gear '{}'", g.name);
         if g.ends[0] >= n || g.ends[1] >= n || g.ends[0] == g.ends[1] {
-            push(
-                el.clone(),
-                "between",
-                "ends must be two different inertias of the model".into(),
-                &g.span,
-            );
+            push(el.clone(), "between", "ends must be two different inertias of the model".into(), &g.span);
         }
         if let Some(msg) = rule_message(g.ratio, Rule::Ratio) {
             push(el, "ratio", msg, &g.span);

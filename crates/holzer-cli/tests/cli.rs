@@ -265,3 +265,55 @@ fn forced_json_and_csv_contract() {
     );
     assert_eq!(holzer(&["forced", "examples/two-mass.toml", "--speed", "200:400:10"]).status.code(), Some(2));
 }
+
+#[test]
+fn excitation_json_contract() {
+    let v = json(&["excitation", "examples/inline-four.toml", "--speed", "2000", "--format", "json"]);
+    let orders = v["orders"].as_array().unwrap();
+    assert_eq!(orders[0]["order"], 0.5);
+    for o in orders {
+        assert!(o["amplitude_nm"].as_f64().unwrap() >= 0.0);
+        assert!(o["phase_deg"].as_f64().unwrap().abs() <= 180.0);
+    }
+    // In-line four: orders 2, 4, 6 are major (all cylinders in phase), half orders cancel in the total.
+    let row = |q: f64| orders.iter().find(|o| o["order"].as_f64().unwrap() == q).unwrap();
+    assert_eq!(row(2.0)["major"], true);
+    assert_eq!(row(1.5)["major"], false);
+    assert!(
+        row(1.5)["engine_amplitude_nm"].as_f64().unwrap() < 1e-6 * row(2.0)["engine_amplitude_nm"].as_f64().unwrap()
+    );
+    let vs = v["vector_sums"].as_array().unwrap();
+    assert!(!vs.is_empty());
+    assert!(vs.iter().all(|s| s.get("mode").is_some() && s.get("order").is_some() && s.get("value").is_some()));
+    // Mean power is indicated power: within the range of the curves (12..16 bar at 1200..2200 rpm).
+    let p = v["mean_power_w"].as_f64().unwrap();
+    assert!(p > 50e3 && p < 150e3, "{p}");
+    // Misfire brings up the half orders of the engine total.
+    let m = json(&["excitation", "examples/inline-four.toml", "--speed", "2000", "--format", "json", "--misfire", "2"]);
+    let half = m["orders"].as_array().unwrap().iter().find(|o| o["order"] == 1.5).unwrap()["engine_amplitude_nm"]
+        .as_f64()
+        .unwrap();
+    assert!(half > 50.0, "{half}");
+    assert_eq!(
+        holzer(&["excitation", "examples/inline-four.toml", "--speed", "2000", "--misfire", "9"]).status.code(),
+        Some(2)
+    );
+    assert_eq!(holzer(&["excitation", "examples/two-mass.toml", "--speed", "2000"]).status.code(), Some(2));
+}
+
+#[test]
+fn damper_lowers_the_eighth_order_resonance() {
+    let peak = |file: &str| {
+        let v = json(&["forced", file, "--speed", "1900:2300:10", "--format", "json", "--orders", "8"]);
+        let s = v["series"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["quantity"] == "twist" && s["at"] == "pulley-flywheel" && s["order"] == 8.0)
+            .unwrap()
+            .clone();
+        s["values"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).fold(0.0, f64::max)
+    };
+    let (bare, damped) = (peak("examples/inline-four.toml"), peak("examples/inline-four-damper.toml"));
+    assert!(damped < 0.5 * bare, "{damped} vs {bare}");
+}

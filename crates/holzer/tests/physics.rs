@@ -314,7 +314,8 @@ fn example(name: &str) -> String {
 #[test]
 fn eigen_residual_holzer_and_energy_on_the_examples() {
     for name in ["two-mass.toml", "cold-test.toml", "inline-four.toml", "geared-branch.toml"] {
-        let m = Model::from_toml(&example(name), name).unwrap_or_else(|e| panic!("{e}"));
+        let path = format!("{}/../../examples/{name}", env!("CARGO_MANIFEST_DIR"));
+        let m = Model::from_toml(&example(name), &path).unwrap_or_else(|e| panic!("{e}"));
         let s = System::new(&m, None).unwrap();
         let modes = modal::modes(&s, &ModalOptions::default()).unwrap();
         let k = s.stiffness_matrix();

@@ -155,7 +155,7 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
         let base = std::path::Path::new(source_name).parent().map(|p| p.to_path_buf()).unwrap_or_default();
         let load = |name: &str| -> Result<String, String> {
             let path = base.join(name);
-            std::fs::read_to_string(&path).map_err(|err| format!("cannot read '{}': {err}", path.display()))
+            std::fs::read_to_string(&path).map_err(|err| format!("{err} (looked for {})", path.display()))
         };
         let index = |n: &str| names.get(n).copied();
         crate::excitation::validate_engine(e, &index, &load).map_err(|d| v.diags.extend(d)).ok()

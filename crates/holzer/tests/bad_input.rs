@@ -59,7 +59,8 @@ fn bad_files() -> Vec<PathBuf> {
 
 /// Checks one file; `Err` says what is wrong with its handling.
 fn check(path: &Path) -> Result<(), String> {
-    let name = path.file_name().unwrap().to_string_lossy().into_owned();
+    // The full path, as the command line passes it: files a model names are found relative to it.
+    let name = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read: {e}"))?;
     let want = expectation(path, &text);
     let result = catch_unwind(AssertUnwindSafe(|| Model::from_toml(&text, &name)))

@@ -54,5 +54,6 @@ pub fn modal_options(s: &SelectArgs) -> Result<holzer::modal::ModalOptions, Fail
             crate::MethodArg::Tridiagonal => Method::Tridiagonal,
             crate::MethodArg::Bisection => Method::Bisection,
         },
+        skip_damped: false,
     })
 }

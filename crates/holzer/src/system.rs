@@ -301,6 +301,25 @@ impl System {
             }
         }
 
+        // An engine's throws turn together: one crankshaft, one speed.
+        if let Some(engine) = &model.engine {
+            let nodes_of = engine.cylinder_nodes();
+            let first = nodes_of[0];
+            if let Some(&odd) = nodes_of
+                .iter()
+                .find(|&&i| (nodes[i].ratio - nodes[first].ratio).abs() > RATIO_TOLERANCE * nodes[first].ratio.abs())
+            {
+                return Err(Error::Model(model.error(vec![Diagnostic::new(
+                    "[engine]",
+                    "cylinders",
+                    format!(
+                        "the throws must turn at one speed, but '{}' turns at {} and '{}' at {} times the speed of '{}' (a gear between them?)",
+                        nodes[first].name, nodes[first].ratio, nodes[odd].name, nodes[odd].ratio, nodes[reference].name
+                    ),
+                )])));
+            }
+        }
+
         // DOFs: gear groups (union-find over gears).
         let mut uf: Vec<usize> = (0..nn).collect();
         fn find(uf: &mut [usize], mut x: usize) -> usize {

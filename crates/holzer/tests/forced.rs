@@ -354,3 +354,74 @@ fn interleaved_solves_equal_single_solves() {
         assert_eq!(x, many[k]);
     }
 }
+
+#[test]
+fn anti_resonance_of_a_subtree_is_not_a_singularity() {
+    // An undamped absorber (k/J = (100 pi)^2) on a damped hub, driven at 50 Hz (order 1 at 3000 rpm): the
+    // elimination from the leaves meets a zero pivot, yet D is regular; the ring then turns at T/k (the
+    // absorber holds the hub still).
+    let text = r#"
+        [[inertia]]
+        name = "hub"
+        inertia = 0.5
+        damping = 2.0
+        [[shaft]]
+        between = ["ground", "hub"]
+        stiffness = 1.0e5
+        [[inertia]]
+        name = "ring"
+        inertia = 0.01
+        [[shaft]]
+        name = "absorber"
+        between = ["hub", "ring"]
+        stiffness = 986.960440108936
+        [[excitation]]
+        at = "hub"
+        order = 1.0
+        amplitude = 1.0
+    "#;
+    let (_, _, r) = run(text, vec![3000.0]);
+    let ring = values(&r, "angle", "ring", OrderKey::Order(1.0))[0];
+    assert_relative_eq!(ring, 1.0 / 986.960440108936, max_relative = 1e-6);
+    assert!(values(&r, "angle", "hub", OrderKey::Order(1.0))[0] < 1e-9);
+}
+
+#[test]
+fn engine_throws_must_turn_at_one_speed() {
+    let text = r#"
+        [[inertia]]
+        name = "t1"
+        inertia = 0.03
+        [[inertia]]
+        name = "t2"
+        inertia = 0.03
+        [[shaft]]
+        between = ["t1", "ground"]
+        stiffness = 1e6
+        [[gear]]
+        between = ["t1", "t2"]
+        ratio = 0.5
+        [engine]
+        strokes = 4
+        bore = "105 mm"
+        stroke = "120 mm"
+        connecting_rod = "200 mm"
+        cylinders = ["t1", "t2"]
+        firing_order = [1, 2]
+        reciprocating_mass = "1.9 kg"
+        rotating_mass = "1.6 kg"
+        compression_ratio = 17.8
+        imep = "14 bar"
+    "#;
+    let err = Model::from_toml(text, "t").unwrap_err().to_string();
+    assert!(err.contains("must turn at one speed"), "{err}");
+}
+
+#[test]
+fn requested_orders_that_are_not_excited_are_an_input_error() {
+    let model = Model::from_toml(SDOF, "t").unwrap();
+    let system = System::new(&model, None).unwrap();
+    let opts = ForcedOptions { speeds_rpm: vec![100.0], orders: Some(vec![0.25]), ..Default::default() };
+    let err = forced::forced_response(&model, &system, &TorqueSources(&model.excitations), &opts).unwrap_err();
+    assert!(err.to_string().contains("orders 1"), "{err}");
+}

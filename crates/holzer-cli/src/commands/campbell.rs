@@ -56,13 +56,13 @@ pub fn run(a: &CampbellArgs) -> Result<(), Failure> {
     match a.model.format {
         Format::Table => {
             let file = a.model.model.as_path();
-            print!("{}", super::modes::header(&model, &system, file));
-            print!("{}", table(&diagram));
+            crate::out!("{}", super::modes::header(&model, &system, file));
+            crate::out!("{}", table(&diagram));
         }
         Format::Json => {
-            println!("{}", serde_json::to_string_pretty(&diagram).map_err(|e| Failure::Run(e.to_string()))?)
+            crate::outln!("{}", serde_json::to_string_pretty(&diagram).map_err(|e| Failure::Run(e.to_string()))?)
         }
-        Format::Csv => print!("{}", csv(&diagram)),
+        Format::Csv => crate::out!("{}", csv(&diagram)),
     }
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
         render::plot::campbell(&model, &diagram, path, kind)?;

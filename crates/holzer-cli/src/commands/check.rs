@@ -25,33 +25,33 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
             .collect();
         let doc = serde_json::json!({"valid": true, "dofs": system.dofs(), "rigid_body_modes": rigid,
             "reference": system.nodes[system.reference].name, "nodes": nodes, "shafts": shafts});
-        println!("{}", serde_json::to_string_pretty(&doc).map_err(|e| Failure::Run(e.to_string()))?);
+        crate::outln!("{}", serde_json::to_string_pretty(&doc).map_err(|e| Failure::Run(e.to_string()))?);
         return Ok(());
     }
-    print!("{}", super::modes::header(&model, &system, &a.model.model));
-    println!("valid; {rigid} rigid-body mode(s)\n");
+    crate::out!("{}", super::modes::header(&model, &system, &a.model.model));
+    crate::outln!("valid; {rigid} rigid-body mode(s)\n");
     let mut t = Table::new(["node", "inertia [kg m^2]", "speed ratio", "dof"]);
     for &i in &system.display_order {
         let n = &system.nodes[i];
         t.row([n.name.clone(), sig(n.inertia, 5), sig(n.ratio, 6), n.dof.to_string()]);
     }
-    print!("{}", t.render());
-    println!();
+    crate::out!("{}", t.render());
+    crate::outln!();
     let mut t = Table::new(["shaft", "between", "stiffness [N m/rad]", "own inertia [kg m^2]", "segments"]);
     for s in &model.shafts {
         let between = format!("{} - {}", model.end_name(s.ends[0]), model.end_name(s.ends[1]));
         t.row([s.name.clone(), between, sig(s.stiffness, 5), sig(s.own_inertia, 4), s.segments.to_string()]);
     }
-    print!("{}", t.render());
+    crate::out!("{}", t.render());
     if !model.gears.is_empty() {
-        println!();
+        crate::outln!();
         let mut t = Table::new(["gear", "between", "ratio"]);
         for g in &model.gears {
             let between =
                 format!("{} - {}", model.end_name(End::Node(g.ends[0])), model.end_name(End::Node(g.ends[1])));
             t.row([g.name.clone(), between, g.ratio.to_string()]);
         }
-        print!("{}", t.render());
+        crate::out!("{}", t.render());
     }
     Ok(())
 }

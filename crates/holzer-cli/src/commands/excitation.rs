@@ -89,6 +89,12 @@ pub fn run(a: &ExcitationArgs) -> Result<(), Failure> {
         return Err(Failure::Input(format!("error: --speed must be a positive number of rpm, got {}", a.speed)));
     }
     let opts = ExcitationOptions { misfire: a.misfire, cut_out: a.cut_out };
+    if a.misfire.is_some() && a.misfire == a.cut_out {
+        return Err(Failure::Input(format!(
+            "error: cylinder {} cannot both misfire and be cut out",
+            a.misfire.unwrap_or(0)
+        )));
+    }
     let w = a.speed * RPM;
     let eo = engine.orders(w, &opts)?;
     let classes = excitation::order_classes(engine, &eo.orders);
@@ -120,11 +126,13 @@ pub fn run(a: &ExcitationArgs) -> Result<(), Failure> {
         curves,
     };
     match a.model.format {
-        Format::Json => println!("{}", serde_json::to_string_pretty(&report).map_err(|e| Failure::Run(e.to_string()))?),
-        Format::Csv => print!("{}", csv(&report)),
+        Format::Json => {
+            crate::outln!("{}", serde_json::to_string_pretty(&report).map_err(|e| Failure::Run(e.to_string()))?)
+        }
+        Format::Csv => crate::out!("{}", csv(&report)),
         Format::Table => {
-            print!("{}", super::modes::header(&model, &system, &a.model.model));
-            print!("{}", table(engine, &report));
+            crate::out!("{}", super::modes::header(&model, &system, &a.model.model));
+            crate::out!("{}", table(engine, &report));
         }
     }
     if let (Some(path), Some(kind)) = (&a.plot, kind) {

@@ -98,11 +98,11 @@ pub fn run(a: &ForcedArgs) -> Result<(), Failure> {
     let response = forced::forced_response(&model, &system, &forced::engine::Combined(parts), &options)?;
     match a.model.format {
         Format::Table => {
-            print!("{}", super::modes::header(&model, &system, &a.model.model));
-            print!("{}", summary(&response));
+            crate::out!("{}", super::modes::header(&model, &system, &a.model.model));
+            crate::out!("{}", summary(&response));
         }
-        Format::Json => println!("{}", serde_json::to_string(&response).map_err(|e| Failure::Run(e.to_string()))?),
-        Format::Csv => print!("{}", csv(&response)),
+        Format::Json => crate::outln!("{}", serde_json::to_string(&response).map_err(|e| Failure::Run(e.to_string()))?),
+        Format::Csv => crate::out!("{}", csv(&response)),
     }
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
         let (quantity, at) = plot_choice(a, &model, &twists, &response)?;

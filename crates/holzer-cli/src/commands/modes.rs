@@ -13,9 +13,11 @@ pub fn run(a: &ModesArgs) -> Result<(), Failure> {
     let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
     let modes = holzer::modal::modes(&system, &options)?;
     match a.model.format {
-        Format::Table => print!("{}", table(&model, &system, &modes)),
-        Format::Json => println!("{}", serde_json::to_string_pretty(&modes).map_err(|e| Failure::Run(e.to_string()))?),
-        Format::Csv => print!("{}", csv(&modes)),
+        Format::Table => crate::out!("{}", table(&model, &system, &modes)),
+        Format::Json => {
+            crate::outln!("{}", serde_json::to_string_pretty(&modes).map_err(|e| Failure::Run(e.to_string()))?)
+        }
+        Format::Csv => crate::out!("{}", csv(&modes)),
     }
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
         render::plot::modes(&model, &system, &modes, path, kind)?;

@@ -25,6 +25,11 @@ impl<'a> EngineExcitation<'a> {
     /// [`Error::Input`] when the options do not fit the engine (e.g. a cylinder it does not have).
     pub fn new(engine: &'a Engine, options: ExcitationOptions) -> Result<Self, Error> {
         engine.check_options(&options)?;
+        if let (Some(m), Some(c)) = (options.misfire, options.cut_out) {
+            if m == c {
+                return Err(Error::Input(format!("cylinder {m} cannot both misfire and be cut out")));
+            }
+        }
         Ok(EngineExcitation { engine, options, analyzer: RefCell::new(engine.analyzer()) })
     }
 }

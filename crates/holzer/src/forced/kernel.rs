@@ -25,6 +25,10 @@ struct Edge {
 
 const GROUND: usize = usize::MAX;
 
+/// A pivot smaller than this fraction of its diagonal entry would cost about as many digits; such
+/// frequencies are solved with pivoting instead.
+const PIVOT_GUARD: f64 = 1e-8;
+
 /// Prepared once per system; [`DynamicStiffness::solve`] then costs O(N) on trees.
 #[derive(Clone, Debug)]
 pub struct DynamicStiffness {
@@ -67,7 +71,8 @@ impl DynamicStiffness {
             })
             .collect();
         let c_modal = if modal_ratio > 0.0 {
-            let modes = crate::modal::modes(system, &crate::modal::ModalOptions::default())?;
+            let modes =
+                crate::modal::modes(system, &crate::modal::ModalOptions { skip_damped: true, ..Default::default() })?;
             let mut c = Mat::<f64>::zeros(n, n);
             for m in modes.modes.iter().filter(|m| !m.rigid_body) {
                 let w = 2.0 * std::f64::consts::PI * m.frequency_hz;
@@ -121,18 +126,19 @@ impl DynamicStiffness {
     /// [`Error::Analysis`] when D(w) is singular (an undamped system driven exactly at a natural
     /// frequency, or a free system at w = 0).
     pub fn solve(&self, w: f64, t: &mut [c64], scratch: &mut [c64]) -> Result<(), Error> {
-        match &self.tree {
-            Some(tree) => self.solve_tree(tree, w, t, scratch),
-            None => self.solve_dense(w, t),
-        }?;
-        if t.iter().all(|x| x.re.is_finite() && x.im.is_finite()) {
-            Ok(())
-        } else {
-            Err(Error::Analysis(format!(
-                "the dynamic stiffness is singular at {:.6} Hz: an undamped mode is excited exactly at resonance (add damping)",
-                w / (2.0 * std::f64::consts::PI)
-            )))
+        let Some(tree) = &self.tree else {
+            self.solve_dense(w, t)?;
+            return finite_or_singular(t, w);
+        };
+        let rhs = t.to_vec();
+        if self.solve_tree(tree, w, t, scratch)? && finite(t) {
+            return Ok(());
         }
+        // Elimination without pivoting meets a zero pivot where w is a natural frequency of a subtree
+        // clamped at its parent (an anti-resonance): D itself is regular there, so pivot densely.
+        t.copy_from_slice(&rhs);
+        self.solve_dense(w, t)?;
+        finite_or_singular(t, w)
     }
 
     /// Solves D(w_k) x_k = t_k for several frequencies at once (`t[k]` in, x out; each of length N). On
@@ -167,7 +173,13 @@ impl DynamicStiffness {
                     d[i][l] = d[i][0];
                 }
             }
+            let mut stable = [true; LANES];
             for &i in &tree.order {
+                let (dk, dke, dc) = tree.diag[i];
+                for l in 0..LANES {
+                    let scale = dk.abs() + w[l] * w[l] * self.j[i] + (dke + w[l] * dc).abs();
+                    stable[l] &= d[i][l].norm() >= PIVOT_GUARD * scale;
+                }
                 let up = tree.parent[i];
                 if up == GROUND {
                     continue;
@@ -194,14 +206,14 @@ impl DynamicStiffness {
                 }
             }
             for l in 0..m {
-                for i in 0..self.n {
-                    tc[l][i] = x[i][l];
-                }
-                if tc[l].iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
-                    return Err(Error::Analysis(format!(
-                        "the dynamic stiffness is singular at {:.6} Hz: an undamped mode is excited exactly at resonance (add damping)",
-                        w[l] / (2.0 * std::f64::consts::PI)
-                    )));
+                if stable[l] && (0..self.n).all(|i| x[i][l].re.is_finite() && x[i][l].im.is_finite()) {
+                    for i in 0..self.n {
+                        tc[l][i] = x[i][l];
+                    }
+                } else {
+                    // A zero pivot (anti-resonance of a subtree): pivot densely, as `solve` does.
+                    self.solve_dense(w[l], &mut tc[l])?;
+                    finite_or_singular(&tc[l], w[l])?;
                 }
             }
         }
@@ -227,13 +239,22 @@ impl DynamicStiffness {
         }
     }
 
-    fn solve_tree(&self, tree: &Tree, w: f64, t: &mut [c64], d: &mut [c64]) -> Result<(), Error> {
+    /// Tree elimination; `Ok(false)` when a pivot fell below [`PIVOT_GUARD`] of its diagonal (the driving
+    /// frequency is at, or within rounding of, an anti-resonance of a subtree), so the caller pivots densely.
+    fn solve_tree(&self, tree: &Tree, w: f64, t: &mut [c64], d: &mut [c64]) -> Result<bool, Error> {
         let w2 = w * w;
         for (i, &(k, ke, c)) in tree.diag.iter().enumerate() {
             d[i] = c64::new(k - w2 * self.j[i], ke + w * c);
         }
+        let scale = |i: usize| {
+            let (k, ke, c) = tree.diag[i];
+            k.abs() + w2 * self.j[i] + (ke + w * c).abs()
+        };
         // Forward elimination: fold each DOF into its parent.
         for &i in &tree.order {
+            if d[i].norm() < PIVOT_GUARD * scale(i) {
+                return Ok(false);
+            }
             let up = tree.parent[i];
             if up == GROUND {
                 continue;
@@ -256,7 +277,7 @@ impl DynamicStiffness {
             };
             t[i] = (t[i] - coupling) / d[i];
         }
-        Ok(())
+        Ok(true)
     }
 
     fn solve_dense(&self, w: f64, t: &mut [c64]) -> Result<(), Error> {
@@ -287,6 +308,21 @@ impl DynamicStiffness {
             t[i] = x[(i, 0)];
         }
         Ok(())
+    }
+}
+
+fn finite(x: &[c64]) -> bool {
+    x.iter().all(|v| v.re.is_finite() && v.im.is_finite())
+}
+
+fn finite_or_singular(x: &[c64], w: f64) -> Result<(), Error> {
+    if finite(x) {
+        Ok(())
+    } else {
+        Err(Error::Analysis(format!(
+            "the dynamic stiffness is singular at {:.6} Hz: an undamped mode is excited exactly at resonance (add damping)",
+            w / (2.0 * std::f64::consts::PI)
+        )))
     }
 }
 

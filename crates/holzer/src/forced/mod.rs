@@ -283,6 +283,9 @@ fn outputs(model: &Model, system: &System, twists: &[(String, String)]) -> Resul
     Ok(out)
 }
 
+/// Most speeds in one sweep (results are held in memory: speeds x orders x outputs values).
+pub const MAX_SPEEDS: usize = 20_000;
+
 /// Relative tolerance for two orders to be the same.
 const ORDER_TOLERANCE: f64 = 1e-9;
 
@@ -328,6 +331,23 @@ pub fn forced_response(
         per_speed.push(merged);
     }
     orders.sort_by(f64::total_cmp);
+    if orders.is_empty() {
+        let mut excited: Vec<f64> =
+            excitation.loads(system, options.speeds_rpm[0] * rpm_to_rad)?.iter().map(|l| l.order).collect();
+        excited.sort_by(f64::total_cmp);
+        excited.dedup_by(|a, b| (*a - *b).abs() <= ORDER_TOLERANCE * b.abs());
+        let list: Vec<String> = excited
+            .iter()
+            .map(|q| format!("{:.6}", q).trim_end_matches('0').trim_end_matches('.').to_string())
+            .collect();
+        return Err(Error::Input(format!(
+            "none of the requested orders is excited; the excitation has orders {} (per revolution of the reference)",
+            if list.is_empty() { "none".to_string() } else { list.join(", ") }
+        )));
+    }
+    if options.speeds_rpm.len() > MAX_SPEEDS {
+        return Err(Error::Input(format!("{} speeds; at most {MAX_SPEEDS}", options.speeds_rpm.len())));
+    }
     let synth = Synthesizer::new(&orders);
     let nq = orders.len();
     let ns = options.speeds_rpm.len();
@@ -397,8 +417,8 @@ pub fn parse_speeds(text: &str) -> Result<Vec<f64>, String> {
         return Err(format!("speeds '{text}': need 0 <= start <= stop and step > 0"));
     }
     let count = ((stop - start) / step + 1e-9).floor() as usize + 1;
-    if count > 1_000_000 {
-        return Err(format!("speeds '{text}' gives {count} speeds; at most 1000000"));
+    if count > MAX_SPEEDS {
+        return Err(format!("speeds '{text}' gives {count} speeds; at most {MAX_SPEEDS}"));
     }
     let mut v: Vec<f64> = (0..count).map(|i| ((start + i as f64 * step) * 1e9).round() / 1e9).collect();
     if (v[count - 1] - stop).abs() > 1e-9 * stop.max(1.0) {

@@ -50,6 +50,8 @@ pub struct ModalOptions {
     pub max_frequency_hz: Option<f64>,
     /// Solver.
     pub method: Method,
+    /// Skip the damped (state-space, O(N^3)) frequencies even when the system has damping.
+    pub skip_damped: bool,
 }
 
 /// One natural mode.
@@ -186,7 +188,7 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
     }
 
     let mut notes = Vec::new();
-    if system.has_damping() {
+    if system.has_damping() && !options.skip_damped {
         if n > DAMPED_LIMIT {
             notes.push(format!(
                 "damped frequencies not computed: {n} DOFs is above the state-space limit of {DAMPED_LIMIT}"

@@ -10,6 +10,10 @@ use super::validate::{name_ok, span, Rule, Validator};
 use super::{AnalysisSettings, Damper, DamperKind, Scaling, TorqueSource};
 use crate::units::Quantity;
 
+/// Highest excitation order accepted (per revolution of its node): far above any torsional interest, and a
+/// guard against typos that would ask the synthesis for millions of samples.
+const MAX_ORDER: f64 = 1000.0;
+
 /// Loss factor of a shaft or damper spring from `loss_factor` or `dynamic_magnifier` (eta = 1/M).
 pub(super) fn loss_factor(
     v: &mut Validator,
@@ -128,7 +132,13 @@ pub(super) fn excitations(
             None => format!("excitation #{}", k + 1),
         };
         let at = node(v, &r.at, &el, span(e), names);
-        let order = v.required(&r.order, Quantity::Dimensionless, Rule::Positive, &el, "order", span(e));
+        let mut order = v.required(&r.order, Quantity::Dimensionless, Rule::Positive, &el, "order", span(e));
+        if let (Some(q), Some(sp)) = (order, r.order.as_ref()) {
+            if q > MAX_ORDER {
+                v.push(&el, "order", format!("must be at most {MAX_ORDER} (per revolution), got {q}"), span(sp));
+                order = None;
+            }
+        }
         let phase = v.optional(&r.phase, Quantity::Dimensionless, Rule::Any, &el, "phase").unwrap_or(0.0).to_radians();
         let scaling_name = r.scaling.as_ref().map(|s| (s.get_ref().as_str(), s.span()));
         let scaling = match scaling_name {

@@ -18,6 +18,7 @@ pub mod forced;
 pub mod modal;
 pub mod model;
 pub mod system;
+pub mod transient;
 pub mod tree;
 pub mod units;
 

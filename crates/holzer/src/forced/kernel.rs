@@ -178,7 +178,7 @@ impl DynamicStiffness {
                 let (dk, dke, dc) = tree.diag[i];
                 for l in 0..LANES {
                     let scale = dk.abs() + w[l] * w[l] * self.j[i] + (dke + w[l] * dc).abs();
-                    stable[l] &= d[i][l].norm() >= PIVOT_GUARD * scale;
+                    stable[l] &= d[i][l].norm_sqr() >= (PIVOT_GUARD * scale).powi(2);
                 }
                 let up = tree.parent[i];
                 if up == GROUND {
@@ -252,7 +252,7 @@ impl DynamicStiffness {
         };
         // Forward elimination: fold each DOF into its parent.
         for &i in &tree.order {
-            if d[i].norm() < PIVOT_GUARD * scale(i) {
+            if d[i].norm_sqr() < (PIVOT_GUARD * scale(i)).powi(2) {
                 return Ok(false);
             }
             let up = tree.parent[i];

@@ -23,6 +23,8 @@ pub const MAX_POINTS: usize = 1 << 16;
 const SAMPLES_PER_PERIOD: usize = 8;
 /// Newton steps on each extreme.
 const NEWTON_STEPS: usize = 3;
+/// Newton stops when its step is below this (rad of the window): the extreme is then exact to rounding.
+const NEWTON_DONE: f64 = 1e-9;
 /// Sampled local extremes refined on each side (the true extreme lies near one of the largest few).
 const CANDIDATES: usize = 3;
 /// Tolerance for q R to be whole.
@@ -171,15 +173,19 @@ impl Group {
         // The few largest local maxima and smallest local minima of the samples.
         let mut maxima: Vec<(f64, usize)> = Vec::with_capacity(CANDIDATES + 1);
         let mut minima: Vec<(f64, usize)> = Vec::with_capacity(CANDIDATES + 1);
-        for i in 0..p {
-            let (a, b, c) = (signal[(i + p - 1) % p], signal[i], signal[(i + 1) % p]);
+        let mut visit = |i: usize, a: f64, b: f64, c: f64| {
             if b >= a && b >= c {
                 keep(&mut maxima, (b, i), |x, y| x > y);
             }
             if b <= a && b <= c {
                 keep(&mut minima, (b, i), |x, y| x < y);
             }
+        };
+        visit(0, signal[p - 1], signal[0], signal[1]);
+        for (i, w) in signal.windows(3).enumerate() {
+            visit(i + 1, w[0], w[1], w[2]);
         }
+        visit(p - 1, signal[p - 2], signal[p - 1], signal[0]);
         let hi = maxima.iter().map(|&(x, i)| self.refine(z, i as f64 * step, x, true, powers)).fold(f64::MIN, f64::max);
         let lo =
             minima.iter().map(|&(x, i)| self.refine(z, i as f64 * step, x, false, powers)).fold(f64::MAX, f64::min);
@@ -214,13 +220,18 @@ impl Group {
             if d2 == 0.0 {
                 break;
             }
-            let next = phi - d1 / d2;
+            let dphi = d1 / d2;
+            let next = phi - dphi;
             let (x, n1, n2) = eval(next, powers);
+            let done = dphi.abs() < NEWTON_DONE;
             if (maximum && x >= best) || (!maximum && x <= best) {
                 best = x;
                 phi = next;
                 d1 = n1;
                 d2 = n2;
+                if done {
+                    break;
+                }
             } else {
                 break;
             }

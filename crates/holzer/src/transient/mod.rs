@@ -1,0 +1,942 @@
+//! Time-domain simulation: run-ups, start-ups, load steps, misfires, free vibration.
+//!
+//! Integrates J phi'' + C phi' + K phi = T(t, phi, phi') in the reduced coordinates of a [`System`] (one
+//! angle per DOF, in the reference speed frame; a node's own angle is n phi_dof).
+//!
+//! # Method
+//!
+//! - **Newmark's average acceleration** (trapezoidal rule; gamma = 1/2, beta = 1/4): implicit, second order,
+//!   unconditionally stable and without numerical dissipation: for the linear undamped part the energy
+//!   1/2 v^T J v + 1/2 phi^T K phi is conserved exactly (to rounding); its only error is a period
+//!   elongation of (w h)^2 / 12 per mode of frequency w. Each step solves
+//!   K_eff dphi = T(t+h) + J (4/h v + a) + C v - K phi with K_eff = K + (2/h) C + (4/h^2) J for the increment
+//!   dphi of the angles.
+//! - **O(N) per step.** K_eff has the sparsity of the elements; on a forest (no loop; dampers count as
+//!   elements) it is factored once per step size by elimination from the leaves (no fill-in) and each solve
+//!   is two O(N) sweeps. With a loop it is inverted densely once (O(N^3)) and each solve is O(N^2).
+//! - **State-dependent torques** (engine cylinders at the actual crank angle and speed, `[[excitation]]`
+//!   sources at the actual angle, loads that depend on speed) are iterated to a fixed point in every step:
+//!   evaluate the torques at the current iterate of the end-of-step state (first: the predictor
+//!   dphi = h v + h^2/2 a), solve, repeat until the largest change of the increment between two iterates is
+//!   at most [`SimulationSpec::tolerance`] times the largest |increment| (relative; the increment includes the
+//!   rigid rotation). The contraction factor is about |dT/dphi| h^2 / (4 J) + |dT/domega| h / (2 J), tiny for
+//!   practical steps: 2 or 3 solves per step. No convergence within [`SimulationSpec::max_iterations`] is an
+//!   error that asks for a smaller step. Torques that depend on time only are evaluated once per step.
+//! - **Absolute angles.** The coordinates include the rigid rotation, so the crank angle is part of the
+//!   state and run-ups need no assumption of constant speed. Internally the angles are stored as a common
+//!   offset plus small deviations (re-based whenever the reference DOF has turned by more than 1 rad), so
+//!   twists are differences of numbers of order 1 rad and do not lose digits after many revolutions.
+//! - **Speed sources** ([`Drive`]) are exact constraints: the driven DOF is eliminated (its row and column of
+//!   K_eff become the identity, the couplings of its elements go to the right-hand side), its angle, speed
+//!   and acceleration follow the law exactly, and the reaction torque the drive must apply,
+//!   J a + C v + K phi - T on its DOF divided by the node's ratio, is reported in the node's own frame.
+//! - **Loss factors** (hysteretic damping k (1 + i eta)) have no exact time-domain form. They are replaced by
+//!   the equivalent viscous damping c = eta k / w_ref of each element, which dissipates the same energy per
+//!   cycle at w_ref ([`Hysteresis`]; default: w_ref = the first elastic natural frequency of the system, so
+//!   the lowest mode is damped as in the forced response, higher modes more (c grows with w) and lower
+//!   excitations less). **Modal damping** (`[damping] modal_ratio`) is not applied (a note in
+//!   [`Traces::notes`] says so).
+//! - **Massless DOFs** (J = 0) have no acceleration; their equations are static. Where they carry no damping,
+//!   their initial angles and speeds are made consistent with the others (a static solve on K) before the
+//!   first step, so that the trapezoidal rule does not start with a jump.
+//! - **Step**: fixed (the last step is shortened to end at the duration), or adaptive ([`AdaptiveStep`]) on
+//!   the local error estimate of the Newmark scheme, (beta - 1/6) h^2 |a(t+h) - a(t)| = h^2 / 12 |da|
+//!   (Zienkiewicz and Xie 1991), largest over the DOFs with inertia, in rad; K_eff is refactored (O(N))
+//!   whenever the step changes.
+//!
+//! # Conventions
+//!
+//! SI inside (s, rad, rad/s, N m). Torques are positive in the positive direction of the node's own angle.
+//! The engine's cylinder j acts on its throw node with `Engine::cylinder_torque(j, theta, omega)` at that
+//! node's own angle theta (crank angle from cylinder 1's firing TDC) and speed omega: the engine runs in the
+//! positive direction of its own frame. An `[[excitation]]` source acts as
+//! T = A(|omega|) cos(q theta + phase) with theta and omega the actual angle and speed of its node (for a
+//! node turning at a positive ratio this is the forced response's convention).
+//!
+//! # Outputs
+//!
+//! [`Traces`]: at every `record_every`-th step (and the first and last), the selected `quantity@place`
+//! series: `angle@<node>` (rad) and `speed@<node>` (rad/s) in the node's own frame, `twist@<shaft>` (rad, end
+//! to end, also `twist@<damper>` ring to hub), `torque@<shaft>` (N m; `torque@<shaft>/k` for the k-th
+//! element of a split shaft, `torque@<damper>` for a damper coupling), `reaction@<node>` (N m, the torque of
+//! a drive). Names and frames are those of [`crate::forced`].
+//!
+//! Cost: O(N) per step and iteration on trees, plus the torque evaluations, plus O(outputs) per recorded
+//! step.
+
+mod forces;
+mod kernel;
+mod record;
+
+use serde::Serialize;
+
+use crate::error::Error;
+use crate::excitation::ExcitationOptions;
+use crate::model::Model;
+use crate::system::System;
+
+use forces::{Cylinders, Forces, Harmonic, NodeLoad};
+use kernel::{Element, Factor, Structure, GROUND};
+pub use record::QUANTITIES;
+
+/// How a speed source's speed follows time (own frame of its node).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "law")]
+pub enum SpeedLaw {
+    /// Constant speed, rad/s.
+    Constant {
+        /// rad/s.
+        speed: f64,
+    },
+    /// omega(t) = start_speed + rate t, held at `end_speed` once reached (if given). 1 rpm/s = 2 pi / 60
+    /// rad/s^2.
+    Ramp {
+        /// Speed at t = 0, rad/s.
+        start_speed: f64,
+        /// Angular acceleration, rad/s^2 (negative for a run-down).
+        rate: f64,
+        /// Speed held after it is reached, rad/s; `None`: the ramp goes on to the end.
+        end_speed: Option<f64>,
+    },
+}
+
+impl SpeedLaw {
+    /// Time at which a ramp reaches its end speed (infinite when it never does).
+    fn ramp_end(&self) -> f64 {
+        match *self {
+            SpeedLaw::Ramp { start_speed, rate, end_speed: Some(e) } if rate != 0.0 => (e - start_speed) / rate,
+            _ => f64::INFINITY,
+        }
+    }
+
+    /// Speed (rad/s) and acceleration (rad/s^2) at time `t`.
+    pub fn speed_at(&self, t: f64) -> (f64, f64) {
+        match *self {
+            SpeedLaw::Constant { speed } => (speed, 0.0),
+            SpeedLaw::Ramp { start_speed, rate, end_speed } => {
+                if t >= self.ramp_end() {
+                    (end_speed.unwrap_or(start_speed), 0.0)
+                } else {
+                    (start_speed + rate * t, rate)
+                }
+            }
+        }
+    }
+
+    /// Angle turned between `t0` and `t1` (rad): the exact integral of the speed.
+    pub fn travel(&self, t0: f64, t1: f64) -> f64 {
+        let piece =
+            |a: f64, b: f64| if b > a { (b - a) * 0.5 * (self.speed_at(a).0 + self.speed_at(b).0) } else { 0.0 };
+        let te = self.ramp_end();
+        if te > t0 && te < t1 {
+            piece(t0, te) + piece(te, t1)
+        } else {
+            piece(t0, t1)
+        }
+    }
+}
+
+/// An ideal speed source: the node's speed follows `law` whatever the torque (a dynamometer in speed
+/// control, a test-bench motor, a grid-locked machine). Its angle at t = 0 is the node's initial angle.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Drive {
+    /// Node name (an inertia or an internal node).
+    pub node: String,
+    /// Speed law in the node's own frame.
+    pub law: SpeedLaw,
+}
+
+/// A torque law on a node (own frame; positive in the direction of positive angle).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "law")]
+pub enum TorqueLaw {
+    /// A constant torque, N m (negative to brake a positive rotation).
+    Constant {
+        /// N m.
+        torque: f64,
+    },
+    /// A load proportional to the speed squared that opposes the motion: T = -coefficient omega |omega|
+    /// (fans, propellers, water brakes).
+    Quadratic {
+        /// N m s^2/rad^2, >= 0.
+        coefficient: f64,
+    },
+    /// T(omega) interpolated linearly in a table over the node's signed speed, held constant outside it.
+    SpeedTable {
+        /// rad/s, strictly increasing.
+        speeds: Vec<f64>,
+        /// N m, one per speed.
+        torques: Vec<f64>,
+    },
+    /// T(t) interpolated linearly in a time series, held at the first value before it and the last after it.
+    TimeSeries {
+        /// s, strictly increasing.
+        times: Vec<f64>,
+        /// N m, one per time.
+        torques: Vec<f64>,
+    },
+}
+
+/// A torque law acting on a node.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NodeTorque {
+    /// Node name.
+    pub node: String,
+    /// The law.
+    pub law: TorqueLaw,
+}
+
+/// The initial state of one node, own frame. Values not given come from [`InitialState`]'s rigid rotation.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct NodeState {
+    /// Node name.
+    pub node: String,
+    /// Angle, rad (default 0).
+    pub angle: Option<f64>,
+    /// Speed, rad/s (default: the rigid rotation's).
+    pub speed: Option<f64>,
+}
+
+/// The state at t = 0.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct InitialState {
+    /// Speed of the reference node, rad/s: every node starts at its speed ratio times this (a rigid
+    /// rotation; 0 is rest). All angles start at 0.
+    pub speed: f64,
+    /// Angles and speeds of single nodes (own frame) on top of that. Nodes that share a DOF (rigid gears)
+    /// must agree. A drive's node takes its speed from the drive's law.
+    pub nodes: Vec<NodeState>,
+}
+
+/// How loss factors (hysteretic damping) enter the time domain.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Hysteresis {
+    /// Equivalent viscous damping c = eta k / w_ref at w_ref = the first elastic natural frequency of the
+    /// system as assembled (drives not held).
+    #[default]
+    FirstMode,
+    /// Equivalent viscous damping c = eta k / w_ref at this w_ref, rad/s.
+    Frequency(f64),
+    /// Loss factors are left out.
+    Ignore,
+}
+
+/// Error control of an adaptive step.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct AdaptiveStep {
+    /// Largest local error estimate per step, rad (reference frame): h^2/12 |a(t+h) - a(t)|.
+    pub tolerance: f64,
+    /// Smallest step, s; a step that would have to be smaller is an error.
+    pub min_step: f64,
+    /// Largest step, s.
+    pub max_step: f64,
+}
+
+/// What to simulate.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SimulationSpec {
+    /// Simulated time, s, > 0.
+    pub duration: f64,
+    /// Time step, s (the first step when adaptive); 0 < step <= duration.
+    pub step: f64,
+    /// Error-controlled step instead of a fixed one.
+    pub adaptive: Option<AdaptiveStep>,
+    /// Record every k-th step (k >= 1); the first and last states are always recorded.
+    pub record_every: usize,
+    /// What to record, as `quantity@place` ([`QUANTITIES`]); empty: everything.
+    pub record: Vec<String>,
+    /// State at t = 0.
+    pub initial: InitialState,
+    /// Speed sources.
+    pub drives: Vec<Drive>,
+    /// Load and drive torque laws.
+    pub torques: Vec<NodeTorque>,
+    /// The model's engine fires with these options (misfire, cut-out); `None`: no engine torque.
+    pub engine: Option<ExcitationOptions>,
+    /// The model's `[[excitation]]` sources act.
+    pub excitations: bool,
+    /// Treatment of loss factors.
+    pub hysteresis: Hysteresis,
+    /// Relative tolerance of the fixed-point iteration of state-dependent torques (see the module docs).
+    pub tolerance: f64,
+    /// Most iterations per step.
+    pub max_iterations: usize,
+}
+
+impl Default for SimulationSpec {
+    fn default() -> Self {
+        SimulationSpec {
+            duration: 0.0,
+            step: 0.0,
+            adaptive: None,
+            record_every: 1,
+            record: Vec::new(),
+            initial: InitialState::default(),
+            drives: Vec::new(),
+            torques: Vec::new(),
+            engine: None,
+            excitations: false,
+            hysteresis: Hysteresis::default(),
+            tolerance: 1e-10,
+            max_iterations: 30,
+        }
+    }
+}
+
+impl SimulationSpec {
+    /// A run of `duration` (s) with fixed `step` (s) from rest, nothing acting, everything recorded.
+    pub fn new(duration: f64, step: f64) -> Self {
+        SimulationSpec { duration, step, ..Default::default() }
+    }
+}
+
+/// One recorded quantity at one place.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Trace {
+    /// `angle`, `speed`, `twist`, `torque` or `reaction`.
+    pub quantity: &'static str,
+    /// Node, shaft, shaft element (`<shaft>/k`) or damper.
+    pub at: String,
+    /// Unit of the values.
+    pub unit: &'static str,
+    /// Values aligned with [`Traces::time`].
+    pub values: Vec<f64>,
+}
+
+/// The result of a time-domain run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Traces {
+    /// Reference node of the system.
+    pub reference: String,
+    /// Recorded times, s.
+    pub time: Vec<f64>,
+    /// The recorded series, in the order asked for.
+    pub series: Vec<Trace>,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps (adaptive only).
+    pub rejected_steps: usize,
+    /// Most solves in one step (1 without state-dependent torques).
+    pub max_iterations: usize,
+    /// Smallest and largest accepted step, s.
+    pub step_range: (f64, f64),
+    /// The equivalent-viscous reference frequency used for loss factors, rad/s, if any.
+    pub hysteresis_frequency: Option<f64>,
+    /// Remarks (what was approximated or left out).
+    pub notes: Vec<String>,
+}
+
+impl Traces {
+    /// The series of `quantity` at `at`, if recorded.
+    pub fn find(&self, quantity: &str, at: &str) -> Option<&Trace> {
+        self.series.iter().find(|s| s.quantity == quantity && s.at == at)
+    }
+}
+
+/// Runs the simulation without progress reports. See [`simulate_with_progress`].
+///
+/// # Errors
+/// As [`simulate_with_progress`].
+pub fn simulate(model: &Model, system: &System, spec: &SimulationSpec) -> Result<Traces, Error> {
+    simulate_with_progress(model, system, spec, &mut |_| {})
+}
+
+/// Simulates `system` (assembled from `model`) as `spec` says; `progress` is called with the fraction of the
+/// duration done (0..1) about every 1 % and with 1.0 at the end.
+///
+/// # Errors
+/// [`Error::Input`] for a bad spec: step <= 0 or larger than the duration, unknown nodes or record places,
+/// tables that do not increase, an engine asked for where the model has none, conflicting initial values;
+/// [`Error::Analysis`] when the fixed-point iteration does not converge or the adaptive step falls below its
+/// minimum.
+pub fn simulate_with_progress(
+    model: &Model,
+    system: &System,
+    spec: &SimulationSpec,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Traces, Error> {
+    check_spec(spec)?;
+    let n = system.dofs();
+    let node = |name: &str, what: &str| {
+        system.node_index(name).ok_or_else(|| Error::Input(format!("{what}: unknown node '{name}'")))
+    };
+    let mut notes = Vec::new();
+
+    // Elements, with loss factors as equivalent viscous damping.
+    let has_loss = system.springs.iter().any(|s| s.loss_factor > 0.0);
+    let w_ref = if has_loss {
+        match spec.hysteresis {
+            Hysteresis::Ignore => None,
+            Hysteresis::Frequency(w) => Some(w),
+            Hysteresis::FirstMode => first_elastic_frequency(system)?,
+        }
+    } else {
+        None
+    };
+    match (has_loss, w_ref) {
+        (true, Some(w)) => notes.push(format!(
+            "loss factors as equivalent viscous damping c = eta k / w_ref, w_ref = {w:.6} rad/s ({:.6} Hz)",
+            w / (2.0 * std::f64::consts::PI)
+        )),
+        (true, None) => notes.push("loss factors left out (no elastic mode or hysteresis = ignore)".into()),
+        _ => {}
+    }
+    if model.modal_damping > 0.0 {
+        notes.push("modal damping ([damping] modal_ratio) is not applied in the time domain".into());
+    }
+    let dof_of = |x: Option<usize>| x.map_or(GROUND, |i| system.nodes[i].dof);
+    let elements: Vec<Element> = system
+        .springs
+        .iter()
+        .map(|s| Element {
+            a: dof_of(s.nodes[0]),
+            b: dof_of(s.nodes[1]),
+            k: s.stiffness,
+            c: s.damping + w_ref.map_or(0.0, |w| s.loss_factor * s.stiffness / w),
+        })
+        .collect();
+    let structure = Structure::new(system.inertia.clone(), system.damping.clone(), elements.clone());
+    if !structure.is_tree() {
+        notes.push("the elements form a loop: dense effective stiffness, O(N^2) per step".into());
+    }
+
+    // Drives.
+    let mut fixed = vec![false; n];
+    let mut drives = Vec::new(); // (node, dof, ratio, law)
+    for d in &spec.drives {
+        let i = node(&d.node, "drive")?;
+        check_law(&d.law, &d.node)?;
+        let nd = &system.nodes[i];
+        if fixed[nd.dof] {
+            return Err(Error::Input(format!(
+                "drive at '{}': its node already turns with another drive (one DOF, rigid gears)",
+                d.node
+            )));
+        }
+        fixed[nd.dof] = true;
+        drives.push((i, nd.dof, nd.ratio, d.law.clone()));
+    }
+    let drive_nodes: Vec<usize> = drives.iter().map(|d| d.0).collect();
+
+    // Torques.
+    let mut loads = Vec::new();
+    for t in &spec.torques {
+        let i = node(&t.node, "torque")?;
+        check_torque_law(&t.law, &t.node)?;
+        loads.push(NodeLoad {
+            dof: system.nodes[i].dof,
+            ratio: system.nodes[i].ratio,
+            law: t.law.clone(),
+            hint: Default::default(),
+        });
+    }
+    let harmonics = if spec.excitations {
+        model
+            .excitations
+            .iter()
+            .map(|s| Harmonic { dof: system.nodes[s.at].dof, ratio: system.nodes[s.at].ratio, source: s.clone() })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let cylinders = match (&spec.engine, &model.engine) {
+        (None, _) => None,
+        (Some(_), None) => return Err(Error::Input("engine torque asked for, but the model has no [engine]".into())),
+        (Some(opts), Some(engine)) => {
+            engine.check_options(opts)?;
+            let nodes = engine.cylinder_nodes().iter().map(|&i| (system.nodes[i].dof, system.nodes[i].ratio)).collect();
+            Some(Cylinders { engine, options: *opts, nodes })
+        }
+    };
+    let forces = Forces { loads, harmonics, cylinders };
+    let iterate = forces.state_dependent();
+
+    // Outputs.
+    let outputs = record::select(record::all_outputs(model, system, &elements, &drive_nodes), &spec.record)?;
+    let want_reaction = outputs.iter().any(|o| o.quantity == "reaction");
+
+    // Initial state, DOF coordinates.
+    let mut u = vec![0.0; n];
+    let mut v = vec![spec.initial.speed; n];
+    let mut given_angle = vec![None::<(f64, &str)>; n];
+    let mut given_speed = vec![None::<(f64, &str)>; n];
+    for s in &spec.initial.nodes {
+        let i = node(&s.node, "initial state")?;
+        let nd = &system.nodes[i];
+        for (value, given, what) in [(s.angle, &mut given_angle, "angle"), (s.speed, &mut given_speed, "speed")] {
+            let Some(x) = value else { continue };
+            if !x.is_finite() {
+                return Err(Error::Input(format!("initial {what} of '{}' is not finite", s.node)));
+            }
+            let dofv = x / nd.ratio;
+            if let Some((other, name)) = given[nd.dof] {
+                if (other - dofv).abs() > 1e-12 * (1.0 + other.abs()) {
+                    return Err(Error::Input(format!(
+                        "initial {what}s of '{}' and '{name}' disagree: the nodes turn together (rigid gears)",
+                        s.node
+                    )));
+                }
+            }
+            given[nd.dof] = Some((dofv, &s.node));
+        }
+    }
+    for d in 0..n {
+        if let Some((x, _)) = given_angle[d] {
+            u[d] = x;
+        }
+        if let Some((x, _)) = given_speed[d] {
+            v[d] = x;
+        }
+    }
+    for (_, dof, ratio, law) in &drives {
+        v[*dof] = law.speed_at(0.0).0 / ratio;
+    }
+    let mut base = 0.0;
+    let reference = system.nodes[system.reference].dof;
+    rebase(&mut base, &mut u, reference);
+
+    let mut f = vec![0.0; n];
+    let mut scratch = vec![0.0; n];
+    // Massless undamped DOFs: consistent angles and speeds from their static equations.
+    let mut damped = vec![false; n];
+    for e in &structure.elements {
+        if e.c > 0.0 {
+            for x in [e.a, e.b] {
+                if x != GROUND {
+                    damped[x] = true;
+                }
+            }
+        }
+    }
+    let massless: Vec<bool> = (0..n).map(|i| structure.inertia[i] == 0.0).collect();
+    let algebraic: Vec<bool> =
+        (0..n).map(|i| massless[i] && !damped[i] && structure.damping[i] == 0.0 && !fixed[i]).collect();
+    if algebraic.iter().any(|&x| x) {
+        let keep: Vec<bool> = algebraic.iter().map(|x| !x).collect();
+        let static_factor = structure.factor(0.0, 0.0, &keep)?;
+        forces.time_part(0.0, &mut f);
+        forces.add_state_part(0.0, base, &u, &v, &mut f)?;
+        let zero = vec![0.0; n];
+        // Angles: K_MM dphi_M = T_M - (K phi)_M with the other DOFs held.
+        residual(&structure, base, &u, &zero, &zero, &f, &mut scratch);
+        for i in 0..n {
+            scratch[i] = if keep[i] { 0.0 } else { -scratch[i] };
+        }
+        static_factor.solve(&mut scratch);
+        for i in 0..n {
+            u[i] += scratch[i];
+        }
+        // Speeds: K_MM dv_M = -(K v)_M (the speeds as angles of the same static equations).
+        residual(&structure, 0.0, &v, &zero, &zero, &zero, &mut scratch);
+        for i in 0..n {
+            scratch[i] = if keep[i] { 0.0 } else { -scratch[i] };
+        }
+        static_factor.solve(&mut scratch);
+        for i in 0..n {
+            v[i] += scratch[i];
+        }
+    }
+
+    // Initial acceleration: J a = T - C v - K phi on DOFs with inertia; the drive's law on driven DOFs.
+    let mut a = vec![0.0; n];
+    forces.time_part(0.0, &mut f);
+    forces.add_state_part(0.0, base, &u, &v, &mut f)?;
+    residual(&structure, base, &u, &v, &a, &f, &mut scratch);
+    for i in 0..n {
+        if !massless[i] {
+            a[i] = -scratch[i] / structure.inertia[i];
+        }
+    }
+    for (_, dof, ratio, law) in &drives {
+        a[*dof] = law.speed_at(0.0).1 / ratio;
+    }
+
+    // Recording.
+    let expected_records = match spec.adaptive {
+        // Reserve up to 2^24 values in all, so that a long run does not reserve memory it may never use.
+        None => ((spec.duration / spec.step).ceil() as usize / spec.record_every)
+            .saturating_add(2)
+            .min((1 << 24) / (outputs.len() + 1)),
+        Some(_) => 0,
+    };
+    let mut traces: Vec<Trace> = outputs
+        .iter()
+        .map(|o| Trace {
+            quantity: o.quantity,
+            at: o.at.clone(),
+            unit: o.unit,
+            values: Vec::with_capacity(expected_records),
+        })
+        .collect();
+    let mut times = Vec::with_capacity(expected_records);
+    let mut reactions = vec![0.0; drives.len()];
+    let mut record = |t: f64, base: f64, u: &[f64], v: &[f64], a: &[f64], f: &[f64], scratch: &mut [f64]| {
+        if want_reaction {
+            residual(&structure, base, u, v, a, f, scratch);
+            for (r, (_, dof, ratio, _)) in reactions.iter_mut().zip(&drives) {
+                *r = scratch[*dof] / ratio;
+            }
+        }
+        times.push(t);
+        for (tr, o) in traces.iter_mut().zip(&outputs) {
+            tr.values.push(o.read(base, u, v, &reactions));
+        }
+    };
+    record(0.0, base, &u, &v, &a, &f, &mut scratch);
+    progress(0.0);
+
+    // Stepping.
+    let mut stepper = Stepper {
+        structure: &structure,
+        forces: &forces,
+        fixed: &fixed,
+        drives: &drives,
+        iterate,
+        tolerance: spec.tolerance,
+        max_iterations: spec.max_iterations,
+        factor: None,
+        u1: vec![0.0; n],
+        v1: vec![0.0; n],
+        a1: vec![0.0; n],
+        f1: vec![0.0; n],
+        ft: vec![0.0; n],
+        r0: vec![0.0; n],
+        b: vec![0.0; n],
+        has_inertia: massless.iter().map(|&m| if m { 0.0 } else { 1.0 }).collect(),
+    };
+    let duration = spec.duration;
+    let fixed_steps = if spec.adaptive.is_none() { (duration / spec.step * (1.0 - 1e-12)).ceil() as usize } else { 0 };
+    let mut t = 0.0;
+    let mut h = spec.step;
+    let mut steps = 0usize;
+    let mut rejected = 0usize;
+    let mut max_iterations = 0usize;
+    let mut step_range = (f64::INFINITY, 0.0_f64);
+    let mut next_report = 0.01 * duration;
+    let mut until_record = spec.record_every;
+    loop {
+        // (end time, step, last?): the step is the nominal one (not t1 - t, which carries the rounding of the
+        // times) so that the factor is reused, except for a shortened last step.
+        let (t1, hs, last) = match spec.adaptive {
+            None => {
+                let k = steps + 1;
+                if k >= fixed_steps {
+                    let rest = duration - (k - 1) as f64 * spec.step;
+                    (duration, if (rest - spec.step).abs() <= 1e-9 * spec.step { spec.step } else { rest }, true)
+                } else {
+                    (k as f64 * spec.step, spec.step, false)
+                }
+            }
+            Some(ad) => {
+                h = h.min(ad.max_step);
+                if t + h >= duration * (1.0 - 1e-12) || duration - (t + h) < 1e-3 * h {
+                    (duration, duration - t, true)
+                } else {
+                    (t + h, h, false)
+                }
+            }
+        };
+        let iters = stepper.step(t1, hs, base, &u, &v, &a)?;
+        if let Some(ad) = spec.adaptive {
+            let mut err: f64 = 0.0;
+            for i in 0..n {
+                if !massless[i] && !fixed[i] {
+                    err = err.max(hs * hs / 12.0 * (stepper.a1[i] - a[i]).abs());
+                }
+            }
+            let grow = if err > 0.0 { (0.9 * (ad.tolerance / err).cbrt()).clamp(0.2, 2.0) } else { 2.0 };
+            if err > ad.tolerance {
+                rejected += 1;
+                h = hs * grow.min(0.9);
+                if h < ad.min_step {
+                    return Err(Error::Analysis(format!(
+                        "the adaptive step would fall below min_step = {:e} s at t = {t:.9} s (local error \
+                         {err:.3e} rad over a tolerance of {:.3e} rad)",
+                        ad.min_step, ad.tolerance
+                    )));
+                }
+                continue;
+            }
+            // Grow only by 20 % or more, so that the factor is not renewed at every step.
+            if !(1.0..1.2).contains(&grow) {
+                h = (hs * grow).clamp(ad.min_step, ad.max_step);
+            }
+        }
+        max_iterations = max_iterations.max(iters);
+        step_range = (step_range.0.min(hs), step_range.1.max(hs));
+        std::mem::swap(&mut u, &mut stepper.u1);
+        std::mem::swap(&mut v, &mut stepper.v1);
+        std::mem::swap(&mut a, &mut stepper.a1);
+        std::mem::swap(&mut f, &mut stepper.f1);
+        rebase(&mut base, &mut u, reference);
+        if !(u[reference].is_finite() && v[reference].is_finite()) {
+            return Err(Error::Analysis(format!("the solution is no longer finite at t = {t1:.9} s")));
+        }
+        t = t1;
+        steps += 1;
+        until_record -= 1;
+        if last || until_record == 0 {
+            record(t, base, &u, &v, &a, &f, &mut scratch);
+            until_record = spec.record_every;
+        }
+        if last {
+            break;
+        }
+        if t >= next_report {
+            progress(t / duration);
+            next_report = t + 0.01 * duration;
+        }
+    }
+    progress(1.0);
+    Ok(Traces {
+        reference: system.nodes[system.reference].name.clone(),
+        time: times,
+        series: traces,
+        steps,
+        rejected_steps: rejected,
+        max_iterations,
+        step_range,
+        hysteresis_frequency: w_ref,
+        notes,
+    })
+}
+
+/// Moves the reference DOF's angle into `base` once it exceeds 1 rad, so that the deviations `u` stay small.
+fn rebase(base: &mut f64, u: &mut [f64], reference: usize) {
+    let s = u[reference];
+    if s.abs() > 1.0 {
+        *base += s;
+        u.iter_mut().for_each(|x| *x -= s);
+    }
+}
+
+/// out = J acc + C v + K phi - f, with DOF angles `base + u` (ground at 0): the torque an external agent
+/// would have to add on each DOF for this motion (a drive's reaction on its DOF).
+fn residual(s: &Structure, base: f64, u: &[f64], v: &[f64], acc: &[f64], f: &[f64], out: &mut [f64]) {
+    for i in 0..out.len() {
+        out[i] = s.inertia[i] * acc[i] + s.damping[i] * v[i] - f[i];
+    }
+    s.add_element_torques(1.0, 1.0, base, u, v, out);
+}
+
+/// One Newmark step, with its buffers.
+struct Stepper<'a> {
+    structure: &'a Structure,
+    forces: &'a Forces<'a>,
+    fixed: &'a [bool],
+    drives: &'a [(usize, usize, f64, SpeedLaw)],
+    iterate: bool,
+    tolerance: f64,
+    max_iterations: usize,
+    /// The factor and the step it was made for.
+    factor: Option<(f64, Factor)>,
+    u1: Vec<f64>,
+    v1: Vec<f64>,
+    a1: Vec<f64>,
+    /// Torques at the end of the step (last iterate).
+    f1: Vec<f64>,
+    /// Torques that depend on time only, at the end of the step.
+    ft: Vec<f64>,
+    r0: Vec<f64>,
+    b: Vec<f64>,
+    /// 1 for DOFs with inertia, 0 for massless ones (whose acceleration is kept 0).
+    has_inertia: Vec<f64>,
+}
+
+impl Stepper<'_> {
+    /// From (u, v, a) at `t1 - h` to (u1, v1, a1) at `t1` (deviations from the same `base`). Returns the
+    /// number of solves.
+    fn step(&mut self, t1: f64, h: f64, base: f64, u: &[f64], v: &[f64], a: &[f64]) -> Result<usize, Error> {
+        let t0 = t1 - h;
+        let n = u.len();
+        if self.factor.as_ref().is_none_or(|(hf, _)| *hf != h) {
+            self.factor = Some((h, self.structure.factor(4.0 / (h * h), 2.0 / h, self.fixed)?));
+        }
+        let Some((_, factor)) = &self.factor else { unreachable!() };
+        let (c2, c4, c4h2) = (2.0 / h, 4.0 / h, 4.0 / (h * h));
+        // r0 = J (4/h v + a) + C v - K phi + T(t1) of the time-only torques.
+        let s = self.structure;
+        self.forces.time_part(t1, &mut self.ft);
+        for ((((r, j), c), f), (v, a)) in
+            self.r0.iter_mut().zip(&s.inertia).zip(&s.damping).zip(&self.ft).zip(v.iter().zip(a))
+        {
+            *r = j * (c4 * v + a) + c * v + f;
+        }
+        s.add_element_torques(-1.0, 1.0, base, u, v, &mut self.r0);
+        let mut solves = 1;
+        if !self.iterate {
+            // Linear in the state: one solve. The increment lands in u1.
+            let du = &mut self.u1;
+            du.copy_from_slice(&self.r0);
+            for (_, dof, ratio, law) in self.drives {
+                du[*dof] = law.travel(t0, t1) / ratio;
+            }
+            factor.solve(du);
+            std::mem::swap(&mut self.f1, &mut self.ft);
+        } else {
+            // Fixed point on the state-dependent torques, from the predictor h v + h^2/2 a; increment in u1.
+            let du = &mut self.u1;
+            for i in 0..n {
+                du[i] = h * v[i] + 0.5 * h * h * a[i];
+            }
+            for (_, dof, ratio, law) in self.drives {
+                du[*dof] = law.travel(t0, t1) / ratio;
+            }
+            loop {
+                // The end-of-step state of the current iterate (angles kept in a1 for the moment).
+                self.f1.copy_from_slice(&self.ft);
+                for i in 0..n {
+                    self.v1[i] = c2 * du[i] - v[i];
+                    self.a1[i] = u[i] + du[i];
+                }
+                self.forces.add_state_part(t1, base, &self.a1, &self.v1, &mut self.f1)?;
+                for (i, b) in self.b.iter_mut().enumerate() {
+                    *b = if self.fixed[i] { du[i] } else { self.r0[i] + self.f1[i] - self.ft[i] };
+                }
+                factor.solve(&mut self.b);
+                let mut change: f64 = 0.0;
+                let mut scale: f64 = 0.0;
+                for (b, d) in self.b.iter().zip(du.iter()) {
+                    change = change.max((b - d).abs());
+                    scale = scale.max(b.abs());
+                }
+                du.copy_from_slice(&self.b);
+                if change <= self.tolerance * scale {
+                    break;
+                }
+                if solves >= self.max_iterations {
+                    return Err(Error::Analysis(format!(
+                        "the state-dependent torques did not converge in {solves} iterations at t = {t1:.9} s \
+                         (change {change:.3e} of an increment of {scale:.3e} rad): use a smaller step"
+                    )));
+                }
+                solves += 1;
+            }
+        }
+        // Newmark's updates; u1 turns from the increment into the deviation angle.
+        for ((((u1, v1), a1), m), ((u, v), a)) in self
+            .u1
+            .iter_mut()
+            .zip(self.v1.iter_mut())
+            .zip(self.a1.iter_mut())
+            .zip(&self.has_inertia)
+            .zip(u.iter().zip(v).zip(a))
+        {
+            let d = *u1;
+            *v1 = c2 * d - v;
+            *a1 = m * (c4h2 * (d - h * v) - a);
+            *u1 = u + d;
+        }
+        for (_, dof, ratio, law) in self.drives {
+            let (w, acc) = law.speed_at(t1);
+            self.v1[*dof] = w / ratio;
+            self.a1[*dof] = acc / ratio;
+        }
+        Ok(solves)
+    }
+}
+
+fn check_spec(spec: &SimulationSpec) -> Result<(), Error> {
+    let bad = |m: String| Err(Error::Input(m));
+    if !(spec.duration > 0.0 && spec.duration.is_finite()) {
+        return bad(format!("simulation duration must be a finite time > 0 s, got {}", spec.duration));
+    }
+    if !(spec.step > 0.0 && spec.step.is_finite()) {
+        return bad(format!("time step must be > 0 s, got {}", spec.step));
+    }
+    if spec.step > spec.duration {
+        return bad(format!("time step {} s is larger than the duration {} s", spec.step, spec.duration));
+    }
+    if spec.adaptive.is_none() && spec.duration / spec.step > 1e10 {
+        return bad(format!("{:.3e} steps of {} s: at most 1e10", spec.duration / spec.step, spec.step));
+    }
+    if spec.record_every == 0 {
+        return bad("record_every must be at least 1".into());
+    }
+    if !(spec.tolerance > 0.0 && spec.tolerance < 1.0) {
+        return bad(format!("iteration tolerance must be in (0, 1), got {}", spec.tolerance));
+    }
+    if spec.max_iterations < 2 {
+        return bad(format!("max_iterations must be at least 2, got {}", spec.max_iterations));
+    }
+    if let Hysteresis::Frequency(w) = spec.hysteresis {
+        if !(w > 0.0 && w.is_finite()) {
+            return bad(format!("hysteresis reference frequency must be > 0 rad/s, got {w}"));
+        }
+    }
+    if let Some(ad) = spec.adaptive {
+        if !(ad.tolerance > 0.0 && ad.tolerance.is_finite()) {
+            return bad(format!("adaptive step tolerance must be > 0 rad, got {}", ad.tolerance));
+        }
+        if !(ad.min_step > 0.0 && ad.min_step <= spec.step && spec.step <= ad.max_step && ad.max_step.is_finite()) {
+            return bad(format!(
+                "adaptive step: need 0 < min_step <= step <= max_step, got {} <= {} <= {}",
+                ad.min_step, spec.step, ad.max_step
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn check_law(law: &SpeedLaw, node: &str) -> Result<(), Error> {
+    let ok = match *law {
+        SpeedLaw::Constant { speed } => speed.is_finite(),
+        SpeedLaw::Ramp { start_speed, rate, end_speed } => {
+            start_speed.is_finite()
+                && rate.is_finite()
+                && end_speed.is_none_or(|e| e.is_finite() && (e == start_speed || (e - start_speed) * rate > 0.0))
+        }
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::Input(format!(
+            "drive at '{node}': speeds and rate must be finite, and a ramp with an end speed must move towards it"
+        )))
+    }
+}
+
+fn check_table(xs: &[f64], ys: &[f64], node: &str, what: &str, unit: &str) -> Result<(), Error> {
+    if xs.is_empty() || xs.len() != ys.len() {
+        return Err(Error::Input(format!(
+            "torque at '{node}': the {what} table needs as many torques as {what}s, at least one ({} and {})",
+            xs.len(),
+            ys.len()
+        )));
+    }
+    if let Some(x) = xs.iter().chain(ys).find(|x| !x.is_finite()) {
+        return Err(Error::Input(format!("torque at '{node}': {what} table has a value that is not finite: {x}")));
+    }
+    if let Some(k) = (1..xs.len()).find(|&k| xs[k] <= xs[k - 1]) {
+        return Err(Error::Input(format!(
+            "torque at '{node}': the {what}s must increase strictly, but {what} {} is {} {unit} after {} {unit}",
+            k + 1,
+            xs[k],
+            xs[k - 1]
+        )));
+    }
+    Ok(())
+}
+
+fn check_torque_law(law: &TorqueLaw, node: &str) -> Result<(), Error> {
+    match law {
+        TorqueLaw::Constant { torque } if !torque.is_finite() => {
+            Err(Error::Input(format!("torque at '{node}': not finite: {torque}")))
+        }
+        TorqueLaw::Quadratic { coefficient } if !(*coefficient >= 0.0 && coefficient.is_finite()) => {
+            Err(Error::Input(format!("torque at '{node}': the quadratic coefficient must be >= 0, got {coefficient}")))
+        }
+        TorqueLaw::SpeedTable { speeds, torques } => check_table(speeds, torques, node, "speed", "rad/s"),
+        TorqueLaw::TimeSeries { times, torques } => check_table(times, torques, node, "time", "s"),
+        _ => Ok(()),
+    }
+}
+
+/// The lowest nonzero natural frequency, rad/s; `None` when there is no elastic mode.
+fn first_elastic_frequency(system: &System) -> Result<Option<f64>, Error> {
+    let rigid = system.topology.grounded.iter().filter(|g| !**g).count();
+    let opts = crate::modal::ModalOptions { max_modes: Some(rigid + 1), ..Default::default() };
+    let modes = crate::modal::modes(system, &opts)?;
+    Ok(modes.modes.iter().find(|m| !m.rigid_body).map(|m| 2.0 * std::f64::consts::PI * m.frequency_hz))
+}

@@ -1,0 +1,148 @@
+//! What a time-domain run can record, named `quantity@place`, and the read-out of each from the state.
+
+use crate::error::Error;
+use crate::model::Model;
+use crate::system::System;
+
+use super::kernel::{Element, GROUND};
+
+/// A linear read-out of the state, in the own frame of a node or element.
+#[derive(Clone, Debug)]
+pub(crate) enum Probe {
+    /// Node angle n (base + u[dof]), rad.
+    Angle { dof: usize, ratio: f64 },
+    /// Node speed n v[dof], rad/s.
+    Speed { dof: usize, ratio: f64 },
+    /// Twist r (phi[a] - phi[b]), rad; ground is [`GROUND`].
+    Twist { a: usize, b: usize, r: f64 },
+    /// Element torque (k (phi[a] - phi[b]) + c (v[a] - v[b])) / r with reduced k, c: N m in the own frame.
+    Torque { a: usize, b: usize, r: f64, k: f64, c: f64 },
+    /// Reaction torque of drive `index`, N m on its node.
+    Reaction { index: usize },
+}
+
+/// One recordable output.
+#[derive(Clone, Debug)]
+pub(crate) struct Output {
+    pub quantity: &'static str,
+    pub at: String,
+    pub unit: &'static str,
+    pub probe: Probe,
+}
+
+impl Output {
+    /// The value at the state: DOF angles `base + u` (ground at 0), speeds `v`, drive reactions.
+    pub fn read(&self, base: f64, u: &[f64], v: &[f64], reactions: &[f64]) -> f64 {
+        // Differences of u: the common base cancels without rounding (ground is at -base in u).
+        let ang = |d: usize| if d == GROUND { -base } else { u[d] };
+        let spd = |d: usize| if d == GROUND { 0.0 } else { v[d] };
+        match self.probe {
+            Probe::Angle { dof, ratio } => ratio * (base + u[dof]),
+            Probe::Speed { dof, ratio } => ratio * v[dof],
+            Probe::Twist { a, b, r } => r * (ang(a) - ang(b)),
+            Probe::Torque { a, b, r, k, c } => (k * (ang(a) - ang(b)) + c * (spd(a) - spd(b))) / r,
+            Probe::Reaction { index } => reactions[index],
+        }
+    }
+}
+
+/// Every output of the system: angle and speed of every node, twist of every shaft (end to end) and damper,
+/// torque of every shaft element (`<shaft>/k` for split shafts) and damper coupling, reaction of every drive
+/// (`drives`: node index per drive). `elements` align with `system.springs` (their damping includes any
+/// equivalent viscous damping of a loss factor).
+pub(crate) fn all_outputs(model: &Model, system: &System, elements: &[Element], drives: &[usize]) -> Vec<Output> {
+    let mut out = Vec::new();
+    for n in &system.nodes {
+        out.push(Output {
+            quantity: "angle",
+            at: n.name.clone(),
+            unit: "rad",
+            probe: Probe::Angle { dof: n.dof, ratio: n.ratio },
+        });
+        out.push(Output {
+            quantity: "speed",
+            at: n.name.clone(),
+            unit: "rad/s",
+            probe: Probe::Speed { dof: n.dof, ratio: n.ratio },
+        });
+    }
+    let dof = |node: Option<usize>| node.map_or(GROUND, |i| system.nodes[i].dof);
+    let nshafts = model.shafts.len();
+    for (si, name) in system.shaft_names.iter().enumerate() {
+        let elems: Vec<usize> = (0..system.springs.len()).filter(|&i| system.springs[i].shaft == si).collect();
+        let Some(&first) = elems.first() else { continue };
+        let last = *elems.last().unwrap_or(&first);
+        let (fs, ls) = (&system.springs[first], &system.springs[last]);
+        let r = fs.ratio;
+        out.push(Output {
+            quantity: "twist",
+            at: name.clone(),
+            unit: "rad",
+            probe: Probe::Twist { a: dof(fs.nodes[0]), b: dof(ls.nodes[1]), r },
+        });
+        let split = si < nshafts && elems.len() > 1;
+        for &i in &elems {
+            let s = &system.springs[i];
+            let at = if split { format!("{name}/{}", s.segment + 1) } else { name.clone() };
+            out.push(Output {
+                quantity: "torque",
+                at,
+                unit: "N m",
+                probe: Probe::Torque {
+                    a: dof(s.nodes[0]),
+                    b: dof(s.nodes[1]),
+                    r: s.ratio,
+                    k: elements[i].k,
+                    c: elements[i].c,
+                },
+            });
+        }
+    }
+    for (index, &node) in drives.iter().enumerate() {
+        out.push(Output {
+            quantity: "reaction",
+            at: system.nodes[node].name.clone(),
+            unit: "N m",
+            probe: Probe::Reaction { index },
+        });
+    }
+    out
+}
+
+/// The quantities a run can record.
+pub const QUANTITIES: [&str; 5] = ["angle", "speed", "twist", "torque", "reaction"];
+
+/// The outputs named by `record` (`quantity@place`), in that order; all of them when `record` is empty.
+///
+/// # Errors
+/// [`Error::Input`] for a name without `@`, an unknown quantity or an unknown place (listing the known ones).
+pub(crate) fn select(all: Vec<Output>, record: &[String]) -> Result<Vec<Output>, Error> {
+    if record.is_empty() {
+        return Ok(all);
+    }
+    let mut out = Vec::with_capacity(record.len());
+    for name in record {
+        let Some((q, place)) = name.split_once('@') else {
+            return Err(Error::Input(format!(
+                "record '{name}': expected quantity@place, e.g. torque@coupling; quantities: {}",
+                QUANTITIES.join(", ")
+            )));
+        };
+        let (q, place) = (q.trim(), place.trim());
+        if !QUANTITIES.contains(&q) {
+            return Err(Error::Input(format!(
+                "record '{name}': unknown quantity '{q}'; known quantities: {}",
+                QUANTITIES.join(", ")
+            )));
+        }
+        match all.iter().find(|o| o.quantity == q && o.at == place) {
+            Some(o) => out.push(o.clone()),
+            None => {
+                let known: Vec<&str> = all.iter().filter(|o| o.quantity == q).map(|o| o.at.as_str()).collect();
+                let known = if known.is_empty() { "none".to_string() } else { known.join(", ") };
+                return Err(Error::Input(format!("record '{name}': unknown place '{place}' for {q}; known: {known}")));
+            }
+        }
+    }
+    Ok(out)
+}

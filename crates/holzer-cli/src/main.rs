@@ -54,6 +54,8 @@ enum Command {
     Forced(commands::forced::ForcedArgs),
     /// Engine excitation at one speed: torque over the cycle, orders, vector sums.
     Excitation(commands::excitation::ExcitationArgs),
+    /// Time-domain run ([simulation]): traces to CSV and plots.
+    Simulate(commands::simulate::SimulateArgs),
     /// Validate a model file and print the assembled system.
     Check(CheckArgs),
 }
@@ -170,6 +172,7 @@ fn main() -> ExitCode {
         Command::Campbell(a) => commands::campbell::run(&a),
         Command::Forced(a) => commands::forced::run(&a),
         Command::Excitation(a) => commands::excitation::run(&a),
+        Command::Simulate(a) => commands::simulate::run(&a),
         Command::Check(a) => commands::check::run(&a),
     };
     match result {

@@ -317,3 +317,44 @@ fn damper_lowers_the_eighth_order_resonance() {
     let (bare, damped) = (peak("examples/inline-four.toml"), peak("examples/inline-four-damper.toml"));
     assert!(damped < 0.5 * bare, "{damped} vs {bare}");
 }
+
+#[test]
+fn simulate_csv_contract_and_seed_000_period() {
+    let dir = std::env::temp_dir().join(format!("holzer-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("traces.csv");
+    let out = holzer(&[
+        "simulate",
+        "examples/two-mass.toml",
+        "--output",
+        csv.to_str().unwrap(),
+        "--plot",
+        dir.join("t.svg").to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "time_s,twist@coupling,torque@coupling,speed@engine,speed@receiver");
+    // Period from the upward zero crossings of the twist: 1.0260 ms (seed 000), to 0.05 %.
+    let rows: Vec<(f64, f64)> = lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            (v[0], v[1])
+        })
+        .collect();
+    let ups: Vec<f64> = rows
+        .windows(2)
+        .filter(|w| w[0].1 < 0.0 && w[1].1 >= 0.0)
+        .map(|w| w[0].0 + (w[1].0 - w[0].0) * (-w[0].1) / (w[1].1 - w[0].1))
+        .collect();
+    let period = (ups[ups.len() - 1] - ups[0]) / (ups.len() - 1) as f64;
+    assert!((period - 1.0260e-3).abs() < 0.0005 * 1.0260e-3, "{period}");
+    // Bad input: unknown place, step larger than duration.
+    assert_eq!(holzer(&["simulate", "examples/two-mass.toml", "--record", "torque@nowhere"]).status.code(), Some(2));
+    assert_eq!(
+        holzer(&["simulate", "examples/two-mass.toml", "--step", "1 s", "--duration", "1 ms"]).status.code(),
+        Some(2)
+    );
+    assert_eq!(holzer(&["simulate", "examples/cold-test.toml"]).status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -64,6 +64,10 @@ pub enum Quantity {
     Frequency,
     /// rad (`deg` accepted)
     Angle,
+    /// rad/s^2 (`rpm/s` accepted)
+    AngularAcceleration,
+    /// N m s^2/rad^2: the c of a load T = -c w|w|
+    QuadraticDrag,
     /// a plain number
     Dimensionless,
 }
@@ -84,6 +88,8 @@ impl Quantity {
             Quantity::Time => Dim([0, 0, 1, 0]),
             Quantity::Frequency => Dim([0, 0, -1, 0]),
             Quantity::Angle => Dim([0, 0, 0, 1]),
+            Quantity::AngularAcceleration => Dim([0, 0, -2, 1]),
+            Quantity::QuadraticDrag => Dim([1, 2, 0, -2]),
             Quantity::Dimensionless => Dim::NONE,
         }
     }
@@ -105,6 +111,8 @@ impl Quantity {
             Quantity::Time => "a time",
             Quantity::Frequency => "a frequency",
             Quantity::Angle => "an angle",
+            Quantity::AngularAcceleration => "an angular acceleration",
+            Quantity::QuadraticDrag => "a quadratic drag coefficient",
             Quantity::Dimensionless => "a plain number",
         }
     }
@@ -125,6 +133,8 @@ impl Quantity {
             Quantity::Time => "s",
             Quantity::Frequency => "Hz",
             Quantity::Angle => "rad",
+            Quantity::AngularAcceleration => "rad/s^2",
+            Quantity::QuadraticDrag => "N m s^2/rad^2",
             Quantity::Dimensionless => "",
         }
     }
@@ -146,6 +156,8 @@ impl Quantity {
             Quantity::Time => "\"3 us\", \"10 ms\"",
             Quantity::Frequency => "\"50 Hz\"",
             Quantity::Angle => "\"90 deg\", \"1.57 rad\"",
+            Quantity::AngularAcceleration => "\"100 rpm/s\", \"10 rad/s^2\"",
+            Quantity::QuadraticDrag => "\"0.002 N m s^2/rad^2\"",
             Quantity::Dimensionless => "\"3.2\"",
         }
     }

@@ -5,3 +5,4 @@ pub mod check;
 pub mod excitation;
 pub mod forced;
 pub mod modes;
+pub mod simulate;

@@ -408,3 +408,68 @@ where
     root.present()?;
     Ok(())
 }
+
+/// Draws the recorded traces against time, one panel per quantity (units differ between them).
+pub fn traces(model: &Model, t: &holzer::transient::Traces, path: &Path, kind: PlotKind) -> Result<(), Failure> {
+    let title = model.title.clone().unwrap_or_else(|| "Time-domain run".into());
+    render(path, kind, |root| traces_chart(&root, &title, t), |root| traces_chart(&root, &title, t))
+}
+
+fn traces_chart<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    t: &holzer::transient::Traces,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let mut quantities: Vec<&str> = Vec::new();
+    for s in &t.series {
+        if !quantities.contains(&s.quantity) {
+            quantities.push(s.quantity);
+        }
+    }
+    let quantities: Vec<&str> = quantities.into_iter().take(4).collect();
+    let root = root.titled(&format!("Time-domain run: {title}"), (FONT, 24))?;
+    let panels = root.split_evenly((quantities.len().max(1), 1));
+    let tmax = t.time.last().copied().unwrap_or(1.0).max(1e-12) * 1e3;
+    for (panel, q) in panels.iter().zip(&quantities) {
+        let series: Vec<_> = t.series.iter().filter(|s| s.quantity == *q).take(8).collect();
+        let (lo, hi) =
+            series.iter().flat_map(|s| s.values.iter()).fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+        let pad = 0.05 * (hi - lo).abs().max(hi.abs().max(lo.abs()) * 1e-6).max(1e-12);
+        let unit = series.first().map_or("", |s| s.unit);
+        let mut chart = ChartBuilder::on(panel)
+            .margin(10)
+            .x_label_area_size(45)
+            .y_label_area_size(90)
+            .build_cartesian_2d(0f64..tmax, (lo - pad)..(hi + pad))?;
+        chart
+            .configure_mesh()
+            .x_desc("time, ms")
+            .y_desc(format!("{q}, {unit}"))
+            .y_label_formatter(&|y| axis_number(*y, hi.abs().max(lo.abs())))
+            .label_style((FONT, 13))
+            .axis_desc_style((FONT, 15))
+            .light_line_style(BLACK.mix(0.05))
+            .draw()?;
+        for (k, s) in series.iter().enumerate() {
+            let colour = COLOURS[k % COLOURS.len()];
+            let pts: Vec<(f64, f64)> = t.time.iter().map(|x| x * 1e3).zip(s.values.iter().copied()).collect();
+            chart
+                .draw_series(LineSeries::new(pts, colour.stroke_width(2)))?
+                .label(format!("{}@{}", s.quantity, s.at))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3)));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK.mix(0.5))
+            .label_font((FONT, 13))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}

@@ -31,6 +31,7 @@ pub(crate) struct RawModel {
     pub excitation: Vec<Spanned<RawExcitation>>,
     pub damping: Option<Spanned<RawDamping>>,
     pub engine: Option<Spanned<crate::excitation::RawEngine>>,
+    pub simulation: Option<Spanned<RawSimulation>>,
     pub analysis: Option<Spanned<RawAnalysis>>,
 }
 
@@ -121,6 +122,56 @@ pub(crate) struct RawExcitation {
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawDamping {
     pub modal_ratio: Option<Spanned<RawValue>>,
+}
+
+/// `[simulation]`: a time-domain run.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSimulation {
+    pub duration: Option<Spanned<RawValue>>,
+    pub step: Option<Spanned<RawValue>>,
+    pub record: Option<Spanned<Vec<Spanned<String>>>>,
+    pub record_every: Option<Spanned<i64>>,
+    pub adaptive_tolerance: Option<Spanned<RawValue>>,
+    pub initial_speed: Option<Spanned<RawValue>>,
+    pub engine: Option<Spanned<bool>>,
+    pub excitations: Option<Spanned<bool>>,
+    pub initial: Option<Spanned<std::collections::BTreeMap<String, Spanned<RawInitial>>>>,
+    #[serde(default)]
+    pub drive: Vec<Spanned<RawDrive>>,
+    #[serde(default)]
+    pub load: Vec<Spanned<RawLoad>>,
+}
+
+/// `[simulation.initial] node = { angle = ..., speed = ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawInitial {
+    pub angle: Option<Spanned<RawValue>>,
+    pub speed: Option<Spanned<RawValue>>,
+}
+
+/// `[[simulation.drive]]`: a speed source.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawDrive {
+    pub node: Option<Spanned<String>>,
+    pub speed: Option<Spanned<RawValue>>,
+    pub start_speed: Option<Spanned<RawValue>>,
+    pub rate: Option<Spanned<RawValue>>,
+    pub end_speed: Option<Spanned<RawValue>>,
+}
+
+/// `[[simulation.load]]`: a load torque on a node.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawLoad {
+    pub node: Option<Spanned<String>>,
+    pub torque: Option<Spanned<RawValue>>,
+    pub coefficient: Option<Spanned<RawValue>>,
+    pub speeds: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub torques: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub file: Option<Spanned<String>>,
 }
 
 /// Two node names, as written.

@@ -8,6 +8,7 @@
 mod dynamics;
 mod file;
 pub mod material;
+mod simulation;
 mod validate;
 
 use std::ops::Range;
@@ -309,6 +310,9 @@ pub struct Model {
     pub modal_damping: f64,
     /// The reciprocating engine (`[engine]`), whose crank mechanism adds its mean inertia to the throws.
     pub engine: Option<crate::excitation::Engine>,
+    /// The time-domain run (`[simulation]`), SI units; `engine` there is `Some` unless the file turns it off
+    /// (it only acts when the model has an engine).
+    pub simulation: Option<crate::transient::SimulationSpec>,
     /// `[analysis]` defaults.
     pub analysis: AnalysisSettings,
     /// The text it was read from, if any.

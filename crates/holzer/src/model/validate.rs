@@ -151,15 +151,19 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
     unique_connection_names(&mut v, &shafts, &gears, &dampers);
     let excitations = super::dynamics::excitations(&mut v, &raw.excitation, &names);
     let modal_damping = raw.damping.as_ref().map_or(0.0, |d| super::dynamics::damping(&mut v, d));
+    let base = std::path::Path::new(source_name).parent().map(|p| p.to_path_buf()).unwrap_or_default();
+    let load = |name: &str| -> Result<String, String> {
+        let path = base.join(name);
+        std::fs::read_to_string(&path).map_err(|err| format!("{err} (looked for {})", path.display()))
+    };
     let engine = raw.engine.as_ref().and_then(|e| {
-        let base = std::path::Path::new(source_name).parent().map(|p| p.to_path_buf()).unwrap_or_default();
-        let load = |name: &str| -> Result<String, String> {
-            let path = base.join(name);
-            std::fs::read_to_string(&path).map_err(|err| format!("{err} (looked for {})", path.display()))
-        };
         let index = |n: &str| names.get(n).copied();
         crate::excitation::validate_engine(e, &index, &load).map_err(|d| v.diags.extend(d)).ok()
     });
+    let mut simulation = raw.simulation.as_ref().and_then(|s| super::simulation::simulation(&mut v, s, &names, &load));
+    if let (Some(sim), None) = (&mut simulation, &engine) {
+        sim.engine = None;
+    }
     let analysis = raw.analysis.as_ref().map(|a| super::dynamics::analysis(&mut v, a, &names)).unwrap_or_default();
 
     if !v.diags.is_empty() {
@@ -175,6 +179,7 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
         excitations,
         modal_damping,
         engine,
+        simulation,
         analysis,
         source: Some(source),
     })

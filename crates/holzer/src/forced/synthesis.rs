@@ -186,9 +186,24 @@ impl Group {
             visit(i + 1, w[0], w[1], w[2]);
         }
         visit(p - 1, signal[p - 2], signal[p - 1], signal[0]);
-        let hi = maxima.iter().map(|&(x, i)| self.refine(z, i as f64 * step, x, true, powers)).fold(f64::MIN, f64::max);
-        let lo =
-            minima.iter().map(|&(x, i)| self.refine(z, i as f64 * step, x, false, powers)).fold(f64::MAX, f64::min);
+        // A sample is at most |x''|max (step/2)^2 / 2 below the top of its lobe. Refine the best sample
+        // first; another lobe is refined only if its sample, raised by that slack, could still beat it.
+        let curvature: f64 = z.iter().zip(&self.harmonics).map(|(zq, &h)| (h * h) as f64 * zq.norm()).sum();
+        let slack = 0.5 * curvature * (0.5 * step).powi(2);
+        maxima.sort_by(|a, b| b.0.total_cmp(&a.0));
+        minima.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut hi = f64::MIN;
+        for &(x, i) in &maxima {
+            if hi == f64::MIN || x + slack > hi {
+                hi = hi.max(self.refine(z, i as f64 * step, x, true, powers));
+            }
+        }
+        let mut lo = f64::MAX;
+        for &(x, i) in &minima {
+            if lo == f64::MAX || x - slack < lo {
+                lo = lo.min(self.refine(z, i as f64 * step, x, false, powers));
+            }
+        }
         if hi >= lo {
             0.5 * (hi - lo)
         } else {

@@ -14,13 +14,8 @@ use super::{
 use crate::error::Diagnostic;
 use crate::units::{parse_quantity, Quantity};
 
-/// A value that may be a bare number or a string with a unit.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(untagged)]
-pub(crate) enum RawValue {
-    Number(f64),
-    Text(String),
-}
+/// A value that may be a bare number or a string with a unit (the model file's own type).
+pub(crate) use crate::model::file::RawValue;
 
 /// `[engine]` as written.
 #[derive(Debug, Deserialize)]

@@ -6,7 +6,7 @@
 //! into a [`crate::System`], which `from_toml` does once so that a file with such a fault is rejected at once.
 
 mod dynamics;
-mod file;
+pub(crate) mod file;
 pub mod material;
 mod simulation;
 mod validate;

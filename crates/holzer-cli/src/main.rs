@@ -2,29 +2,40 @@
 //!
 //! Exit codes: 0 success, 1 the analysis or an output file failed, 2 bad input (model file, options).
 
-/// `print!` that ends quietly when the reader has gone (`holzer ... | head`), instead of panicking.
+/// What happened to standard output: 0 fine, 1 the reader went away (`holzer ... | head`), 2 a write failed.
+pub static STDOUT_STATE: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
+
+/// Writes to standard output without panicking: after a broken pipe further output is dropped (the
+/// command still writes its files and exits normally); any other write error makes the command exit 1.
+pub fn emit(text: &str) {
+    use std::io::Write as _;
+    use std::sync::atomic::Ordering;
+    if STDOUT_STATE.load(Ordering::Relaxed) != 0 {
+        return;
+    }
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        let state = if e.kind() == std::io::ErrorKind::BrokenPipe { 1 } else { 2 };
+        STDOUT_STATE.store(state, Ordering::Relaxed);
+    }
+}
+
+/// `print!` through [`emit`].
 #[macro_export]
 macro_rules! out {
     ($($t:tt)*) => {{
-        use std::io::Write as _;
-        if let Err(e) = write!(std::io::stdout().lock(), $($t)*) {
-            if e.kind() == std::io::ErrorKind::BrokenPipe {
-                std::process::exit(0);
-            }
-        }
+        $crate::emit(&format!($($t)*));
     }};
 }
 
-/// `println!` that ends quietly when the reader has gone.
+/// `println!` through [`emit`].
 #[macro_export]
 macro_rules! outln {
+    () => {{
+        $crate::emit("\n");
+    }};
     ($($t:tt)*) => {{
-        use std::io::Write as _;
-        if let Err(e) = writeln!(std::io::stdout().lock(), $($t)*) {
-            if e.kind() == std::io::ErrorKind::BrokenPipe {
-                std::process::exit(0);
-            }
-        }
+        $crate::emit(&(format!($($t)*) + "\n"));
     }};
 }
 
@@ -175,6 +186,13 @@ fn main() -> ExitCode {
         Command::Simulate(a) => commands::simulate::run(&a),
         Command::Check(a) => commands::check::run(&a),
     };
+    let result = result.and_then(|()| {
+        if STDOUT_STATE.load(std::sync::atomic::Ordering::Relaxed) == 2 {
+            Err(Failure::Run("error: cannot write to standard output".into()))
+        } else {
+            Ok(())
+        }
+    });
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(msg)) => {

@@ -358,3 +358,45 @@ fn simulate_csv_contract_and_seed_000_period() {
     assert_eq!(holzer(&["simulate", "examples/cold-test.toml"]).status.code(), Some(2));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn readme_model_snippet_is_a_valid_model() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let start = readme.find("```toml\n").expect("a toml block") + 8;
+    let end = start + readme[start..].find("```").unwrap();
+    let model = holzer_model(&readme[start..end]);
+    assert!(model.contains("valid"), "{model}");
+}
+
+fn holzer_model(text: &str) -> String {
+    let path = std::env::temp_dir().join(format!("holzer-readme-{}.toml", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    let out = holzer(&["check", path.to_str().unwrap()]);
+    std::fs::remove_file(&path).ok();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn piped_output_still_writes_files() {
+    // A reader that goes away (`| head`) must not cost the plot: files are written, exit 0.
+    use std::io::Read;
+    use std::process::Stdio;
+    let dir = std::env::temp_dir().join(format!("holzer-pipe-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let plot = dir.join("c.svg");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_holzer"))
+        .args(["campbell", "examples/cold-test.toml", "--format", "csv", "--plot", plot.to_str().unwrap()])
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 8];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // stdout is dropped here: the pipe is closed.
+    let status = child.wait().unwrap();
+    assert!(status.success());
+    assert!(plot.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -9,6 +9,9 @@ use crate::{load, CheckArgs, Failure, Format};
 pub fn run(a: &CheckArgs) -> Result<(), Failure> {
     let (model, system) = load::model_and_system(&a.model)?;
     let rigid = system.topology.grounded.iter().filter(|g| !**g).count();
+    if a.model.format == Format::Csv {
+        return Err(Failure::Input("error: check prints a table or JSON (--format table|json)".into()));
+    }
     if a.model.format == Format::Json {
         let nodes: Vec<_> = system
             .nodes

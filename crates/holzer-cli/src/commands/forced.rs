@@ -147,6 +147,7 @@ fn summary(r: &ForcedResponse) -> String {
                 OrderKey::Synthesis => String::new(),
             })
             .unwrap_or_default();
+        let dominant = if v > 0.0 { dominant } else { "-".to_string() };
         let (v, unit) = if s.unit == "Pa" { (v / 1e6, "MPa") } else { (v, s.unit) };
         t.row([s.at.clone(), s.quantity.to_string(), sig(v, 5), unit.to_string(), format!("{n}"), dominant]);
     }

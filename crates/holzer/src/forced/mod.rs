@@ -261,7 +261,13 @@ fn outputs(model: &Model, system: &System, twists: &[(String, String)]) -> Resul
             });
         }
     }
-    for (p, q) in model.analysis.twists.iter().chain(twists) {
+    let mut pairs: Vec<&(String, String)> = Vec::new();
+    for pair in model.analysis.twists.iter().chain(twists) {
+        if !pairs.contains(&pair) {
+            pairs.push(pair);
+        }
+    }
+    for (p, q) in pairs {
         let find = |name: &str| {
             system.node_index(name).ok_or_else(|| Error::Input(format!("twist {p}:{q}: unknown node '{name}'")))
         };

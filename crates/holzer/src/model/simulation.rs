@@ -198,6 +198,15 @@ pub(super) fn simulation(
         let dr = d.get_ref();
         let el = format!("[[simulation.drive]] #{}", k + 1);
         let Some(node) = node(v, &dr.node, &el, names, span(d)) else { continue };
+        if dr.speed.is_some() && (dr.start_speed.is_some() || dr.end_speed.is_some()) {
+            v.push(
+                &el,
+                "speed",
+                "`start_speed` and `end_speed` belong to a ramp (with `rate`), not to a constant `speed`",
+                span(d),
+            );
+            continue;
+        }
         let law = match (&dr.speed, &dr.rate) {
             (Some(sp), None) => {
                 v.quantity(sp, Quantity::Speed, Rule::Any, &el, "speed").map(|speed| SpeedLaw::Constant { speed })

@@ -328,10 +328,20 @@ impl Model {
     pub fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelError> {
         let model = validate::from_toml(text, source_name)?;
         // Structural rules live in the assembly; run it once so a bad file fails here.
-        crate::System::new(&model, None).map_err(|e| match e {
+        let system = crate::System::new(&model, None).map_err(|e| match e {
             crate::Error::Model(m) => m,
             other => model.error(vec![Diagnostic::new("", "", other.to_string())]),
         })?;
+        // What only the assembled system can tell about [simulation] (record places, drives on one DOF):
+        // one step of the run finds it now rather than when `holzer simulate` starts.
+        if let Some(sim) = &model.simulation {
+            let mut probe = sim.clone();
+            probe.duration = probe.step;
+            probe.adaptive = None;
+            if let Err(crate::Error::Input(msg)) = crate::transient::simulate(&model, &system, &probe) {
+                return Err(model.error(vec![Diagnostic::new("[simulation]", "", msg)]));
+            }
+        }
         Ok(model)
     }
 

@@ -136,7 +136,8 @@ pub fn csv(t: &Traces) -> String {
     }
     out.push('\n');
     for (i, time) in t.time.iter().enumerate() {
-        out.push_str(&format!("{time}"));
+        // k h carries rounding in its last bit (5 x 1e-6 = 4.9999999999999996e-6): print to the femtosecond.
+        out.push_str(&format!("{}", (time * 1e15).round() / 1e15));
         for s in &t.series {
             out.push_str(&format!(",{}", s.values[i]));
         }

@@ -45,7 +45,11 @@ pub fn run(a: &CampbellArgs) -> Result<(), Failure> {
     let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
     let orders = match &a.orders {
         Some(text) => campbell::parse_orders(text).map_err(|e| Failure::Input(format!("error: --orders: {e}")))?,
-        None => model.analysis.orders.clone().unwrap_or_else(campbell::default_orders),
+        // Without orders given: the engine's own (whole orders for a two-stroke), else four-stroke half orders.
+        None => model.analysis.orders.clone().unwrap_or_else(|| match &model.engine {
+            Some(e) if e.order_step() > 0.75 => (1..=12).map(f64::from).collect(),
+            _ => campbell::default_orders(),
+        }),
     };
     let speed = match &a.speed {
         Some(text) => speed_range(text)?,

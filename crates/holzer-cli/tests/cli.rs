@@ -400,3 +400,20 @@ fn piped_output_still_writes_files() {
     assert!(plot.exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn seed_000_engine_study_records_engine_and_coupling_torque() {
+    // Mean engine torque of a four-stroke single cylinder: imep V_s / (4 pi) = 8e5 * (pi/4 0.05^2 0.05) / (4 pi).
+    let v = json(&["simulate", "examples/two-mass-engine.toml", "--format", "json"]);
+    let series = v["series"].as_array().unwrap();
+    let mean = |q: &str, at: &str| {
+        let s = series.iter().find(|s| s["quantity"] == q && s["at"] == at).unwrap();
+        let vals: Vec<f64> = s["values"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+        // The run covers exactly two cycles: the trapezoid mean of the samples is the cycle mean.
+        vals.iter().sum::<f64>() / vals.len() as f64
+    };
+    let want = 8e5 * (std::f64::consts::PI / 4.0 * 0.05f64.powi(2) * 0.05) / (4.0 * std::f64::consts::PI);
+    assert!((mean("applied", "engine") - want).abs() < 0.01 * want);
+    // In the mean the shaft passes the engine torque on (its vibration averages out over the cycles).
+    assert!((mean("torque", "coupling") - want).abs() < 0.02 * want);
+}

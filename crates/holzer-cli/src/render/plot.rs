@@ -322,7 +322,8 @@ where
     Ok(())
 }
 
-/// Axis numbers: plain decimals for everyday magnitudes, powers of ten beyond.
+/// Axis numbers: plain decimals for everyday magnitudes (enough decimals for the axis span `top`), powers
+/// of ten beyond.
 fn axis_number(y: f64, top: f64) -> String {
     if y == 0.0 {
         return "0".into();
@@ -449,7 +450,7 @@ where
             .configure_mesh()
             .x_desc("time, ms")
             .y_desc(format!("{q}, {unit}"))
-            .y_label_formatter(&|y| axis_number(*y, hi.abs().max(lo.abs())))
+            .y_label_formatter(&|y| axis_number(*y, (hi - lo).abs().max(1e-300)))
             .label_style((FONT, 13))
             .axis_desc_style((FONT, 15))
             .light_line_style(BLACK.mix(0.05))

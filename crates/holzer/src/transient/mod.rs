@@ -580,7 +580,7 @@ pub fn simulate_with_progress(
         }
         times.push(t);
         for (tr, o) in traces.iter_mut().zip(&outputs) {
-            tr.values.push(o.read(base, u, v, &reactions));
+            tr.values.push(o.read(base, u, v, &reactions, f));
         }
     };
     record(0.0, base, &u, &v, &a, &f, &mut scratch);

@@ -19,6 +19,8 @@ pub(crate) enum Probe {
     Torque { a: usize, b: usize, r: f64, k: f64, c: f64 },
     /// Reaction torque of drive `index`, N m on its node.
     Reaction { index: usize },
+    /// External torque applied to the DOF (engine, sources, loads) in the node's own frame, f[dof] / n, N m.
+    Applied { dof: usize, ratio: f64 },
 }
 
 /// One recordable output.
@@ -32,7 +34,8 @@ pub(crate) struct Output {
 
 impl Output {
     /// The value at the state: DOF angles `base + u` (ground at 0), speeds `v`, drive reactions.
-    pub fn read(&self, base: f64, u: &[f64], v: &[f64], reactions: &[f64]) -> f64 {
+    /// `f` holds the external torques on the DOFs (reference frame).
+    pub fn read(&self, base: f64, u: &[f64], v: &[f64], reactions: &[f64], f: &[f64]) -> f64 {
         // Differences of u: the common base cancels without rounding (ground is at -base in u).
         let ang = |d: usize| if d == GROUND { -base } else { u[d] };
         let spd = |d: usize| if d == GROUND { 0.0 } else { v[d] };
@@ -42,6 +45,7 @@ impl Output {
             Probe::Twist { a, b, r } => r * (ang(a) - ang(b)),
             Probe::Torque { a, b, r, k, c } => (k * (ang(a) - ang(b)) + c * (spd(a) - spd(b))) / r,
             Probe::Reaction { index } => reactions[index],
+            Probe::Applied { dof, ratio } => f[dof] / ratio,
         }
     }
 }
@@ -98,6 +102,16 @@ pub(crate) fn all_outputs(model: &Model, system: &System, elements: &[Element], 
             });
         }
     }
+    // The external torque on each model inertia (on a DOF shared through gears: the DOF's total, in this
+    // node's frame): the engine torque on a throw, a source, a load.
+    for n in system.nodes.iter().filter(|n| n.inertia_index.is_some()) {
+        out.push(Output {
+            quantity: "applied",
+            at: n.name.clone(),
+            unit: "N m",
+            probe: Probe::Applied { dof: n.dof, ratio: n.ratio },
+        });
+    }
     for (index, &node) in drives.iter().enumerate() {
         out.push(Output {
             quantity: "reaction",
@@ -110,7 +124,7 @@ pub(crate) fn all_outputs(model: &Model, system: &System, elements: &[Element], 
 }
 
 /// The quantities a run can record.
-pub const QUANTITIES: [&str; 5] = ["angle", "speed", "twist", "torque", "reaction"];
+pub const QUANTITIES: [&str; 6] = ["angle", "speed", "twist", "torque", "reaction", "applied"];
 
 /// The outputs named by `record` (`quantity@place`), in that order; all of them when `record` is empty.
 ///

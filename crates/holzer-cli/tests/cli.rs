@@ -417,3 +417,31 @@ fn seed_000_engine_study_records_engine_and_coupling_torque() {
     // In the mean the shaft passes the engine torque on (its vibration averages out over the cycles).
     assert!((mean("torque", "coupling") - want).abs() < 0.02 * want);
 }
+
+#[test]
+fn every_example_runs_every_command_that_applies() {
+    // What .ci/run does, so that a new example that lacks, say, a speed range fails here first.
+    for entry in std::fs::read_dir(root().join("examples")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        let p = path.to_str().unwrap();
+        let has = |header: &str| text.lines().any(|l| l.trim_start().starts_with(header));
+        let mut commands: Vec<Vec<&str>> = vec![vec!["modes", p], vec!["campbell", p]];
+        if has("[engine]") || has("[[excitation]]") {
+            commands.push(vec!["forced", p]);
+        }
+        if has("[engine]") {
+            commands.push(vec!["excitation", p, "--speed", "2000"]);
+        }
+        if has("[simulation]") {
+            commands.push(vec!["simulate", p]);
+        }
+        for args in commands {
+            let out = holzer(&args);
+            assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        }
+    }
+}

@@ -1,0 +1,183 @@
+//! The holzer side of the side-by-side comparison with openTorsion (`bench/compare/run`).
+//!
+//! ```sh
+//! cargo run --release -p holzer --example compare -- MODEL.toml modal|forced|transient [--budget SECONDS]
+//! ```
+//!
+//! Loads the model file (not timed), runs the analysis once as a warm-up, then repeatedly for about
+//! `--budget` seconds (at least 5 timed runs), and prints one JSON object on stdout: the median and all
+//! timed runs (seconds, wall clock, one thread: holzer runs single-threaded) and the results the Python
+//! driver compares with openTorsion's. What is timed:
+//!
+//! - `modal`: `modal::modes` with the default options: every natural frequency with its mode shape at every
+//!   node and the kinetic- and strain-energy shares. Result: the elastic natural frequencies, Hz.
+//! - `forced`: the complex amplitudes at every node for the model's one `[[excitation]]` at 1000
+//!   frequencies spread evenly over `[analysis] speed_range` (rad/s; order 1 at the reference node, so the
+//!   speed is the frequency): `forced::kernel::DynamicStiffness::new` and `solve_many`, the job
+//!   openTorsion's `ss_response` does (`time_s`). Also timed, separately: the whole `forced::forced_response`
+//!   at the same 1000 speeds, which also forms every twist and torque and their synthesis
+//!   (`forced_response_time_s`). Results: node amplitudes (rad) from both.
+//! - `transient`: `transient::simulate` of the model's `[simulation]`. Result: the recorded traces. For the
+//!   accuracy check it also runs (untimed) the same simulation at half the step and reports those traces at
+//!   the same times, so the driver can estimate the Newmark discretisation error by Richardson.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use faer::c64;
+use holzer::forced::kernel::DynamicStiffness;
+use holzer::forced::{self, Excitation, ForcedOptions, OrderKey, TorqueSources};
+use holzer::modal::{self, ModalOptions};
+use holzer::transient;
+use holzer::{Model, System};
+use serde_json::{json, Value};
+
+/// Frequencies of the forced case.
+const FREQUENCIES: usize = 1000;
+
+/// Median and all timed runs of `f` (seconds), after one untimed warm-up run.
+fn time<T>(budget: Duration, mut f: impl FnMut() -> T) -> (f64, Vec<f64>) {
+    black_box(f());
+    let mut runs = Vec::new();
+    let start = Instant::now();
+    while runs.len() < 5 || (start.elapsed() < budget && runs.len() < 10_000) {
+        let t = Instant::now();
+        black_box(f());
+        runs.push(t.elapsed().as_secs_f64());
+    }
+    let mut sorted = runs.clone();
+    sorted.sort_by(f64::total_cmp);
+    (sorted[sorted.len() / 2], runs)
+}
+
+fn fail(msg: impl std::fmt::Display) -> ! {
+    eprintln!("compare: {msg}");
+    std::process::exit(1);
+}
+
+fn modal_case(system: &System, budget: Duration) -> Value {
+    let options = ModalOptions::default();
+    let modes = modal::modes(system, &options).unwrap_or_else(|e| fail(e));
+    let (median, runs) = time(budget, || modal::modes(system, &options).unwrap());
+    let elastic: Vec<f64> = modes.modes.iter().filter(|m| !m.rigid_body).map(|m| m.frequency_hz).collect();
+    json!({
+        "time_s": median,
+        "runs_s": runs,
+        "timed": "modal::modes, default options: all modes with shapes at every node and energy shares",
+        "method": modes.method,
+        "rigid_body_modes": modes.modes.len() - elastic.len(),
+        "frequencies_hz": elastic,
+    })
+}
+
+fn forced_case(model: &Model, system: &System, budget: Duration) -> Value {
+    let [lo, hi] = match model.analysis.speed_range {
+        Some((lo, hi)) => [lo, hi],
+        None => fail("the forced case needs [analysis] speed_range (the frequency band, rad/s)"),
+    };
+    if model.excitations.len() != 1 || model.excitations[0].order != 1.0 {
+        fail("the forced case needs exactly one [[excitation]] of order 1");
+    }
+    let ws: Vec<f64> = (0..FREQUENCIES).map(|i| lo + (hi - lo) * i as f64 / (FREQUENCIES - 1) as f64).collect();
+    let sources = TorqueSources(&model.excitations);
+    // The loads are the same at every frequency (constant amplitude): the right-hand side of each solve.
+    let loads = sources.loads(system, ws[0]).unwrap_or_else(|e| fail(e));
+    let rhs = &loads[0].torque;
+    let kernel = || {
+        let ds = DynamicStiffness::new(system, model.modal_damping).unwrap();
+        let mut xs: Vec<Vec<c64>> = vec![rhs.clone(); ws.len()];
+        ds.solve_many(&ws, &mut xs).unwrap();
+        xs
+    };
+    let (median, runs) = time(budget, kernel);
+    let xs = kernel();
+    // Amplitudes of the model's inertias, in file order, own frame.
+    let nodes: Vec<&holzer::system::Node> = system.nodes.iter().filter(|n| n.inertia_index.is_some()).collect();
+    let amplitudes: Vec<Vec<f64>> =
+        xs.iter().map(|x| nodes.iter().map(|n| (x[n.dof] * n.ratio).norm()).collect()).collect();
+
+    let rad_to_rpm = 60.0 / (2.0 * std::f64::consts::PI);
+    let options = ForcedOptions { speeds_rpm: ws.iter().map(|w| w * rad_to_rpm).collect(), ..Default::default() };
+    let full = || forced::forced_response(model, system, &sources, &options).unwrap();
+    let (full_median, full_runs) = time(budget, full);
+    let response = full();
+    let order = OrderKey::Order(response.orders[0]);
+    let angle_series: Vec<&Vec<f64>> = nodes
+        .iter()
+        .map(|n| {
+            &response
+                .find("angle", &n.name, order)
+                .unwrap_or_else(|| fail(format!("no angle series at {}", n.name)))
+                .values
+        })
+        .collect();
+    let full_amplitudes: Vec<Vec<f64>> =
+        (0..ws.len()).map(|k| angle_series.iter().map(|s| s[k]).collect()).collect();
+    json!({
+        "time_s": median,
+        "runs_s": runs,
+        "timed": "forced::kernel::DynamicStiffness::new + solve_many: complex amplitudes at every node, 1000 frequencies",
+        "forced_response_time_s": full_median,
+        "forced_response_runs_s": full_runs,
+        "forced_response_series": response.series.len(),
+        "tree_kernel": DynamicStiffness::new(system, model.modal_damping).unwrap().is_tree(),
+        "nodes": nodes.iter().map(|n| n.name.clone()).collect::<Vec<_>>(),
+        "frequencies_rad_s": ws,
+        "amplitudes": amplitudes,
+        "forced_response_amplitudes": full_amplitudes,
+    })
+}
+
+fn transient_case(model: &Model, system: &System, budget: Duration) -> Value {
+    let spec = model.simulation.clone().unwrap_or_else(|| fail("the transient case needs a [simulation] table"));
+    let traces = transient::simulate(model, system, &spec).unwrap_or_else(|e| fail(e));
+    let (median, runs) = time(budget, || transient::simulate(model, system, &spec).unwrap());
+    // The same run at half the step, recorded at the same times (not timed).
+    let half = transient::SimulationSpec { step: spec.step / 2.0, record_every: spec.record_every * 2, ..spec.clone() };
+    let fine = transient::simulate(model, system, &half).unwrap_or_else(|e| fail(e));
+    if fine.time.len() != traces.time.len() {
+        fail(format!("half-step run recorded {} times, the run {}", fine.time.len(), traces.time.len()));
+    }
+    let series = |t: &transient::Traces| -> Vec<Value> {
+        t.series.iter().map(|s| json!({"quantity": s.quantity, "at": s.at, "unit": s.unit, "values": s.values})).collect()
+    };
+    json!({
+        "time_s": median,
+        "runs_s": runs,
+        "timed": "transient::simulate of [simulation] (Newmark average acceleration), every recorded trace",
+        "steps": traces.steps,
+        "time": traces.time,
+        "series": series(&traces),
+        "half_step_series": series(&fine),
+    })
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut budget = Duration::from_secs(2);
+    let mut positional = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        if a == "--budget" {
+            let s: f64 = it.next().and_then(|v| v.parse().ok()).unwrap_or_else(|| fail("--budget SECONDS"));
+            budget = Duration::from_secs_f64(s);
+        } else {
+            positional.push(a.as_str());
+        }
+    }
+    let [path, case] = positional[..] else {
+        fail("usage: compare MODEL.toml modal|forced|transient [--budget SECONDS]");
+    };
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| fail(format!("{path}: {e}")));
+    let model = Model::from_toml(&text, path).unwrap_or_else(|e| fail(e));
+    let system = System::new(&model, None).unwrap_or_else(|e| fail(e));
+    let mut out = match case {
+        "modal" => modal_case(&system, budget),
+        "forced" => forced_case(&model, &system, budget),
+        "transient" => transient_case(&model, &system, budget),
+        other => fail(format!("unknown case '{other}'")),
+    };
+    out["dofs"] = json!(system.dofs());
+    out["threads"] = json!(1);
+    println!("{out}");
+}

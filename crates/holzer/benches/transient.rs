@@ -73,10 +73,7 @@ fn main() {
         let spec = SimulationSpec {
             record_every: 1,
             record: vec!["reaction@n0".into(), "twist@s9".into()],
-            drives: vec![Drive {
-                node: "n0".into(),
-                law: SpeedLaw::Ramp { start_speed: 100.0, rate: 50.0, end_speed: None },
-            }],
+            drives: vec![Drive::ideal("n0", SpeedLaw::Ramp { start_speed: 100.0, rate: 50.0, end_speed: None })],
             ..linear.clone()
         };
         time(name, || {

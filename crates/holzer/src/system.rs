@@ -53,10 +53,12 @@ pub struct Spring {
     /// Hysteretic loss factor (forced response: stiffness k (1 + i eta)).
     pub loss_factor: f64,
     /// Index of the element it belongs to in [`System::shaft_names`]: model shafts first, then the
-    /// dampers' ring couplings.
+    /// dampers' ring couplings, then the `[[coupling]]`s.
     pub shaft: usize,
     /// Index of the piece along a split shaft (0 for the first or only one).
     pub segment: usize,
+    /// Index into [`Model::couplings`] when this is a coupling's linearisation.
+    pub coupling: Option<usize>,
 }
 
 /// Structure of the DOF graph of springs.
@@ -91,7 +93,7 @@ pub struct System {
     pub damping: Vec<f64>,
     /// Spring-damper elements.
     pub springs: Vec<Spring>,
-    /// Names of the model shafts, then of the dampers, indexed by [`Spring::shaft`].
+    /// Names of the model shafts, then of the dampers, then of the couplings, indexed by [`Spring::shaft`].
     pub shaft_names: Vec<String>,
     /// The node whose speed the system is reduced to.
     pub reference: usize,
@@ -205,6 +207,21 @@ impl System {
             });
         }
 
+        // Couplings: their linearisation (see `Coupling::linear_stiffness`); the time domain replaces it by
+        // the true characteristic.
+        let first_coupling = model.shafts.len() + model.dampers.len();
+        for (ci, c) in model.couplings.iter().enumerate() {
+            elems.push(Elem {
+                a: idx(c.ends[0]),
+                b: idx(c.ends[1]),
+                k: c.linear_stiffness(),
+                c: c.linear_damping(),
+                eta: c.loss_factor,
+                shaft: first_coupling + ci,
+                segment: 0,
+            });
+        }
+
         // Adjacency over shafts and gears for ratios and connectivity: (neighbour, factor n_nb / n_this, what).
         let nn = nodes.len();
         let mut adj: Vec<Vec<(usize, f64, String)>> = vec![Vec::new(); nn];
@@ -212,7 +229,10 @@ impl System {
         for e in &elems {
             let what = match model.shafts.get(e.shaft) {
                 Some(s) => format!("shaft '{}'", s.name),
-                None => format!("damper '{}'", model.dampers[e.shaft - model.shafts.len()].name),
+                None if e.shaft < first_coupling => {
+                    format!("damper '{}'", model.dampers[e.shaft - model.shafts.len()].name)
+                }
+                None => format!("coupling '{}'", model.couplings[e.shaft - first_coupling].name),
             };
             match (e.a, e.b) {
                 (G, b) => grounded_node[b] = true,
@@ -366,6 +386,7 @@ impl System {
                     loss_factor: e.eta,
                     shaft: e.shaft,
                     segment: e.segment,
+                    coupling: e.shaft.checked_sub(first_coupling),
                 })
             })
             .collect();
@@ -398,6 +419,7 @@ impl System {
                 .iter()
                 .map(|s| s.name.clone())
                 .chain(model.dampers.iter().map(|d| d.name.clone()))
+                .chain(model.couplings.iter().map(|c| c.name.clone()))
                 .collect(),
             reference,
             topology,

@@ -283,7 +283,7 @@ phase = -1.1
     let spec = SimulationSpec {
         record: vec!["twist@s1".into(), "twist@s2".into(), "twist@s3".into(), "speed@drive".into()],
         initial: InitialState { speed: omega, nodes: vec![] },
-        drives: vec![Drive { node: "drive".into(), law: SpeedLaw::Constant { speed: omega } }],
+        drives: vec![Drive::ideal("drive", SpeedLaw::Constant { speed: omega })],
         excitations: true,
         ..SimulationSpec::new(1.6, h)
     };
@@ -320,7 +320,7 @@ fn speed_source_reaction_balances_engine_torque() {
     let spec = SimulationSpec {
         record: vec!["reaction@dyno".into(), "speed@pulley".into()],
         initial: InitialState { speed: omega, nodes: vec![] },
-        drives: vec![Drive { node: "dyno".into(), law: SpeedLaw::Constant { speed: omega } }],
+        drives: vec![Drive::ideal("dyno", SpeedLaw::Constant { speed: omega })],
         engine: Some(Default::default()),
         ..SimulationSpec::new(4.0, 2e-5)
     };
@@ -355,10 +355,7 @@ fn run_up_ramp_and_load_laws() {
     let alpha = 100.0;
     let spec = SimulationSpec {
         record: vec!["reaction@engine".into(), "speed@receiver".into()],
-        drives: vec![Drive {
-            node: "engine".into(),
-            law: SpeedLaw::Ramp { start_speed: 0.0, rate: alpha, end_speed: Some(50.0) },
-        }],
+        drives: vec![Drive::ideal("engine", SpeedLaw::Ramp { start_speed: 0.0, rate: alpha, end_speed: Some(50.0) })],
         ..SimulationSpec::new(0.6, 1e-5)
     };
     let r = transient::simulate(&m, &s, &spec).unwrap();
@@ -609,10 +606,7 @@ fn bad_input_is_rejected() {
     let msg = input(SimulationSpec { engine: Some(Default::default()), ..SimulationSpec::new(1e-3, 1e-5) });
     assert!(msg.contains("[engine]"), "{msg}");
     let msg = input(SimulationSpec {
-        drives: vec![Drive {
-            node: "engine".into(),
-            law: SpeedLaw::Ramp { start_speed: 10.0, rate: 5.0, end_speed: Some(0.0) },
-        }],
+        drives: vec![Drive::ideal("engine", SpeedLaw::Ramp { start_speed: 10.0, rate: 5.0, end_speed: Some(0.0) })],
         ..SimulationSpec::new(1e-3, 1e-5)
     });
     assert!(msg.contains("ramp"), "{msg}");
@@ -640,10 +634,7 @@ fn cold_test_run_up_with_motored_engine() {
     let spec = SimulationSpec {
         record: vec!["reaction@motor".into(), "speed@pulley".into()],
         initial: InitialState { speed: w0 / motor.ratio, nodes: vec![] },
-        drives: vec![Drive {
-            node: "motor".into(),
-            law: SpeedLaw::Ramp { start_speed: w0, rate: alpha, end_speed: Some(w1) },
-        }],
+        drives: vec![Drive::ideal("motor", SpeedLaw::Ramp { start_speed: w0, rate: alpha, end_speed: Some(w1) })],
         engine: Some(Default::default()),
         ..SimulationSpec::new(0.6, 2e-5)
     };

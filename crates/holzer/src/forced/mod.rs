@@ -7,8 +7,8 @@
 //! | quantity | at | unit | meaning |
 //! |---|---|---|---|
 //! | `angle` | every node | rad | vibratory angle |
-//! | `twist` | every shaft (end to end), every damper (ring to hub), every `[analysis] twists` pair | rad | relative angle |
-//! | `torque` | every shaft element | N m | (k (1 + i eta) + i w c) x twist of the element |
+//! | `twist` | every shaft (end to end), every damper (ring to hub), every coupling (linearised), every `[analysis] twists` pair | rad | relative angle |
+//! | `torque` | every shaft element, damper and coupling (linearised) | N m | (k (1 + i eta) + i w c) x twist of the element |
 //! | `stress` | every element of a geometric shaft | Pa | tau = 16 T do / (pi (do^4 - di^4)) in its most stressed section |
 //! | `damper_power` | every damper | W | mean dissipated power (w^2 c + w eta k) |dtheta|^2 / 2 |
 //!
@@ -260,6 +260,20 @@ fn outputs(model: &Model, system: &System, twists: &[(String, String)]) -> Resul
                 probe: Probe::Power { a, b, r, k, c, eta },
             });
         }
+    }
+    // Couplings: twist and torque of their linearisation.
+    for s in &system.springs {
+        let Some(ci) = s.coupling else { continue };
+        let (a, b, r) = (dof(s.nodes[0]), dof(s.nodes[1]), s.ratio);
+        let (k, c, eta) = (s.stiffness / (r * r), s.damping / (r * r), s.loss_factor);
+        let name = &model.couplings[ci].name;
+        out.push(Output { quantity: "twist", at: name.clone(), unit: "rad", probe: Probe::Twist { a, b, r } });
+        out.push(Output {
+            quantity: "torque",
+            at: name.clone(),
+            unit: "N m",
+            probe: Probe::Torque { a, b, r, k, c, eta, scale: 1.0 },
+        });
     }
     let mut pairs: Vec<&(String, String)> = Vec::new();
     for pair in model.analysis.twists.iter().chain(twists) {

@@ -29,6 +29,8 @@ pub(crate) struct RawModel {
     pub damper: Vec<Spanned<RawDamper>>,
     #[serde(default)]
     pub excitation: Vec<Spanned<RawExcitation>>,
+    #[serde(default)]
+    pub coupling: Vec<Spanned<super::coupling::RawCoupling>>,
     pub damping: Option<Spanned<RawDamping>>,
     pub engine: Option<Spanned<crate::excitation::RawEngine>>,
     pub simulation: Option<Spanned<RawSimulation>>,
@@ -160,6 +162,12 @@ pub(crate) struct RawDrive {
     pub start_speed: Option<Spanned<RawValue>>,
     pub rate: Option<Spanned<RawValue>>,
     pub end_speed: Option<Spanned<RawValue>>,
+    /// PI speed controller (a real dynamometer): kp in N m s/rad.
+    pub proportional_gain: Option<Spanned<RawValue>>,
+    /// ki in N m/rad.
+    pub integral_gain: Option<Spanned<RawValue>>,
+    /// Motor torque limit, N m.
+    pub torque_limit: Option<Spanned<RawValue>>,
 }
 
 /// `[[simulation.load]]`: a load torque on a node.

@@ -5,6 +5,7 @@
 //! sign; structural rules (connected, consistent gear ratios, not singular) are checked when it is assembled
 //! into a [`crate::System`], which `from_toml` does once so that a file with such a fault is rejected at once.
 
+pub mod coupling;
 mod dynamics;
 pub(crate) mod file;
 pub mod material;
@@ -15,6 +16,7 @@ use std::ops::Range;
 use std::sync::Arc;
 
 use crate::error::{Diagnostic, ModelError};
+pub use coupling::{Characteristic, Coupling, CouplingDamping, CouplingLaw};
 pub use material::Material;
 
 /// Name reserved for the fixed frame.
@@ -304,6 +306,8 @@ pub struct Model {
     pub gears: Vec<Gear>,
     /// Torsional dampers.
     pub dampers: Vec<Damper>,
+    /// Nonlinear couplings (`[[coupling]]`): backlash, progressive, clutch, speed-dependent damping.
+    pub couplings: Vec<Coupling>,
     /// Harmonic torque sources (`[[excitation]]`).
     pub excitations: Vec<TorqueSource>,
     /// Modal damping ratio applied to every elastic mode in forced response (`[damping] modal_ratio`).

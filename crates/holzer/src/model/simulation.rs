@@ -7,7 +7,9 @@ use toml::Spanned;
 use super::file::{RawLoad, RawSimulation, RawValue};
 use super::validate::{span, Rule, Validator};
 use crate::excitation::ExcitationOptions;
-use crate::transient::{AdaptiveStep, Drive, InitialState, NodeState, NodeTorque, SimulationSpec, SpeedLaw, TorqueLaw};
+use crate::transient::{
+    AdaptiveStep, Drive, InitialState, NodeState, NodeTorque, SimulationSpec, SpeedControl, SpeedLaw, TorqueLaw,
+};
 use crate::units::Quantity;
 
 const EL: &str = "[simulation]";
@@ -207,6 +209,19 @@ pub(super) fn simulation(
             );
             continue;
         }
+        let control = match (&dr.proportional_gain, &dr.integral_gain, &dr.torque_limit) {
+            (None, None, None) => None,
+            (kp, ki, limit) => {
+                let kp = v.required(kp, Quantity::Damping, Rule::Positive, &el, "proportional_gain", span(d));
+                let ki = v.optional(ki, Quantity::Stiffness, Rule::NonNegative, &el, "integral_gain").unwrap_or(0.0);
+                let limit = v.optional(limit, Quantity::Torque, Rule::Positive, &el, "torque_limit");
+                kp.map(|kp| SpeedControl {
+                    proportional_gain: kp,
+                    integral_gain: ki,
+                    torque_limit: limit.unwrap_or(f64::INFINITY),
+                })
+            }
+        };
         let law = match (&dr.speed, &dr.rate) {
             (Some(sp), None) => {
                 v.quantity(sp, Quantity::Speed, Rule::Any, &el, "speed").map(|speed| SpeedLaw::Constant { speed })
@@ -231,7 +246,7 @@ pub(super) fn simulation(
             }
         };
         if let Some(law) = law {
-            drives.push(Drive { node, law });
+            drives.push(Drive { node, law, control });
         }
     }
     let torques: Vec<NodeTorque> =

@@ -148,7 +148,10 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
         }
     }
     let dampers = super::dynamics::dampers(&mut v, &raw.damper, &names);
-    unique_connection_names(&mut v, &shafts, &gears, &dampers);
+    let couplings = super::coupling::couplings(&mut v, &raw.coupling, &names, &mut |v, between, el, at| {
+        ends(v, between, el, at, &names, true)
+    });
+    unique_connection_names(&mut v, &shafts, &gears, &dampers, &couplings);
     let excitations = super::dynamics::excitations(&mut v, &raw.excitation, &names);
     let modal_damping = raw.damping.as_ref().map_or(0.0, |d| super::dynamics::damping(&mut v, d));
     let base = std::path::Path::new(source_name).parent().map(|p| p.to_path_buf()).unwrap_or_default();
@@ -176,6 +179,7 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
         shafts,
         gears,
         dampers,
+        couplings,
         excitations,
         modal_damping,
         engine,
@@ -563,13 +567,20 @@ fn gear(v: &mut Validator, g: &Spanned<RawGear>, k: usize, names: &HashMap<&str,
     Some(Gear { name, ends: [a, b], ratio: ratio?, span: span(g) })
 }
 
-fn unique_connection_names(v: &mut Validator, shafts: &[Shaft], gears: &[Gear], dampers: &[Damper]) {
+fn unique_connection_names(
+    v: &mut Validator,
+    shafts: &[Shaft],
+    gears: &[Gear],
+    dampers: &[Damper],
+    couplings: &[super::Coupling],
+) {
     let mut seen: HashMap<&str, &Option<Range<usize>>> = HashMap::new();
     let all = shafts
         .iter()
         .map(|s| (&s.name, &s.span, "shaft"))
         .chain(gears.iter().map(|g| (&g.name, &g.span, "gear")))
-        .chain(dampers.iter().map(|d| (&d.name, &d.span, "damper")));
+        .chain(dampers.iter().map(|d| (&d.name, &d.span, "damper")))
+        .chain(couplings.iter().map(|c| (&c.name, &c.span, "coupling")));
     for (name, sp, kind) in all {
         if let Some(prev) = seen.get(name.as_str()) {
             let line = prev
@@ -579,7 +590,7 @@ fn unique_connection_names(v: &mut Validator, shafts: &[Shaft], gears: &[Gear], 
             v.push(
                 &format!("{kind} '{name}'"),
                 "name",
-                format!("duplicate name among shafts and gears{line} (two unnamed elements between the same nodes need a `name`)"),
+                format!("duplicate name among shafts, gears, dampers and couplings{line} (two unnamed elements between the same nodes need a `name`)"),
                 sp.clone(),
             );
         } else {
@@ -643,6 +654,15 @@ pub(crate) fn check_values(m: &Model) -> Vec<Diagnostic> {
         }
         if let Some(msg) = rule_message(g.ratio, Rule::Ratio) {
             push(el, "ratio", msg, &g.span);
+        }
+    }
+    for c in &m.couplings {
+        let el = format!("coupling '{}'", c.name);
+        if !valid(c.ends[0]) || !valid(c.ends[1]) || c.ends[0] == c.ends[1] {
+            push(el.clone(), "between", "ends must be two different nodes of the model".into(), &c.span);
+        }
+        for msg in super::coupling::value_problems(c) {
+            push(el.clone(), "", msg, &c.span);
         }
     }
     d

@@ -43,7 +43,7 @@ pub(crate) struct Structure {
     inner: Vec<(usize, usize, f64, f64)>,
     /// Elements from a DOF to the ground: (dof, k, c).
     grounded: Vec<(usize, f64, f64)>,
-    /// A spanning forest of the elements between DOFs when they have no loop.
+    /// A spanning forest of the elements between DOFs (and the links) when they have no loop.
     forest: Option<Forest>,
 }
 
@@ -56,8 +56,23 @@ struct Forest {
 }
 
 impl Structure {
+    #[cfg(test)]
     pub fn new(inertia: Vec<f64>, damping: Vec<f64>, elements: Vec<Element>) -> Structure {
-        let forest = forest(inertia.len(), &elements);
+        Structure::with_links(inertia, damping, elements, &[])
+    }
+
+    /// As [`Structure::new`], with the edges `links` (DOF pairs, [`GROUND`] allowed) of elements whose
+    /// stiffness changes from step to step (nonlinear couplings): they shape the elimination order, and
+    /// [`Structure::factor_with`] adds their current tangents.
+    pub fn with_links(
+        inertia: Vec<f64>,
+        damping: Vec<f64>,
+        elements: Vec<Element>,
+        links: &[(usize, usize)],
+    ) -> Structure {
+        let mut edges = elements.clone();
+        edges.extend(links.iter().map(|&(a, b)| Element { a, b, k: 1.0, c: 0.0 }));
+        let forest = forest(inertia.len(), &edges);
         let mut inner = Vec::new();
         let mut grounded = Vec::new();
         for e in &elements {
@@ -101,11 +116,25 @@ impl Structure {
     /// [`Error::Analysis`] when the matrix is not positive definite on the free DOFs (a free part with no
     /// inertia, damping or spring: cannot happen for an assembled [`crate::System`] with a0 > 0).
     pub fn factor(&self, a0: f64, a1: f64, fixed: &[bool]) -> Result<Factor, Error> {
+        self.factor_with(a0, a1, fixed, &[])
+    }
+
+    /// As [`Structure::factor`], plus the stiffnesses `extra` (a, b, w) between DOFs (or a DOF and the
+    /// ground): the tangents of the links, which must be among the links given to
+    /// [`Structure::with_links`] when they join two DOFs.
+    pub fn factor_with(
+        &self,
+        a0: f64,
+        a1: f64,
+        fixed: &[bool],
+        extra: &[(usize, usize, f64)],
+    ) -> Result<Factor, Error> {
         let n = self.len();
         let mut diag: Vec<f64> = (0..n).map(|i| a0 * self.inertia[i] + a1 * self.damping[i]).collect();
         let mut couplings = Vec::new();
-        for e in &self.elements {
-            let w = e.k + a1 * e.c;
+        let all = self.elements.iter().map(|e| (e.a, e.b, e.k + a1 * e.c)).chain(extra.iter().copied());
+        for (ea, eb, w) in all.clone() {
+            let e = Element { a: ea, b: eb, k: w, c: 0.0 };
             for x in [e.a, e.b] {
                 if x != GROUND {
                     diag[x] += w;
@@ -135,12 +164,12 @@ impl Structure {
             Some(f) => {
                 // Off-diagonal to the parent: minus the sum of the (k + a1 c) of the elements between them.
                 let mut off = vec![0.0; n];
-                for e in &self.elements {
-                    if e.a == GROUND || e.b == GROUND {
+                for (a, b, w) in all.clone() {
+                    if a == GROUND || b == GROUND {
                         continue;
                     }
-                    let child = if f.parent[e.a] == e.b { e.a } else { e.b };
-                    off[child] -= e.k + a1 * e.c;
+                    let child = if f.parent[a] == b { a } else { b };
+                    off[child] -= w;
                 }
                 for i in 0..n {
                     if fixed[i] || (f.parent[i] != GROUND && fixed[f.parent[i]]) {
@@ -171,13 +200,12 @@ impl Structure {
                 for i in 0..n {
                     a[(i, i)] = diag[i];
                 }
-                for e in &self.elements {
-                    if e.a == GROUND || e.b == GROUND || fixed[e.a] || fixed[e.b] {
+                for (ea, eb, w) in all {
+                    if ea == GROUND || eb == GROUND || fixed[ea] || fixed[eb] {
                         continue;
                     }
-                    let w = e.k + a1 * e.c;
-                    a[(e.a, e.b)] -= w;
-                    a[(e.b, e.a)] -= w;
+                    a[(ea, eb)] -= w;
+                    a[(eb, ea)] -= w;
                 }
                 let llt = a.llt(Side::Lower).map_err(|_| singular())?;
                 let inverse = llt.inverse();

@@ -66,6 +66,7 @@
 
 mod forces;
 mod kernel;
+mod nonlinear;
 mod record;
 
 use serde::Serialize;
@@ -77,6 +78,7 @@ use crate::system::System;
 
 use forces::{Cylinders, Forces, Harmonic, NodeLoad};
 use kernel::{Element, Factor, Structure, GROUND};
+use nonlinear::{Controller, Link, LinkLaw, Nonlinear};
 pub use record::QUANTITIES;
 
 /// How a speed source's speed follows time (own frame of its node).
@@ -136,14 +138,37 @@ impl SpeedLaw {
     }
 }
 
-/// An ideal speed source: the node's speed follows `law` whatever the torque (a dynamometer in speed
-/// control, a test-bench motor, a grid-locked machine). Its angle at t = 0 is the node's initial angle.
+/// A speed source on a node. Ideal (`control: None`): the node's speed follows `law` whatever the torque
+/// (a stiff speed-controlled dynamometer, a grid-locked machine); its angle at t = 0 is the node's initial
+/// angle. Controlled: a motor whose torque a PI controller sets to follow `law`, within a torque limit
+/// (the node keeps its inertia and its own dynamics).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Drive {
     /// Node name (an inertia or an internal node).
     pub node: String,
-    /// Speed law in the node's own frame.
+    /// Speed law (the set point, for a controlled drive) in the node's own frame.
     pub law: SpeedLaw,
+    /// The speed controller of a real dynamometer; `None` for an ideal source.
+    pub control: Option<SpeedControl>,
+}
+
+impl Drive {
+    /// An ideal speed source.
+    pub fn ideal(node: impl Into<String>, law: SpeedLaw) -> Drive {
+        Drive { node: node.into(), law, control: None }
+    }
+}
+
+/// A PI speed controller with a motor torque limit: T = kp e + ki int(e) dt, e = omega_set - omega, limited
+/// to +-`torque_limit` (the integral is frozen while the limit holds: no wind-up). The integral starts at 0.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SpeedControl {
+    /// kp, N m s/rad (N m per rad/s of speed error), > 0.
+    pub proportional_gain: f64,
+    /// ki, N m/rad (N m per rad of accumulated angle error), >= 0.
+    pub integral_gain: f64,
+    /// Largest motor torque magnitude, N m, > 0 (infinite: no limit).
+    pub torque_limit: f64,
 }
 
 /// A torque law on a node (own frame; positive in the direction of positive angle).
@@ -386,38 +411,65 @@ pub fn simulate_with_progress(
         notes.push("modal damping ([damping] modal_ratio) is not applied in the time domain".into());
     }
     let dof_of = |x: Option<usize>| x.map_or(GROUND, |i| system.nodes[i].dof);
+    // Couplings are links with their true characteristic; their linear element stays empty (it keeps the
+    // alignment of `elements` with `system.springs`).
+    let mut nl = Nonlinear::default();
     let elements: Vec<Element> = system
         .springs
         .iter()
-        .map(|s| Element {
-            a: dof_of(s.nodes[0]),
-            b: dof_of(s.nodes[1]),
-            k: s.stiffness,
-            c: s.damping + w_ref.map_or(0.0, |w| s.loss_factor * s.stiffness / w),
+        .map(|s| {
+            let (a, b) = (dof_of(s.nodes[0]), dof_of(s.nodes[1]));
+            if let Some(ci) = s.coupling {
+                nl.links.push(link(&model.couplings[ci], a, b, s.ratio, w_ref));
+                return Element { a, b, k: 0.0, c: 0.0 };
+            }
+            Element { a, b, k: s.stiffness, c: s.damping + w_ref.map_or(0.0, |w| s.loss_factor * s.stiffness / w) }
         })
         .collect();
-    let structure = Structure::new(system.inertia.clone(), system.damping.clone(), elements.clone());
+    let link_edges: Vec<(usize, usize)> = nl.links.iter().map(|l| (l.a, l.b)).collect();
+    let structure =
+        Structure::with_links(system.inertia.clone(), system.damping.clone(), elements.clone(), &link_edges);
     if !structure.is_tree() {
         notes.push("the elements form a loop: dense effective stiffness, O(N^2) per step".into());
     }
 
-    // Drives.
+    // Drives: ideal ones are constraints, controlled ones torques.
     let mut fixed = vec![false; n];
+    let mut driven = vec![false; n];
     let mut drives = Vec::new(); // (node, dof, ratio, law)
+    let mut reaction_of = Vec::new(); // per spec drive: Ok(index into drives) or Err(index into controllers)
     for d in &spec.drives {
         let i = node(&d.node, "drive")?;
         check_law(&d.law, &d.node)?;
         let nd = &system.nodes[i];
-        if fixed[nd.dof] {
+        if driven[nd.dof] {
             return Err(Error::Input(format!(
                 "drive at '{}': its node already turns with another drive (one DOF, rigid gears)",
                 d.node
             )));
         }
-        fixed[nd.dof] = true;
-        drives.push((i, nd.dof, nd.ratio, d.law.clone()));
+        driven[nd.dof] = true;
+        match d.control {
+            None => {
+                fixed[nd.dof] = true;
+                reaction_of.push(Ok(drives.len()));
+                drives.push((i, nd.dof, nd.ratio, d.law.clone()));
+            }
+            Some(c) => {
+                check_control(&c, &d.node)?;
+                reaction_of.push(Err(nl.controllers.len()));
+                nl.controllers.push(Controller::new(
+                    nd.dof,
+                    nd.ratio,
+                    d.law.clone(),
+                    c.proportional_gain,
+                    c.integral_gain,
+                    c.torque_limit,
+                ));
+            }
+        }
     }
-    let drive_nodes: Vec<usize> = drives.iter().map(|d| d.0).collect();
+    let drive_nodes: Vec<usize> = spec.drives.iter().filter_map(|d| system.node_index(&d.node)).collect();
 
     // Torques.
     let mut loads = Vec::new();
@@ -450,7 +502,7 @@ pub fn simulate_with_progress(
         }
     };
     let forces = Forces { loads, harmonics, cylinders };
-    let iterate = forces.state_dependent();
+    let iterate = forces.state_dependent() || !nl.is_empty();
 
     // Outputs.
     let outputs = record::select(record::all_outputs(model, system, &elements, &drive_nodes), &spec.record)?;
@@ -512,6 +564,7 @@ pub fn simulate_with_progress(
     let massless: Vec<bool> = (0..n).map(|i| structure.inertia[i] == 0.0).collect();
     let algebraic: Vec<bool> =
         (0..n).map(|i| massless[i] && !damped[i] && structure.damping[i] == 0.0 && !fixed[i]).collect();
+    nl.set_state(0.0, base, &u, &v);
     if algebraic.iter().any(|&x| x) {
         let keep: Vec<bool> = algebraic.iter().map(|x| !x).collect();
         let static_factor = structure.factor(0.0, 0.0, &keep)?;
@@ -519,7 +572,7 @@ pub fn simulate_with_progress(
         forces.add_state_part(0.0, base, &u, &v, &mut f)?;
         let zero = vec![0.0; n];
         // Angles: K_MM dphi_M = T_M - (K phi)_M with the other DOFs held.
-        residual(&structure, base, &u, &zero, &zero, &f, &mut scratch);
+        residual(&structure, &nl, base, &u, &zero, &zero, &f, &mut scratch);
         for i in 0..n {
             scratch[i] = if keep[i] { 0.0 } else { -scratch[i] };
         }
@@ -528,7 +581,7 @@ pub fn simulate_with_progress(
             u[i] += scratch[i];
         }
         // Speeds: K_MM dv_M = -(K v)_M (the speeds as angles of the same static equations).
-        residual(&structure, 0.0, &v, &zero, &zero, &zero, &mut scratch);
+        residual(&structure, &Nonlinear::default(), 0.0, &v, &zero, &zero, &zero, &mut scratch);
         for i in 0..n {
             scratch[i] = if keep[i] { 0.0 } else { -scratch[i] };
         }
@@ -542,7 +595,8 @@ pub fn simulate_with_progress(
     let mut a = vec![0.0; n];
     forces.time_part(0.0, &mut f);
     forces.add_state_part(0.0, base, &u, &v, &mut f)?;
-    residual(&structure, base, &u, &v, &a, &f, &mut scratch);
+    nl.set_state(0.0, base, &u, &v);
+    residual(&structure, &nl, base, &u, &v, &a, &f, &mut scratch);
     for i in 0..n {
         if !massless[i] {
             a[i] = -scratch[i] / structure.inertia[i];
@@ -570,20 +624,29 @@ pub fn simulate_with_progress(
         })
         .collect();
     let mut times = Vec::with_capacity(expected_records);
-    let mut reactions = vec![0.0; drives.len()];
-    let mut record = |t: f64, base: f64, u: &[f64], v: &[f64], a: &[f64], f: &[f64], scratch: &mut [f64]| {
-        if want_reaction {
-            residual(&structure, base, u, v, a, f, scratch);
-            for (r, (_, dof, ratio, _)) in reactions.iter_mut().zip(&drives) {
-                *r = scratch[*dof] / ratio;
+    let mut reactions = vec![0.0; spec.drives.len()];
+    let mut link_torques = vec![0.0; nl.links.len()];
+    #[allow(clippy::too_many_arguments)]
+    let mut record =
+        |t: f64, nl: &Nonlinear, base: f64, u: &[f64], v: &[f64], a: &[f64], f: &[f64], scratch: &mut [f64]| {
+            if want_reaction {
+                residual(&structure, nl, base, u, v, a, f, scratch);
+                for (r, which) in reactions.iter_mut().zip(&reaction_of) {
+                    *r = match *which {
+                        Ok(k) => scratch[drives[k].1] / drives[k].2,
+                        Err(k) => nl.controllers[k].torque0,
+                    };
+                }
             }
-        }
-        times.push(t);
-        for (tr, o) in traces.iter_mut().zip(&outputs) {
-            tr.values.push(o.read(base, u, v, &reactions, f));
-        }
-    };
-    record(0.0, base, &u, &v, &a, &f, &mut scratch);
+            for (x, l) in link_torques.iter_mut().zip(&nl.links) {
+                *x = l.torque0;
+            }
+            times.push(t);
+            for (tr, o) in traces.iter_mut().zip(&outputs) {
+                tr.values.push(o.read(base, u, v, &reactions, f, &link_torques));
+            }
+        };
+    record(0.0, &nl, base, &u, &v, &a, &f, &mut scratch);
     progress(0.0);
 
     // Stepping.
@@ -604,6 +667,9 @@ pub fn simulate_with_progress(
         r0: vec![0.0; n],
         b: vec![0.0; n],
         has_inertia: massless.iter().map(|&m| if m { 0.0 } else { 1.0 }).collect(),
+        nl,
+        tangents: Vec::new(),
+        factored_tangents: Vec::new(),
     };
     let duration = spec.duration;
     let fixed_steps = if spec.adaptive.is_none() { (duration / spec.step * (1.0 - 1e-12)).ceil() as usize } else { 0 };
@@ -670,6 +736,8 @@ pub fn simulate_with_progress(
         std::mem::swap(&mut a, &mut stepper.a1);
         std::mem::swap(&mut f, &mut stepper.f1);
         rebase(&mut base, &mut u, reference);
+        stepper.nl.commit();
+        stepper.nl.set_state(t1, base, &u, &v);
         if !(u[reference].is_finite() && v[reference].is_finite()) {
             return Err(Error::Analysis(format!("the solution is no longer finite at t = {t1:.9} s")));
         }
@@ -677,7 +745,7 @@ pub fn simulate_with_progress(
         steps += 1;
         until_record -= 1;
         if last || until_record == 0 {
-            record(t, base, &u, &v, &a, &f, &mut scratch);
+            record(t, &stepper.nl, base, &u, &v, &a, &f, &mut scratch);
             until_record = spec.record_every;
         }
         if last {
@@ -713,11 +781,14 @@ fn rebase(base: &mut f64, u: &mut [f64], reference: usize) {
 
 /// out = J acc + C v + K phi - f, with DOF angles `base + u` (ground at 0): the torque an external agent
 /// would have to add on each DOF for this motion (a drive's reaction on its DOF).
-fn residual(s: &Structure, base: f64, u: &[f64], v: &[f64], acc: &[f64], f: &[f64], out: &mut [f64]) {
+/// The accepted torques of the nonlinear elements `nl` are included (set with [`Nonlinear::set_state`]).
+#[allow(clippy::too_many_arguments)]
+fn residual(s: &Structure, nl: &Nonlinear, base: f64, u: &[f64], v: &[f64], acc: &[f64], f: &[f64], out: &mut [f64]) {
     for i in 0..out.len() {
         out[i] = s.inertia[i] * acc[i] + s.damping[i] * v[i] - f[i];
     }
     s.add_element_torques(1.0, 1.0, base, u, v, out);
+    nl.add_accepted(out);
 }
 
 /// One Newmark step, with its buffers.
@@ -742,6 +813,11 @@ struct Stepper<'a> {
     b: Vec<f64>,
     /// 1 for DOFs with inertia, 0 for massless ones (whose acceleration is kept 0).
     has_inertia: Vec<f64>,
+    /// Couplings and controllers.
+    nl: Nonlinear,
+    /// Their tangents at the current iterate, and those the factor was made with.
+    tangents: Vec<(usize, usize, f64)>,
+    factored_tangents: Vec<f64>,
 }
 
 impl Stepper<'_> {
@@ -750,10 +826,10 @@ impl Stepper<'_> {
     fn step(&mut self, t1: f64, h: f64, base: f64, u: &[f64], v: &[f64], a: &[f64]) -> Result<usize, Error> {
         let t0 = t1 - h;
         let n = u.len();
-        if self.factor.as_ref().is_none_or(|(hf, _)| *hf != h) {
+        let nonlinear = !self.nl.is_empty();
+        if self.factor.as_ref().is_none_or(|(hf, _)| *hf != h) && !nonlinear {
             self.factor = Some((h, self.structure.factor(4.0 / (h * h), 2.0 / h, self.fixed)?));
         }
-        let Some((_, factor)) = &self.factor else { unreachable!() };
         let (c2, c4, c4h2) = (2.0 / h, 4.0 / h, 4.0 / (h * h));
         // r0 = J (4/h v + a) + C v - K phi + T(t1) of the time-only torques.
         let s = self.structure;
@@ -772,6 +848,7 @@ impl Stepper<'_> {
             for (_, dof, ratio, law) in self.drives {
                 du[*dof] = law.travel(t0, t1) / ratio;
             }
+            let Some((_, factor)) = &self.factor else { unreachable!() };
             factor.solve(du);
             std::mem::swap(&mut self.f1, &mut self.ft);
         } else {
@@ -791,9 +868,32 @@ impl Stepper<'_> {
                     self.a1[i] = u[i] + du[i];
                 }
                 self.forces.add_state_part(t1, base, &self.a1, &self.v1, &mut self.f1)?;
-                for (i, b) in self.b.iter_mut().enumerate() {
-                    *b = if self.fixed[i] { du[i] } else { self.r0[i] + self.f1[i] - self.ft[i] };
+                for (b, (r0, (f1, ft))) in self.b.iter_mut().zip(self.r0.iter().zip(self.f1.iter().zip(&self.ft))) {
+                    *b = r0 + f1 - ft;
                 }
+                if nonlinear {
+                    // Newton on the couplings and controllers: their end torques and tangents at this iterate.
+                    self.nl.trial(t1, h, base, u, v, &self.a1, &self.v1);
+                    self.nl.add_newton_rhs(du, &mut self.b);
+                    self.nl.tangents(&mut self.tangents);
+                    let stale = self.factor.as_ref().is_none_or(|(hf, _)| *hf != h)
+                        || self
+                            .tangents
+                            .iter()
+                            .zip(&self.factored_tangents)
+                            .any(|(t, w)| (t.2 - w).abs() > 1e-9 * (t.2.abs() + w.abs()) + f64::MIN_POSITIVE);
+                    if stale {
+                        self.factor = Some((h, self.structure.factor_with(c4h2, c2, self.fixed, &self.tangents)?));
+                        self.factored_tangents.clear();
+                        self.factored_tangents.extend(self.tangents.iter().map(|t| t.2));
+                    }
+                }
+                for (i, b) in self.b.iter_mut().enumerate() {
+                    if self.fixed[i] {
+                        *b = du[i];
+                    }
+                }
+                let Some((_, factor)) = &self.factor else { unreachable!() };
                 factor.solve(&mut self.b);
                 let mut change: f64 = 0.0;
                 let mut scale: f64 = 0.0;
@@ -827,6 +927,11 @@ impl Stepper<'_> {
             *v1 = c2 * d - v;
             *a1 = m * (c4h2 * (d - h * v) - a);
             *u1 = u + d;
+        }
+        if nonlinear {
+            // The end state's torques: the scheme used G for the couplings; the next step starts from the truth.
+            self.nl.trial(t1, h, base, u, v, &self.u1, &self.v1);
+            self.nl.correct_accelerations(base, &self.u1, &self.v1, &self.structure.inertia, &mut self.a1);
         }
         for (_, dof, ratio, law) in self.drives {
             let (w, acc) = law.speed_at(t1);
@@ -877,6 +982,43 @@ fn check_spec(spec: &SimulationSpec) -> Result<(), Error> {
         }
     }
     Ok(())
+}
+
+/// The time-domain element of a coupling between DOFs `a`, `b` (frame ratio `r`); loss factors become
+/// c = eta k_t / w_ref (left out without a reference frequency).
+fn link(c: &crate::model::Coupling, a: usize, b: usize, r: f64, w_ref: Option<f64>) -> Link {
+    use crate::model::CouplingLaw;
+    let law = match (&c.law, c.characteristic()) {
+        (CouplingLaw::Clutch { stiffness, capacity, engagement }, _) => {
+            LinkLaw::Clutch { stiffness: *stiffness, capacity: *capacity, engagement: *engagement }
+        }
+        (_, Some(ch)) => LinkLaw::Elastic(ch),
+        (_, None) => unreachable!("every coupling but the clutch has a characteristic"),
+    };
+    let gap = match c.law {
+        CouplingLaw::Backlash { backlash, .. } => Some(backlash),
+        _ => None,
+    };
+    let mut l = Link::new(a, b, r, law, c.damping.clone(), gap);
+    l.hysteresis = w_ref.map_or(0.0, |w| c.loss_factor / w);
+    l
+}
+
+fn check_control(c: &SpeedControl, node: &str) -> Result<(), Error> {
+    let ok = c.proportional_gain > 0.0
+        && c.proportional_gain.is_finite()
+        && c.integral_gain >= 0.0
+        && c.integral_gain.is_finite()
+        && c.torque_limit > 0.0;
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::Input(format!(
+            "drive at '{node}': the speed controller needs proportional_gain > 0, integral_gain >= 0 (finite) \
+             and torque_limit > 0, got {}, {}, {}",
+            c.proportional_gain, c.integral_gain, c.torque_limit
+        )))
+    }
 }
 
 fn check_law(law: &SpeedLaw, node: &str) -> Result<(), Error> {

@@ -21,6 +21,8 @@ pub(crate) enum Probe {
     Reaction { index: usize },
     /// External torque applied to the DOF (engine, sources, loads) in the node's own frame, f[dof] / n, N m.
     Applied { dof: usize, ratio: f64 },
+    /// True torque of nonlinear coupling `index` (own frame), N m.
+    Link { index: usize },
 }
 
 /// One recordable output.
@@ -35,7 +37,8 @@ pub(crate) struct Output {
 impl Output {
     /// The value at the state: DOF angles `base + u` (ground at 0), speeds `v`, drive reactions.
     /// `f` holds the external torques on the DOFs (reference frame).
-    pub fn read(&self, base: f64, u: &[f64], v: &[f64], reactions: &[f64], f: &[f64]) -> f64 {
+    /// `links` holds the true torques of the couplings.
+    pub fn read(&self, base: f64, u: &[f64], v: &[f64], reactions: &[f64], f: &[f64], links: &[f64]) -> f64 {
         // Differences of u: the common base cancels without rounding (ground is at -base in u).
         let ang = |d: usize| if d == GROUND { -base } else { u[d] };
         let spd = |d: usize| if d == GROUND { 0.0 } else { v[d] };
@@ -46,6 +49,7 @@ impl Output {
             Probe::Torque { a, b, r, k, c } => (k * (ang(a) - ang(b)) + c * (spd(a) - spd(b))) / r,
             Probe::Reaction { index } => reactions[index],
             Probe::Applied { dof, ratio } => f[dof] / ratio,
+            Probe::Link { index } => links[index],
         }
     }
 }
@@ -88,18 +92,18 @@ pub(crate) fn all_outputs(model: &Model, system: &System, elements: &[Element], 
         for &i in &elems {
             let s = &system.springs[i];
             let at = if split { format!("{name}/{}", s.segment + 1) } else { name.clone() };
-            out.push(Output {
-                quantity: "torque",
-                at,
-                unit: "N m",
-                probe: Probe::Torque {
+            let probe = match s.coupling {
+                // Links are numbered in the order of the springs that are couplings.
+                Some(_) => Probe::Link { index: system.springs[..i].iter().filter(|s| s.coupling.is_some()).count() },
+                None => Probe::Torque {
                     a: dof(s.nodes[0]),
                     b: dof(s.nodes[1]),
                     r: s.ratio,
                     k: elements[i].k,
                     c: elements[i].c,
                 },
-            });
+            };
+            out.push(Output { quantity: "torque", at, unit: "N m", probe });
         }
     }
     // The external torque on each model inertia (on a DOF shared through gears: the DOF's total, in this

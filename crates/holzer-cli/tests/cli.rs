@@ -416,6 +416,51 @@ fn seed_000_engine_study_records_engine_and_coupling_torque() {
     assert!((mean("applied", "engine") - want).abs() < 0.01 * want);
     // In the mean the shaft passes the engine torque on (its vibration averages out over the cycles).
     assert!((mean("torque", "coupling") - want).abs() < 0.02 * want);
+    // The paper's figures 6 and 7: the meter's torque departs from the engine torque by the shaft's
+    // vibration at its natural frequency (sqrt(k / J1) = 1.58 kHz, undamped: ~20 % RMS of the engine torque);
+    // the 10 N m s/rad damper (zeta = c / (2 sqrt(k J1)) = 0.5) brings them together.
+    let relative = |v: &serde_json::Value| {
+        let c = &v["comparisons"][0];
+        assert_eq!(c["reference"], "applied@engine");
+        assert_eq!(c["other"], "torque@coupling");
+        c["relative"].as_f64().unwrap()
+    };
+    let damped = json(&["simulate", "examples/two-mass-engine-damped.toml", "--format", "json"]);
+    let (r0, r1) = (relative(&v), relative(&damped));
+    assert!(r0 > 0.1 && r1 < 0.03 && r1 < r0 / 5.0, "RMS differences {r0} undamped, {r1} damped");
+    // The command-line comparison and the overlay plot.
+    let dir = std::env::temp_dir().join(format!("holzer-compare-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let plot = dir.join("fig6.svg");
+    let out = holzer(&[
+        "simulate",
+        "examples/two-mass-engine.toml",
+        "--compare",
+        "applied@engine,torque@coupling",
+        "--compare-from",
+        "40 ms",
+        "--crank-angle",
+        "engine",
+        "--output",
+        dir.join("t.csv").to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("rms difference") && text.contains("applied@engine"), "{text}");
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(svg.contains("crank angle, deg"));
+    let csv = std::fs::read_to_string(dir.join("t.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("time_s,") && header.ends_with(",crank_angle_deg"), "{header}");
+    // Two four-stroke cycles: 1440 degrees of crank angle at the end.
+    let last: f64 = csv.lines().last().unwrap().rsplit(',').next().unwrap().parse().unwrap();
+    assert!((last - 1440.0).abs() < 5.0, "crank angle at the end {last}");
+    let bad = holzer(&["simulate", "examples/two-mass-engine.toml", "--compare", "applied@engine,torque@nowhere"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("torque@nowhere"));
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

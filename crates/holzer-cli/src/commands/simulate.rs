@@ -35,6 +35,17 @@ pub struct SimulateArgs {
     /// Cylinder N (from 1) is cut out.
     #[arg(long, value_name = "N")]
     pub cut_out: Option<usize>,
+    /// Report the RMS difference of two recorded traces and overlay them in the plot, e.g.
+    /// applied@engine,torque@coupling (repeatable; replaces [simulation] compare).
+    #[arg(long, value_name = "REFERENCE,OTHER")]
+    pub compare: Vec<String>,
+    /// Start of the comparison window, e.g. "40 ms" (overrides [simulation] compare_from).
+    #[arg(long, value_name = "TIME")]
+    pub compare_from: Option<String>,
+    /// Plot against the crank angle of this node (degrees from its angle at t = 0 plus that angle) and add
+    /// a last CSV column crank_angle_deg; records angle@NODE if not recorded.
+    #[arg(long, value_name = "NODE")]
+    pub crank_angle: Option<String>,
 }
 
 fn time_arg(text: &str, what: &str) -> Result<f64, Failure> {
@@ -78,6 +89,33 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     if !a.record.is_empty() {
         spec.record = a.record.clone();
     }
+    if !a.compare.is_empty() {
+        spec.compare = a
+            .compare
+            .iter()
+            .map(|c| match c.split_once(',') {
+                Some((x, y)) => Ok((x.trim().to_string(), y.trim().to_string())),
+                None => Err(Failure::Input(format!(
+                    "error: --compare '{c}': expected REFERENCE,OTHER, e.g. applied@engine,torque@coupling"
+                ))),
+            })
+            .collect::<Result<_, _>>()?;
+    }
+    if let Some(f) = &a.compare_from {
+        spec.compare_from = if f.trim() == "0" { 0.0 } else { time_arg(f, "compare-from")? };
+    }
+    let angle_name = a.crank_angle.as_ref().map(|n| format!("angle@{n}"));
+    if let Some(name) = &angle_name {
+        if system.node_index(a.crank_angle.as_deref().unwrap_or_default()).is_none() {
+            return Err(Failure::Input(format!(
+                "error: --crank-angle: unknown node '{}'",
+                a.crank_angle.as_deref().unwrap_or_default()
+            )));
+        }
+        if !spec.record.is_empty() && !spec.record.contains(name) {
+            spec.record.push(name.clone());
+        }
+    }
     if a.misfire.is_some() || a.cut_out.is_some() {
         let Some(opts) = spec.engine.as_mut() else {
             return Err(Failure::Input(
@@ -105,34 +143,62 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         }
     };
     let traces = transient::simulate_with_progress(&model, &system, &spec, &mut progress)?;
+    let comparisons = spec
+        .compare
+        .iter()
+        .map(|(x, y)| transient::compare(&traces, x, y, spec.compare_from))
+        .collect::<Result<Vec<_>, _>>()?;
+    let crank = angle_name.as_ref().map(|name| {
+        let (q, at) = name.split_once('@').unwrap_or_default();
+        traces.find(q, at).map(|s| s.values.iter().map(|x| x.to_degrees()).collect::<Vec<f64>>()).unwrap_or_default()
+    });
     match a.model.format {
         Format::Table => {
             crate::out!("{}", super::modes::header(&model, &system, &a.model.model));
             crate::out!("{}", summary(&traces));
+            crate::out!("{}", comparison_table(&comparisons));
         }
-        Format::Json => crate::outln!("{}", serde_json::to_string(&traces).map_err(|e| Failure::Run(e.to_string()))?),
-        Format::Csv => crate::out!("{}", csv(&traces)),
+        Format::Json => {
+            let mut v = serde_json::to_value(&traces).map_err(|e| Failure::Run(e.to_string()))?;
+            if let Some(obj) = v.as_object_mut() {
+                obj.insert(
+                    "comparisons".into(),
+                    serde_json::to_value(&comparisons).map_err(|e| Failure::Run(e.to_string()))?,
+                );
+            }
+            crate::outln!("{v}")
+        }
+        Format::Csv => crate::out!("{}", csv(&traces, crank.as_deref())),
     }
     if let Some(path) = &a.output {
-        let text = csv(&traces);
+        let text = csv(&traces, crank.as_deref());
         render::output::write_via_temporary(path, |tmp| {
             std::fs::write(tmp, text.as_bytes()).map_err(|e| e.to_string())
         })?;
         eprintln!("wrote {}", path.display());
     }
     if let (Some(path), Some(kind)) = (&a.plot, plot_kind) {
-        render::plot::traces(&model, &traces, path, kind)?;
+        let index = |name: &str| {
+            let (q, at) = name.split_once('@').unwrap_or_default();
+            traces.series.iter().position(|s| s.quantity == q.trim() && s.at == at.trim())
+        };
+        let overlays = spec.compare.iter().filter_map(|(x, y)| Some((index(x)?, index(y)?))).collect();
+        let opts = render::plot::TracePlot { overlays, crank_angle: crank.clone() };
+        render::plot::traces(&model, &traces, path, kind, &opts)?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())
 }
 
-/// `time_s`, then one column per trace named `<quantity>@<place>`.
-pub fn csv(t: &Traces) -> String {
+/// `time_s`, then one column per trace named `<quantity>@<place>`, then `crank_angle_deg` if given.
+pub fn csv(t: &Traces, crank: Option<&[f64]>) -> String {
     let mut out = String::from("time_s");
     for s in &t.series {
         out.push(',');
         out.push_str(&super::modes::csv_field(&format!("{}@{}", s.quantity, s.at)));
+    }
+    if crank.is_some() {
+        out.push_str(",crank_angle_deg");
     }
     out.push('\n');
     for (i, time) in t.time.iter().enumerate() {
@@ -141,8 +207,44 @@ pub fn csv(t: &Traces) -> String {
         for s in &t.series {
             out.push_str(&format!(",{}", s.values[i]));
         }
+        if let Some(c) = crank {
+            out.push_str(&format!(",{}", c[i]));
+        }
         out.push('\n');
     }
+    out
+}
+
+fn comparison_table(c: &[transient::TraceComparison]) -> String {
+    if c.is_empty() {
+        return String::new();
+    }
+    let mut out = format!("\nComparison from {} s to the end of the run:\n\n", sig(c[0].from_s, 6));
+    let mut tab = Table::new([
+        "reference",
+        "other",
+        "unit",
+        "mean ref",
+        "mean other",
+        "rms ref",
+        "rms difference",
+        "relative",
+        "max difference",
+    ]);
+    for x in c {
+        tab.row([
+            x.reference.clone(),
+            x.other.clone(),
+            x.unit.clone(),
+            sig(x.mean_reference, 5),
+            sig(x.mean_other, 5),
+            sig(x.rms_reference, 5),
+            sig(x.rms_difference, 5),
+            format!("{:.2} %", 100.0 * x.relative),
+            sig(x.max_difference, 5),
+        ]);
+    }
+    out.push_str(&tab.render());
     out
 }
 

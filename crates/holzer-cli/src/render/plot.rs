@@ -411,45 +411,76 @@ where
 }
 
 /// Draws the recorded traces against time, one panel per quantity (units differ between them).
-pub fn traces(model: &Model, t: &holzer::transient::Traces, path: &Path, kind: PlotKind) -> Result<(), Failure> {
+/// What a trace plot shows besides one panel per quantity.
+#[derive(Default)]
+pub struct TracePlot {
+    /// Pairs of series (indices into the traces) drawn together in a panel of their own, first.
+    pub overlays: Vec<(usize, usize)>,
+    /// Abscissa in crank-angle degrees (one per recorded time) instead of the time.
+    pub crank_angle: Option<Vec<f64>>,
+}
+
+/// Traces against time (or crank angle): the overlay panels, then one panel per quantity, four panels at most.
+pub fn traces(
+    model: &Model,
+    t: &holzer::transient::Traces,
+    path: &Path,
+    kind: PlotKind,
+    opts: &TracePlot,
+) -> Result<(), Failure> {
     let title = model.title.clone().unwrap_or_else(|| "Time-domain run".into());
-    render(path, kind, |root| traces_chart(&root, &title, t), |root| traces_chart(&root, &title, t))
+    render(path, kind, |root| traces_chart(&root, &title, t, opts), |root| traces_chart(&root, &title, t, opts))
 }
 
 fn traces_chart<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
     t: &holzer::transient::Traces,
+    opts: &TracePlot,
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE)?;
+    // Panels: (label of the y axis, series in it).
+    let mut panels: Vec<(String, Vec<&holzer::transient::Trace>)> = Vec::new();
+    for &(a, b) in &opts.overlays {
+        let (sa, sb) = (&t.series[a], &t.series[b]);
+        panels.push((format!("{} and {}, {}", sa.quantity, sb.quantity, sa.unit), vec![sa, sb]));
+    }
     let mut quantities: Vec<&str> = Vec::new();
     for s in &t.series {
         if !quantities.contains(&s.quantity) {
             quantities.push(s.quantity);
         }
     }
-    let quantities: Vec<&str> = quantities.into_iter().take(4).collect();
+    for q in quantities {
+        let series: Vec<_> = t.series.iter().filter(|s| s.quantity == q).take(8).collect();
+        let unit = series.first().map_or("", |s| s.unit);
+        panels.push((format!("{q}, {unit}"), series));
+    }
+    panels.truncate(4);
     let root = root.titled(&format!("Time-domain run: {title}"), (FONT, 24))?;
-    let panels = root.split_evenly((quantities.len().max(1), 1));
-    let tmax = t.time.last().copied().unwrap_or(1.0).max(1e-12) * 1e3;
-    for (panel, q) in panels.iter().zip(&quantities) {
-        let series: Vec<_> = t.series.iter().filter(|s| s.quantity == *q).take(8).collect();
+    let areas = root.split_evenly((panels.len().max(1), 1));
+    let (xs, x_desc): (Vec<f64>, &str) = match &opts.crank_angle {
+        Some(deg) => (deg.clone(), "crank angle, deg"),
+        None => (t.time.iter().map(|x| x * 1e3).collect(), "time, ms"),
+    };
+    let (x0, x1) = xs.iter().fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+    let (x0, x1) = if x1 > x0 { (x0, x1) } else { (x0, x0 + 1e-9) };
+    for (area, (label, series)) in areas.iter().zip(&panels) {
         let (lo, hi) =
             series.iter().flat_map(|s| s.values.iter()).fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
         let pad = 0.05 * (hi - lo).abs().max(hi.abs().max(lo.abs()) * 1e-6).max(1e-12);
-        let unit = series.first().map_or("", |s| s.unit);
-        let mut chart = ChartBuilder::on(panel)
+        let mut chart = ChartBuilder::on(area)
             .margin(10)
             .x_label_area_size(45)
             .y_label_area_size(90)
-            .build_cartesian_2d(0f64..tmax, (lo - pad)..(hi + pad))?;
+            .build_cartesian_2d(x0..x1, (lo - pad)..(hi + pad))?;
         chart
             .configure_mesh()
-            .x_desc("time, ms")
-            .y_desc(format!("{q}, {unit}"))
+            .x_desc(x_desc)
+            .y_desc(label.as_str())
             .y_label_formatter(&|y| axis_number(*y, (hi - lo).abs().max(1e-300)))
             .label_style((FONT, 13))
             .axis_desc_style((FONT, 15))
@@ -457,7 +488,7 @@ where
             .draw()?;
         for (k, s) in series.iter().enumerate() {
             let colour = COLOURS[k % COLOURS.len()];
-            let pts: Vec<(f64, f64)> = t.time.iter().map(|x| x * 1e3).zip(s.values.iter().copied()).collect();
+            let pts: Vec<(f64, f64)> = xs.iter().copied().zip(s.values.iter().copied()).collect();
             chart
                 .draw_series(LineSeries::new(pts, colour.stroke_width(2)))?
                 .label(format!("{}@{}", s.quantity, s.at))

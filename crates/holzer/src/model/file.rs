@@ -143,6 +143,9 @@ pub(crate) struct RawSimulation {
     pub drive: Vec<Spanned<RawDrive>>,
     #[serde(default)]
     pub load: Vec<Spanned<RawLoad>>,
+    /// Pairs of recorded traces to compare: `compare = [["applied@engine", "torque@coupling"]]`.
+    pub compare: Option<Spanned<Vec<Spanned<Vec<Spanned<String>>>>>>,
+    pub compare_from: Option<Spanned<RawValue>>,
 }
 
 /// `[simulation.initial] node = { angle = ..., speed = ... }`.

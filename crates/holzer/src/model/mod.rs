@@ -342,6 +342,7 @@ impl Model {
             let mut probe = sim.clone();
             probe.duration = probe.step;
             probe.adaptive = None;
+            probe.compare_from = 0.0;
             if let Err(crate::Error::Input(msg)) = crate::transient::simulate(&model, &system, &probe) {
                 return Err(model.error(vec![Diagnostic::new("[simulation]", "", msg)]));
             }

@@ -251,7 +251,23 @@ pub(super) fn simulation(
     }
     let torques: Vec<NodeTorque> =
         r.load.iter().enumerate().filter_map(|(k, l)| load(v, l, k, names, load_file)).collect();
+    let mut compare = Vec::new();
+    for pair in r.compare.as_ref().map(|c| c.get_ref().as_slice()).unwrap_or_default() {
+        match pair.get_ref().as_slice() {
+            [a, b] => compare.push((a.get_ref().clone(), b.get_ref().clone())),
+            _ => v.push(
+                EL,
+                "compare",
+                "each entry is a pair [reference, other], e.g. [\"applied@engine\", \"torque@coupling\"]",
+                span(pair),
+            ),
+        }
+    }
+    let compare_from =
+        v.optional(&r.compare_from, Quantity::Time, Rule::NonNegative, EL, "compare_from").unwrap_or(0.0);
     let mut spec = SimulationSpec::new(duration?, step?);
+    spec.compare = compare;
+    spec.compare_from = compare_from;
     spec.record_every = record_every;
     spec.record = record;
     spec.adaptive =

@@ -64,6 +64,7 @@
 //! Cost: O(N) per step and iteration on trees, plus the torque evaluations, plus O(outputs) per recorded
 //! step.
 
+mod compare;
 mod forces;
 mod kernel;
 mod nonlinear;
@@ -76,6 +77,7 @@ use crate::excitation::ExcitationOptions;
 use crate::model::Model;
 use crate::system::System;
 
+pub use compare::{compare, TraceComparison};
 use forces::{Cylinders, Forces, Harmonic, NodeLoad};
 use kernel::{Element, Factor, Structure, GROUND};
 use nonlinear::{Controller, Link, LinkLaw, Nonlinear};
@@ -287,6 +289,12 @@ pub struct SimulationSpec {
     pub tolerance: f64,
     /// Most iterations per step.
     pub max_iterations: usize,
+    /// Pairs (reference, other) of recorded `quantity@place` traces whose RMS difference is to be
+    /// reported ([`compare`]), e.g. the engine torque `applied@engine` and the meter's `torque@coupling`.
+    /// The run checks that both are recorded.
+    pub compare: Vec<(String, String)>,
+    /// Start of the comparison window, s (to skip the start-up transient).
+    pub compare_from: f64,
 }
 
 impl Default for SimulationSpec {
@@ -305,6 +313,8 @@ impl Default for SimulationSpec {
             hysteresis: Hysteresis::default(),
             tolerance: 1e-10,
             max_iterations: 30,
+            compare: Vec::new(),
+            compare_from: 0.0,
         }
     }
 }
@@ -507,6 +517,20 @@ pub fn simulate_with_progress(
     // Outputs.
     let outputs = record::select(record::all_outputs(model, system, &elements, &drive_nodes), &spec.record)?;
     let want_reaction = outputs.iter().any(|o| o.quantity == "reaction");
+    for name in spec.compare.iter().flat_map(|(a, b)| [a, b]) {
+        let recorded = name
+            .split_once('@')
+            .is_some_and(|(q, at)| outputs.iter().any(|o| o.quantity == q.trim() && o.at == at.trim()));
+        if !recorded {
+            return Err(Error::Input(format!("compare: '{name}' is not recorded; add it to record")));
+        }
+    }
+    if !(spec.compare_from >= 0.0 && spec.compare_from < spec.duration) {
+        return Err(Error::Input(format!(
+            "compare_from must be in [0, duration), got {} s for a duration of {} s",
+            spec.compare_from, spec.duration
+        )));
+    }
 
     // Initial state, DOF coordinates.
     let mut u = vec![0.0; n];

@@ -311,13 +311,13 @@ def main():
             print(f"{case}: also: {r['extra']}", flush=True)
 
     print()
-    head = f"| {'case':<13} | {'DOF':>5} | {'openTorsion':>11} | {'holzer':>10} | {'ratio':>8} | {'max deviation':>13} | {'tolerance':>9} | answers |"
+    head = f"| {'case':<13} | {'DOF':>5} | {'openTorsion':>11} | {'holzer':>10} | {'ratio':>8} | {'max deviation':>13} | {'tolerance':>9} | answers  |"
     print(head)
     print("|" + "|".join("-" * (len(c)) for c in head.split("|")[1:-1]) + "|")
     for r in rows:
         print(f"| {r['case']:<13} | {r['dofs']:>5} | {fmt(r['ot_time']):>11} | {fmt(r['h_time']):>10} | "
               f"{r['ot_time'] / r['h_time']:>7.1f}x | {r['deviation']:>13.1e} | {r['tolerance']:>9.0e} | "
-              f"{'agree' if r['ok'] else 'DISAGREE':<7} |")
+              f"{'agree' if r['ok'] else 'DISAGREE':<8} |")
     print()
     for r in rows:
         print(f"  {r['case']}: openTorsion {r['ot_call']} ({r['ot_runs']} runs); holzer {r['h_call']} ({r['h_runs']} runs)")

@@ -79,6 +79,13 @@ fn time(name: &str, budget: Duration, mut f: impl FnMut()) {
     println!("{name:<48} {:>12}   ({} runs)", format_duration(med), runs.len());
 }
 
+/// One timed run, no warm-up: for the cases that take seconds and gigabytes (all modes of 10,000 DOF).
+fn once(name: &str, f: impl FnOnce()) {
+    let t = Instant::now();
+    f();
+    println!("{name:<48} {:>12}   (1 run, no warm-up)", format_duration(t.elapsed()));
+}
+
 fn format_duration(d: Duration) -> String {
     let s = d.as_secs_f64();
     if s < 1e-3 {
@@ -120,7 +127,32 @@ fn main() {
             });
         }
     }
-    for n in [100, 1000, 10_000, 100_000] {
+    // All modes of 10,000 DOF: O(N^2) work on both paths (chain: tridiagonal QR for the values, inverse
+    // iteration per mode; tree: Sturm bisection and inverse iteration per mode), and the result alone holds
+    // 4 N^2 doubles (shape, energies, DOF shape of every mode): 3.2 GB. One run each.
+    for (kind, build) in [("chain", chain as fn(usize) -> System), ("tree", tree)] {
+        let name = format!("modes/all/{kind}-10000");
+        if run(&name) {
+            let s = build(10_000);
+            let mut method = None;
+            once(&name, || method = Some(modal::modes(&s, &all).unwrap().method));
+            println!("{:<48} {:>12}", "", format!("({:?})", method.unwrap()).to_lowercase());
+        }
+    }
+    // A chain is a tree: the bisection path on the same 10,000-DOF chain, for comparison with the above.
+    let name = "modes/all/chain-10000 (bisection)";
+    if run(name) {
+        let s = chain(10_000);
+        let opts = ModalOptions { method: modal::Method::Bisection, ..Default::default() };
+        once(name, || {
+            black_box(modal::modes(&s, &opts).unwrap());
+        });
+    }
+    if run("modes/all/chain-100000") || run("modes/all/tree-100000") {
+        println!("{:<48} {:>12}", "modes/all/{chain,tree}-100000", "excluded");
+        println!("    (O(N^2): ~100x the 10,000 case, and 4 N^2 doubles = 320 GB of mode shapes and energies)");
+    }
+    for n in [19, 100, 1000, 10_000, 100_000] {
         for (kind, build) in [("chain", chain as fn(usize) -> System), ("tree", tree)] {
             let name = format!("modes/lowest-20/{kind}-{n}");
             if run(&name) {

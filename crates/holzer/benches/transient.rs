@@ -23,6 +23,28 @@ fn chain(n: usize) -> Model {
     Model { inertias, shafts, ..Default::default() }
 }
 
+/// The same chain as a model file, with its shafts s6 and s12 replaced by two nonlinear `[[coupling]]`s
+/// (docs/model-format.md): a backlash (0.1 mrad free play, contact stiffness and damping of the shaft it
+/// replaces) and a progressive (hardening, mirrored) torque-twist table.
+fn chain_with_couplings(n: usize) -> Model {
+    let mut text = String::new();
+    for i in 0..n {
+        text += &format!("[[inertia]]\nname = \"n{i}\"\ninertia = {}\ndamping = 0.02\n", 0.05 + 0.01 * (i % 7) as f64);
+    }
+    for i in 1..n {
+        let k = 2e5 + 1e4 * (i % 5) as f64;
+        let between = format!("between = [\"n{}\", \"n{i}\"]", i - 1);
+        text += &match i {
+            6 => format!("[[coupling]]\nname = \"s{i}\"\ntype = \"backlash\"\n{between}\nstiffness = {k}\nbacklash = 1e-4\ndamping = 1.0\n"),
+            12 => format!(
+                "[[coupling]]\nname = \"s{i}\"\ntype = \"progressive\"\n{between}\ntwist = [0.0, 2e-4, 1e-3]\ntorque = [0.0, 40.0, 360.0]\ndamping = 1.0\n"
+            ),
+            _ => format!("[[shaft]]\nname = \"s{i}\"\n{between}\nstiffness = {k}\ndamping = 1.0\n"),
+        };
+    }
+    Model::from_toml(&text, "chain-with-couplings").expect("valid model")
+}
+
 fn time(name: &str, mut f: impl FnMut()) {
     f();
     let mut runs = Vec::new();
@@ -78,6 +100,15 @@ fn main() {
         };
         time(name, || {
             black_box(transient::simulate(&model, &system, &spec).unwrap());
+        });
+    }
+    let name = "transient/1e5 steps/chain-19, two nonlinear couplings (backlash, progressive), 2 outputs";
+    if run(name) {
+        let nonlinear = chain_with_couplings(19);
+        let system = System::new(&nonlinear, None).unwrap();
+        let spec = SimulationSpec { record: vec!["torque@s9".into(), "speed@n18".into()], ..linear.clone() };
+        time(name, || {
+            black_box(transient::simulate(&nonlinear, &system, &spec).unwrap());
         });
     }
     let name = "transient/1e5 steps/chain-19, quadratic load (state-dependent: iterated)";

@@ -111,8 +111,7 @@ fn forced_case(model: &Model, system: &System, budget: Duration) -> Value {
                 .values
         })
         .collect();
-    let full_amplitudes: Vec<Vec<f64>> =
-        (0..ws.len()).map(|k| angle_series.iter().map(|s| s[k]).collect()).collect();
+    let full_amplitudes: Vec<Vec<f64>> = (0..ws.len()).map(|k| angle_series.iter().map(|s| s[k]).collect()).collect();
     json!({
         "time_s": median,
         "runs_s": runs,
@@ -139,7 +138,10 @@ fn transient_case(model: &Model, system: &System, budget: Duration) -> Value {
         fail(format!("half-step run recorded {} times, the run {}", fine.time.len(), traces.time.len()));
     }
     let series = |t: &transient::Traces| -> Vec<Value> {
-        t.series.iter().map(|s| json!({"quantity": s.quantity, "at": s.at, "unit": s.unit, "values": s.values})).collect()
+        t.series
+            .iter()
+            .map(|s| json!({"quantity": s.quantity, "at": s.at, "unit": s.unit, "values": s.values}))
+            .collect()
     };
     json!({
         "time_s": median,

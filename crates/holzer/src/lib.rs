@@ -17,6 +17,7 @@ pub mod excitation;
 pub mod forced;
 pub mod modal;
 pub mod model;
+pub mod signal;
 pub mod system;
 pub mod transient;
 pub mod tree;

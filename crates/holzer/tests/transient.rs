@@ -653,3 +653,40 @@ fn cold_test_run_up_with_motored_engine() {
     let last = r.time.len() - 1;
     assert!((pulley[last] / w1 - 1.0).abs() < 1e-2, "pulley {} vs {w1}", pulley[last]);
 }
+
+#[test]
+fn periodic_start_is_periodic_from_the_first_cycle() {
+    // Seed 000's engine and receiver (damped shaft, receiver held at 3000 rpm): started on the periodic
+    // steady state, the state after one engine cycle (40 ms) is the state at t = 0; a rigid start is not.
+    // Tolerance: the start neglects only the engine torque's dependence on the small speed fluctuation
+    // (0.3 %) and the step's period error ((w h)^2 / 12 = 7e-5 at the shaft's 1.6 kHz).
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/two-mass-engine-damped.toml");
+    let model = Model::from_toml(&std::fs::read_to_string(path).unwrap(), path).unwrap();
+    let system = System::new(&model, None).unwrap();
+    let run = |periodic: bool| {
+        let mut spec = model.simulation.clone().unwrap();
+        spec.duration = 0.04;
+        spec.record = vec!["twist@coupling".into(), "speed@engine".into()];
+        spec.compare.clear();
+        spec.compare_from = 0.0;
+        spec.periodic_start = periodic;
+        transient::simulate(&model, &system, &spec).unwrap()
+    };
+    let mismatch = |r: &Traces| {
+        let (tw, sp) = (values(r, "twist", "coupling"), values(r, "speed", "engine"));
+        let range = |x: &[f64]| x.iter().fold(f64::MIN, |m, v| m.max(*v)) - x.iter().fold(f64::MAX, |m, v| m.min(*v));
+        let last = tw.len() - 1;
+        ((tw[last] - tw[0]).abs() / range(tw)).max((sp[last] - sp[0]).abs() / range(sp))
+    };
+    let periodic = run(true);
+    assert!(periodic.notes.iter().any(|n| n.contains("periodic steady state") && n.contains("static twist")));
+    let (m1, m0) = (mismatch(&periodic), mismatch(&run(false)));
+    assert!(m1 < 5e-3, "periodic start: state after one cycle differs by {m1:e} of its range");
+    assert!(m0 > 10.0 * m1, "rigid start {m0:e} vs periodic {m1:e}");
+    // The mean twist is the static twist under the mean engine torque: T_mean / k.
+    let tw = values(&periodic, "twist", "coupling");
+    let k = 1.0 / system.springs[0].stiffness.recip();
+    let mean_twist = tw.iter().sum::<f64>() / tw.len() as f64;
+    let t_mean = 8e5 * (PI / 4.0 * 0.05f64.powi(2) * 0.05) / (4.0 * PI);
+    assert!((mean_twist - t_mean / k).abs() < 0.02 * t_mean / k, "mean twist {mean_twist} vs {}", t_mean / k);
+}

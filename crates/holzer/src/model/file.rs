@@ -146,6 +146,8 @@ pub(crate) struct RawSimulation {
     /// Pairs of recorded traces to compare: `compare = [["applied@engine", "torque@coupling"]]`.
     pub compare: Option<Spanned<Vec<Spanned<Vec<Spanned<String>>>>>>,
     pub compare_from: Option<Spanned<RawValue>>,
+    /// `"rigid"` (default) or `"periodic"`.
+    pub start: Option<Spanned<String>>,
 }
 
 /// `[simulation.initial] node = { angle = ..., speed = ... }`.

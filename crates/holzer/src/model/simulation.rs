@@ -268,6 +268,19 @@ pub(super) fn simulation(
     let mut spec = SimulationSpec::new(duration?, step?);
     spec.compare = compare;
     spec.compare_from = compare_from;
+    spec.periodic_start = match r.start.as_ref().map(|x| (x.get_ref().as_str(), x)) {
+        None | Some(("rigid", _)) => false,
+        Some(("periodic", _)) => {
+            if r.initial.is_some() {
+                v.push(EL, "start", "a periodic start sets every node's state: remove [simulation.initial]", span(s));
+            }
+            true
+        }
+        Some((other, x)) => {
+            v.push(EL, "start", format!("unknown start '{other}'; expected \"rigid\" or \"periodic\""), span(x));
+            false
+        }
+    };
     spec.record_every = record_every;
     spec.record = record;
     spec.adaptive =

@@ -68,6 +68,7 @@ mod compare;
 mod forces;
 mod kernel;
 mod nonlinear;
+mod periodic;
 mod record;
 
 use serde::Serialize;
@@ -295,6 +296,9 @@ pub struct SimulationSpec {
     pub compare: Vec<(String, String)>,
     /// Start of the comparison window, s (to skip the start-up transient).
     pub compare_from: f64,
+    /// Start on the periodic steady state at the initial speed (see the module docs) instead of a rigid
+    /// rotation; not combined with [`InitialState::nodes`].
+    pub periodic_start: bool,
 }
 
 impl Default for SimulationSpec {
@@ -315,6 +319,7 @@ impl Default for SimulationSpec {
             max_iterations: 30,
             compare: Vec::new(),
             compare_from: 0.0,
+            periodic_start: false,
         }
     }
 }
@@ -567,6 +572,25 @@ pub fn simulate_with_progress(
     }
     for (_, dof, ratio, law) in &drives {
         v[*dof] = law.speed_at(0.0).0 / ratio;
+    }
+    if spec.periodic_start {
+        if !spec.initial.nodes.is_empty() {
+            return Err(Error::Input(
+                "a periodic start sets every node's angle and speed: it cannot be combined with initial values per node"
+                    .into(),
+            ));
+        }
+        let (du, dv, note) =
+            periodic::deviations(model, system, spec, &elements, w_ref, &fixed, &nl.controllers, spec.initial.speed)?;
+        for i in (0..n).filter(|&i| !fixed[i]) {
+            u[i] += du[i];
+            v[i] += dv[i];
+        }
+        // A controller in steady state holds the integral that makes its torque balance the mean load.
+        for c in &mut nl.controllers {
+            c.set_integral(-c.n * du[c.dof]);
+        }
+        notes.push(note);
     }
     let mut base = 0.0;
     let reference = system.nodes[system.reference].dof;

@@ -284,6 +284,12 @@ impl Controller {
         }
     }
 
+    /// Sets the integral of the speed error (rad) at the start.
+    pub fn set_integral(&mut self, integral: f64) {
+        self.integral = integral;
+        self.integral_trial = integral;
+    }
+
     pub fn commit(&mut self) {
         self.integral = self.integral_trial;
         self.torque0 = self.torque;

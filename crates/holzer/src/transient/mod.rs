@@ -36,6 +36,15 @@
 //!   the lowest mode is damped as in the forced response, higher modes more (c grows with w) and lower
 //!   excitations less). **Modal damping** (`[damping] modal_ratio`) is not applied (a note in
 //!   [`Traces::notes`] says so).
+//! - **Nonlinear couplings** (`[[coupling]]`: backlash, progressive table, friction clutch, speed-dependent
+//!   damping) enter each step with their mean torque over the twist increment (a discrete gradient) and are
+//!   solved by Newton's method with their tangents added to K_eff, refactored (O(N) on trees) only when a
+//!   tangent changes: energy-consistent, so impacts never create energy, and a clutch slips exactly above
+//!   its capacity without event detection. See `nonlinear.rs`.
+//! - **Dynamometers** ([`SpeedControl`]): a PI speed controller with a torque limit acting on its node
+//!   (conditional integration against wind-up), also iterated by Newton.
+//! - **Periodic start** ([`SimulationSpec::periodic_start`]): the initial deviations are the frequency-domain
+//!   steady state of the time-domain model at the initial speed (see `periodic.rs`).
 //! - **Massless DOFs** (J = 0) have no acceleration; their equations are static. Where they carry no damping,
 //!   their initial angles and speeds are made consistent with the others (a static solve on K) before the
 //!   first step, so that the trapezoidal rule does not start with a jump.
@@ -61,6 +70,9 @@
 //! element of a split shaft, `torque@<damper>` for a damper coupling), `reaction@<node>` (N m, the torque of
 //! a drive). Names and frames are those of [`crate::forced`].
 //!
+//! [`compare`] gives the RMS difference of two recorded traces (a torque meter's reading against the engine
+//! torque).
+//!
 //! Cost: O(N) per step and iteration on trees, plus the torque evaluations, plus O(outputs) per recorded
 //! step.
 
@@ -70,309 +82,24 @@ mod kernel;
 mod nonlinear;
 mod periodic;
 mod record;
-
-use serde::Serialize;
+mod spec;
+mod stepper;
 
 use crate::error::Error;
-use crate::excitation::ExcitationOptions;
 use crate::model::Model;
 use crate::system::System;
 
 pub use compare::{compare, TraceComparison};
 use forces::{Cylinders, Forces, Harmonic, NodeLoad};
-use kernel::{Element, Factor, Structure, GROUND};
+use kernel::{Element, Structure, GROUND};
 use nonlinear::{Controller, Link, LinkLaw, Nonlinear};
 pub use record::QUANTITIES;
-
-/// How a speed source's speed follows time (own frame of its node).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case", tag = "law")]
-pub enum SpeedLaw {
-    /// Constant speed, rad/s.
-    Constant {
-        /// rad/s.
-        speed: f64,
-    },
-    /// omega(t) = start_speed + rate t, held at `end_speed` once reached (if given). 1 rpm/s = 2 pi / 60
-    /// rad/s^2.
-    Ramp {
-        /// Speed at t = 0, rad/s.
-        start_speed: f64,
-        /// Angular acceleration, rad/s^2 (negative for a run-down).
-        rate: f64,
-        /// Speed held after it is reached, rad/s; `None`: the ramp goes on to the end.
-        end_speed: Option<f64>,
-    },
-}
-
-impl SpeedLaw {
-    /// Time at which a ramp reaches its end speed (infinite when it never does).
-    fn ramp_end(&self) -> f64 {
-        match *self {
-            SpeedLaw::Ramp { start_speed, rate, end_speed: Some(e) } if rate != 0.0 => (e - start_speed) / rate,
-            _ => f64::INFINITY,
-        }
-    }
-
-    /// Speed (rad/s) and acceleration (rad/s^2) at time `t`.
-    pub fn speed_at(&self, t: f64) -> (f64, f64) {
-        match *self {
-            SpeedLaw::Constant { speed } => (speed, 0.0),
-            SpeedLaw::Ramp { start_speed, rate, end_speed } => {
-                if t >= self.ramp_end() {
-                    (end_speed.unwrap_or(start_speed), 0.0)
-                } else {
-                    (start_speed + rate * t, rate)
-                }
-            }
-        }
-    }
-
-    /// Angle turned between `t0` and `t1` (rad): the exact integral of the speed.
-    pub fn travel(&self, t0: f64, t1: f64) -> f64 {
-        let piece =
-            |a: f64, b: f64| if b > a { (b - a) * 0.5 * (self.speed_at(a).0 + self.speed_at(b).0) } else { 0.0 };
-        let te = self.ramp_end();
-        if te > t0 && te < t1 {
-            piece(t0, te) + piece(te, t1)
-        } else {
-            piece(t0, t1)
-        }
-    }
-}
-
-/// A speed source on a node. Ideal (`control: None`): the node's speed follows `law` whatever the torque
-/// (a stiff speed-controlled dynamometer, a grid-locked machine); its angle at t = 0 is the node's initial
-/// angle. Controlled: a motor whose torque a PI controller sets to follow `law`, within a torque limit
-/// (the node keeps its inertia and its own dynamics).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Drive {
-    /// Node name (an inertia or an internal node).
-    pub node: String,
-    /// Speed law (the set point, for a controlled drive) in the node's own frame.
-    pub law: SpeedLaw,
-    /// The speed controller of a real dynamometer; `None` for an ideal source.
-    pub control: Option<SpeedControl>,
-}
-
-impl Drive {
-    /// An ideal speed source.
-    pub fn ideal(node: impl Into<String>, law: SpeedLaw) -> Drive {
-        Drive { node: node.into(), law, control: None }
-    }
-}
-
-/// A PI speed controller with a motor torque limit: T = kp e + ki int(e) dt, e = omega_set - omega, limited
-/// to +-`torque_limit` (the integral is frozen while the limit holds: no wind-up). The integral starts at 0.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct SpeedControl {
-    /// kp, N m s/rad (N m per rad/s of speed error), > 0.
-    pub proportional_gain: f64,
-    /// ki, N m/rad (N m per rad of accumulated angle error), >= 0.
-    pub integral_gain: f64,
-    /// Largest motor torque magnitude, N m, > 0 (infinite: no limit).
-    pub torque_limit: f64,
-}
-
-/// A torque law on a node (own frame; positive in the direction of positive angle).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case", tag = "law")]
-pub enum TorqueLaw {
-    /// A constant torque, N m (negative to brake a positive rotation).
-    Constant {
-        /// N m.
-        torque: f64,
-    },
-    /// A load proportional to the speed squared that opposes the motion: T = -coefficient omega |omega|
-    /// (fans, propellers, water brakes).
-    Quadratic {
-        /// N m s^2/rad^2, >= 0.
-        coefficient: f64,
-    },
-    /// T(omega) interpolated linearly in a table over the node's signed speed, held constant outside it.
-    SpeedTable {
-        /// rad/s, strictly increasing.
-        speeds: Vec<f64>,
-        /// N m, one per speed.
-        torques: Vec<f64>,
-    },
-    /// T(t) interpolated linearly in a time series, held at the first value before it and the last after it.
-    TimeSeries {
-        /// s, strictly increasing.
-        times: Vec<f64>,
-        /// N m, one per time.
-        torques: Vec<f64>,
-    },
-}
-
-/// A torque law acting on a node.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct NodeTorque {
-    /// Node name.
-    pub node: String,
-    /// The law.
-    pub law: TorqueLaw,
-}
-
-/// The initial state of one node, own frame. Values not given come from [`InitialState`]'s rigid rotation.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct NodeState {
-    /// Node name.
-    pub node: String,
-    /// Angle, rad (default 0).
-    pub angle: Option<f64>,
-    /// Speed, rad/s (default: the rigid rotation's).
-    pub speed: Option<f64>,
-}
-
-/// The state at t = 0.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct InitialState {
-    /// Speed of the reference node, rad/s: every node starts at its speed ratio times this (a rigid
-    /// rotation; 0 is rest). All angles start at 0.
-    pub speed: f64,
-    /// Angles and speeds of single nodes (own frame) on top of that. Nodes that share a DOF (rigid gears)
-    /// must agree. A drive's node takes its speed from the drive's law.
-    pub nodes: Vec<NodeState>,
-}
-
-/// How loss factors (hysteretic damping) enter the time domain.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Hysteresis {
-    /// Equivalent viscous damping c = eta k / w_ref at w_ref = the first elastic natural frequency of the
-    /// system as assembled (drives not held).
-    #[default]
-    FirstMode,
-    /// Equivalent viscous damping c = eta k / w_ref at this w_ref, rad/s.
-    Frequency(f64),
-    /// Loss factors are left out.
-    Ignore,
-}
-
-/// Error control of an adaptive step.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct AdaptiveStep {
-    /// Largest local error estimate per step, rad (reference frame): h^2/12 |a(t+h) - a(t)|.
-    pub tolerance: f64,
-    /// Smallest step, s; a step that would have to be smaller is an error.
-    pub min_step: f64,
-    /// Largest step, s.
-    pub max_step: f64,
-}
-
-/// What to simulate.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SimulationSpec {
-    /// Simulated time, s, > 0.
-    pub duration: f64,
-    /// Time step, s (the first step when adaptive); 0 < step <= duration.
-    pub step: f64,
-    /// Error-controlled step instead of a fixed one.
-    pub adaptive: Option<AdaptiveStep>,
-    /// Record every k-th step (k >= 1); the first and last states are always recorded.
-    pub record_every: usize,
-    /// What to record, as `quantity@place` ([`QUANTITIES`]); empty: everything.
-    pub record: Vec<String>,
-    /// State at t = 0.
-    pub initial: InitialState,
-    /// Speed sources.
-    pub drives: Vec<Drive>,
-    /// Load and drive torque laws.
-    pub torques: Vec<NodeTorque>,
-    /// The model's engine fires with these options (misfire, cut-out); `None`: no engine torque.
-    pub engine: Option<ExcitationOptions>,
-    /// The model's `[[excitation]]` sources act.
-    pub excitations: bool,
-    /// Treatment of loss factors.
-    pub hysteresis: Hysteresis,
-    /// Relative tolerance of the fixed-point iteration of state-dependent torques (see the module docs).
-    pub tolerance: f64,
-    /// Most iterations per step.
-    pub max_iterations: usize,
-    /// Pairs (reference, other) of recorded `quantity@place` traces whose RMS difference is to be
-    /// reported ([`compare`]), e.g. the engine torque `applied@engine` and the meter's `torque@coupling`.
-    /// The run checks that both are recorded.
-    pub compare: Vec<(String, String)>,
-    /// Start of the comparison window, s (to skip the start-up transient).
-    pub compare_from: f64,
-    /// Start on the periodic steady state at the initial speed (see the module docs) instead of a rigid
-    /// rotation; not combined with [`InitialState::nodes`].
-    pub periodic_start: bool,
-}
-
-impl Default for SimulationSpec {
-    fn default() -> Self {
-        SimulationSpec {
-            duration: 0.0,
-            step: 0.0,
-            adaptive: None,
-            record_every: 1,
-            record: Vec::new(),
-            initial: InitialState::default(),
-            drives: Vec::new(),
-            torques: Vec::new(),
-            engine: None,
-            excitations: false,
-            hysteresis: Hysteresis::default(),
-            tolerance: 1e-10,
-            max_iterations: 30,
-            compare: Vec::new(),
-            compare_from: 0.0,
-            periodic_start: false,
-        }
-    }
-}
-
-impl SimulationSpec {
-    /// A run of `duration` (s) with fixed `step` (s) from rest, nothing acting, everything recorded.
-    pub fn new(duration: f64, step: f64) -> Self {
-        SimulationSpec { duration, step, ..Default::default() }
-    }
-}
-
-/// One recorded quantity at one place.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Trace {
-    /// `angle`, `speed`, `twist`, `torque` or `reaction`.
-    pub quantity: &'static str,
-    /// Node, shaft, shaft element (`<shaft>/k`) or damper.
-    pub at: String,
-    /// Unit of the values.
-    pub unit: &'static str,
-    /// Values aligned with [`Traces::time`].
-    pub values: Vec<f64>,
-}
-
-/// The result of a time-domain run.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Traces {
-    /// Reference node of the system.
-    pub reference: String,
-    /// Recorded times, s.
-    pub time: Vec<f64>,
-    /// The recorded series, in the order asked for.
-    pub series: Vec<Trace>,
-    /// Accepted steps.
-    pub steps: usize,
-    /// Rejected steps (adaptive only).
-    pub rejected_steps: usize,
-    /// Most solves in one step (1 without state-dependent torques).
-    pub max_iterations: usize,
-    /// Smallest and largest accepted step, s.
-    pub step_range: (f64, f64),
-    /// The equivalent-viscous reference frequency used for loss factors, rad/s, if any.
-    pub hysteresis_frequency: Option<f64>,
-    /// Remarks (what was approximated or left out).
-    pub notes: Vec<String>,
-}
-
-impl Traces {
-    /// The series of `quantity` at `at`, if recorded.
-    pub fn find(&self, quantity: &str, at: &str) -> Option<&Trace> {
-        self.series.iter().find(|s| s.quantity == quantity && s.at == at)
-    }
-}
+use spec::{check_control, check_law, check_spec, check_torque_law};
+pub use spec::{
+    AdaptiveStep, Drive, Hysteresis, InitialState, NodeState, NodeTorque, SimulationSpec, SpeedControl, SpeedLaw,
+    TorqueLaw, Trace, Traces,
+};
+use stepper::{rebase, residual, Stepper};
 
 /// Runs the simulation without progress reports. See [`simulate_with_progress`].
 ///
@@ -818,220 +545,6 @@ pub fn simulate_with_progress(
     })
 }
 
-/// Moves the reference DOF's angle into `base` once it exceeds 1 rad, so that the deviations `u` stay small.
-fn rebase(base: &mut f64, u: &mut [f64], reference: usize) {
-    let s = u[reference];
-    if s.abs() > 1.0 {
-        *base += s;
-        u.iter_mut().for_each(|x| *x -= s);
-    }
-}
-
-/// out = J acc + C v + K phi - f, with DOF angles `base + u` (ground at 0): the torque an external agent
-/// would have to add on each DOF for this motion (a drive's reaction on its DOF).
-/// The accepted torques of the nonlinear elements `nl` are included (set with [`Nonlinear::set_state`]).
-#[allow(clippy::too_many_arguments)]
-fn residual(s: &Structure, nl: &Nonlinear, base: f64, u: &[f64], v: &[f64], acc: &[f64], f: &[f64], out: &mut [f64]) {
-    for i in 0..out.len() {
-        out[i] = s.inertia[i] * acc[i] + s.damping[i] * v[i] - f[i];
-    }
-    s.add_element_torques(1.0, 1.0, base, u, v, out);
-    nl.add_accepted(out);
-}
-
-/// One Newmark step, with its buffers.
-struct Stepper<'a> {
-    structure: &'a Structure,
-    forces: &'a Forces<'a>,
-    fixed: &'a [bool],
-    drives: &'a [(usize, usize, f64, SpeedLaw)],
-    iterate: bool,
-    tolerance: f64,
-    max_iterations: usize,
-    /// The factor and the step it was made for.
-    factor: Option<(f64, Factor)>,
-    u1: Vec<f64>,
-    v1: Vec<f64>,
-    a1: Vec<f64>,
-    /// Torques at the end of the step (last iterate).
-    f1: Vec<f64>,
-    /// Torques that depend on time only, at the end of the step.
-    ft: Vec<f64>,
-    r0: Vec<f64>,
-    b: Vec<f64>,
-    /// 1 for DOFs with inertia, 0 for massless ones (whose acceleration is kept 0).
-    has_inertia: Vec<f64>,
-    /// Couplings and controllers.
-    nl: Nonlinear,
-    /// Their tangents at the current iterate, and those the factor was made with.
-    tangents: Vec<(usize, usize, f64)>,
-    factored_tangents: Vec<f64>,
-}
-
-impl Stepper<'_> {
-    /// From (u, v, a) at `t1 - h` to (u1, v1, a1) at `t1` (deviations from the same `base`). Returns the
-    /// number of solves.
-    fn step(&mut self, t1: f64, h: f64, base: f64, u: &[f64], v: &[f64], a: &[f64]) -> Result<usize, Error> {
-        let t0 = t1 - h;
-        let n = u.len();
-        let nonlinear = !self.nl.is_empty();
-        if self.factor.as_ref().is_none_or(|(hf, _)| *hf != h) && !nonlinear {
-            self.factor = Some((h, self.structure.factor(4.0 / (h * h), 2.0 / h, self.fixed)?));
-        }
-        let (c2, c4, c4h2) = (2.0 / h, 4.0 / h, 4.0 / (h * h));
-        // r0 = J (4/h v + a) + C v - K phi + T(t1) of the time-only torques.
-        let s = self.structure;
-        self.forces.time_part(t1, &mut self.ft);
-        for ((((r, j), c), f), (v, a)) in
-            self.r0.iter_mut().zip(&s.inertia).zip(&s.damping).zip(&self.ft).zip(v.iter().zip(a))
-        {
-            *r = j * (c4 * v + a) + c * v + f;
-        }
-        s.add_element_torques(-1.0, 1.0, base, u, v, &mut self.r0);
-        let mut solves = 1;
-        if !self.iterate {
-            // Linear in the state: one solve. The increment lands in u1.
-            let du = &mut self.u1;
-            du.copy_from_slice(&self.r0);
-            for (_, dof, ratio, law) in self.drives {
-                du[*dof] = law.travel(t0, t1) / ratio;
-            }
-            let Some((_, factor)) = &self.factor else { unreachable!() };
-            factor.solve(du);
-            std::mem::swap(&mut self.f1, &mut self.ft);
-        } else {
-            // Fixed point on the state-dependent torques, from the predictor h v + h^2/2 a; increment in u1.
-            let du = &mut self.u1;
-            for i in 0..n {
-                du[i] = h * v[i] + 0.5 * h * h * a[i];
-            }
-            for (_, dof, ratio, law) in self.drives {
-                du[*dof] = law.travel(t0, t1) / ratio;
-            }
-            loop {
-                // The end-of-step state of the current iterate (angles kept in a1 for the moment).
-                self.f1.copy_from_slice(&self.ft);
-                for i in 0..n {
-                    self.v1[i] = c2 * du[i] - v[i];
-                    self.a1[i] = u[i] + du[i];
-                }
-                self.forces.add_state_part(t1, base, &self.a1, &self.v1, &mut self.f1)?;
-                for (b, (r0, (f1, ft))) in self.b.iter_mut().zip(self.r0.iter().zip(self.f1.iter().zip(&self.ft))) {
-                    *b = r0 + f1 - ft;
-                }
-                if nonlinear {
-                    // Newton on the couplings and controllers: their end torques and tangents at this iterate.
-                    self.nl.trial(t1, h, base, u, v, &self.a1, &self.v1);
-                    self.nl.add_newton_rhs(du, &mut self.b);
-                    self.nl.tangents(&mut self.tangents);
-                    let stale = self.factor.as_ref().is_none_or(|(hf, _)| *hf != h)
-                        || self
-                            .tangents
-                            .iter()
-                            .zip(&self.factored_tangents)
-                            .any(|(t, w)| (t.2 - w).abs() > 1e-9 * (t.2.abs() + w.abs()) + f64::MIN_POSITIVE);
-                    if stale {
-                        self.factor = Some((h, self.structure.factor_with(c4h2, c2, self.fixed, &self.tangents)?));
-                        self.factored_tangents.clear();
-                        self.factored_tangents.extend(self.tangents.iter().map(|t| t.2));
-                    }
-                }
-                for (i, b) in self.b.iter_mut().enumerate() {
-                    if self.fixed[i] {
-                        *b = du[i];
-                    }
-                }
-                let Some((_, factor)) = &self.factor else { unreachable!() };
-                factor.solve(&mut self.b);
-                let mut change: f64 = 0.0;
-                let mut scale: f64 = 0.0;
-                for (b, d) in self.b.iter().zip(du.iter()) {
-                    change = change.max((b - d).abs());
-                    scale = scale.max(b.abs());
-                }
-                du.copy_from_slice(&self.b);
-                if change <= self.tolerance * scale {
-                    break;
-                }
-                if solves >= self.max_iterations {
-                    return Err(Error::Analysis(format!(
-                        "the state-dependent torques did not converge in {solves} iterations at t = {t1:.9} s \
-                         (change {change:.3e} of an increment of {scale:.3e} rad): use a smaller step"
-                    )));
-                }
-                solves += 1;
-            }
-        }
-        // Newmark's updates; u1 turns from the increment into the deviation angle.
-        for ((((u1, v1), a1), m), ((u, v), a)) in self
-            .u1
-            .iter_mut()
-            .zip(self.v1.iter_mut())
-            .zip(self.a1.iter_mut())
-            .zip(&self.has_inertia)
-            .zip(u.iter().zip(v).zip(a))
-        {
-            let d = *u1;
-            *v1 = c2 * d - v;
-            *a1 = m * (c4h2 * (d - h * v) - a);
-            *u1 = u + d;
-        }
-        if nonlinear {
-            // The end state's torques: the scheme used G for the couplings; the next step starts from the truth.
-            self.nl.trial(t1, h, base, u, v, &self.u1, &self.v1);
-            self.nl.correct_accelerations(base, &self.u1, &self.v1, &self.structure.inertia, &mut self.a1);
-        }
-        for (_, dof, ratio, law) in self.drives {
-            let (w, acc) = law.speed_at(t1);
-            self.v1[*dof] = w / ratio;
-            self.a1[*dof] = acc / ratio;
-        }
-        Ok(solves)
-    }
-}
-
-fn check_spec(spec: &SimulationSpec) -> Result<(), Error> {
-    let bad = |m: String| Err(Error::Input(m));
-    if !(spec.duration > 0.0 && spec.duration.is_finite()) {
-        return bad(format!("simulation duration must be a finite time > 0 s, got {}", spec.duration));
-    }
-    if !(spec.step > 0.0 && spec.step.is_finite()) {
-        return bad(format!("time step must be > 0 s, got {}", spec.step));
-    }
-    if spec.step > spec.duration {
-        return bad(format!("time step {} s is larger than the duration {} s", spec.step, spec.duration));
-    }
-    if spec.adaptive.is_none() && spec.duration / spec.step > 1e10 {
-        return bad(format!("{:.3e} steps of {} s: at most 1e10", spec.duration / spec.step, spec.step));
-    }
-    if spec.record_every == 0 {
-        return bad("record_every must be at least 1".into());
-    }
-    if !(spec.tolerance > 0.0 && spec.tolerance < 1.0) {
-        return bad(format!("iteration tolerance must be in (0, 1), got {}", spec.tolerance));
-    }
-    if spec.max_iterations < 2 {
-        return bad(format!("max_iterations must be at least 2, got {}", spec.max_iterations));
-    }
-    if let Hysteresis::Frequency(w) = spec.hysteresis {
-        if !(w > 0.0 && w.is_finite()) {
-            return bad(format!("hysteresis reference frequency must be > 0 rad/s, got {w}"));
-        }
-    }
-    if let Some(ad) = spec.adaptive {
-        if !(ad.tolerance > 0.0 && ad.tolerance.is_finite()) {
-            return bad(format!("adaptive step tolerance must be > 0 rad, got {}", ad.tolerance));
-        }
-        if !(ad.min_step > 0.0 && ad.min_step <= spec.step && spec.step <= ad.max_step && ad.max_step.is_finite()) {
-            return bad(format!(
-                "adaptive step: need 0 < min_step <= step <= max_step, got {} <= {} <= {}",
-                ad.min_step, spec.step, ad.max_step
-            ));
-        }
-    }
-    Ok(())
-}
-
 /// The time-domain element of a coupling between DOFs `a`, `b` (frame ratio `r`); loss factors become
 /// c = eta k_t / w_ref (left out without a reference frequency).
 fn link(c: &crate::model::Coupling, a: usize, b: usize, r: f64, w_ref: Option<f64>) -> Link {
@@ -1050,77 +563,6 @@ fn link(c: &crate::model::Coupling, a: usize, b: usize, r: f64, w_ref: Option<f6
     let mut l = Link::new(a, b, r, law, c.damping.clone(), gap);
     l.hysteresis = w_ref.map_or(0.0, |w| c.loss_factor / w);
     l
-}
-
-fn check_control(c: &SpeedControl, node: &str) -> Result<(), Error> {
-    let ok = c.proportional_gain > 0.0
-        && c.proportional_gain.is_finite()
-        && c.integral_gain >= 0.0
-        && c.integral_gain.is_finite()
-        && c.torque_limit > 0.0;
-    if ok {
-        Ok(())
-    } else {
-        Err(Error::Input(format!(
-            "drive at '{node}': the speed controller needs proportional_gain > 0, integral_gain >= 0 (finite) \
-             and torque_limit > 0, got {}, {}, {}",
-            c.proportional_gain, c.integral_gain, c.torque_limit
-        )))
-    }
-}
-
-fn check_law(law: &SpeedLaw, node: &str) -> Result<(), Error> {
-    let ok = match *law {
-        SpeedLaw::Constant { speed } => speed.is_finite(),
-        SpeedLaw::Ramp { start_speed, rate, end_speed } => {
-            start_speed.is_finite()
-                && rate.is_finite()
-                && end_speed.is_none_or(|e| e.is_finite() && (e == start_speed || (e - start_speed) * rate > 0.0))
-        }
-    };
-    if ok {
-        Ok(())
-    } else {
-        Err(Error::Input(format!(
-            "drive at '{node}': speeds and rate must be finite, and a ramp with an end speed must move towards it"
-        )))
-    }
-}
-
-fn check_table(xs: &[f64], ys: &[f64], node: &str, what: &str, unit: &str) -> Result<(), Error> {
-    if xs.is_empty() || xs.len() != ys.len() {
-        return Err(Error::Input(format!(
-            "torque at '{node}': the {what} table needs as many torques as {what}s, at least one ({} and {})",
-            xs.len(),
-            ys.len()
-        )));
-    }
-    if let Some(x) = xs.iter().chain(ys).find(|x| !x.is_finite()) {
-        return Err(Error::Input(format!("torque at '{node}': {what} table has a value that is not finite: {x}")));
-    }
-    if let Some(k) = (1..xs.len()).find(|&k| xs[k] <= xs[k - 1]) {
-        return Err(Error::Input(format!(
-            "torque at '{node}': the {what}s must increase strictly, but {what} {} is {} {unit} after {} {unit}",
-            k + 1,
-            xs[k],
-            xs[k - 1]
-        )));
-    }
-    Ok(())
-}
-
-fn check_torque_law(law: &TorqueLaw, node: &str) -> Result<(), Error> {
-    match law {
-        TorqueLaw::Constant { torque } if !torque.is_finite() => {
-            Err(Error::Input(format!("torque at '{node}': not finite: {torque}")))
-        }
-        TorqueLaw::Quadratic { coefficient } if !(*coefficient >= 0.0 && coefficient.is_finite()) => {
-            Err(Error::Input(format!("torque at '{node}': the quadratic coefficient must be >= 0, got {coefficient}")))
-        }
-        TorqueLaw::SpeedTable { speeds, torques } => check_table(speeds, torques, node, "speed", "rad/s"),
-        TorqueLaw::TimeSeries { times, torques } => check_table(times, torques, node, "time", "s"),
-        _ => Ok(()),
-    }
 }
 
 /// The lowest nonzero natural frequency, rad/s; `None` when there is no elastic mode.

@@ -373,3 +373,70 @@ fn central_differences_have_the_sinc_gain() {
     // Second-order ends.
     assert!((d[0] - w).abs() < (w * h).powi(2) * w);
 }
+
+/// The in-line four of seed 002 (examples/inline-four.toml) run up on its dynamometer, 1900 -> 2300 rpm at
+/// 200 rpm/s, engine firing: the crankshaft mode (pulley against flywheel, mode 2) meets the 8th order at the
+/// Campbell diagram's critical speed, and the order tracking of the pulley speed shows it.
+#[test]
+fn run_up_of_the_four_cylinder_shows_its_resonance_in_the_order_tracking() {
+    use holzer::transient::{self, Drive, InitialState, SimulationSpec, SpeedLaw};
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/inline-four.toml");
+    let model =
+        holzer::Model::from_toml(&std::fs::read_to_string(&path).unwrap(), &path.display().to_string()).unwrap();
+    let system = holzer::System::new(&model, None).unwrap();
+    let modes = holzer::modal::modes(&system, &Default::default()).unwrap();
+    let f2 = modes.modes.iter().filter(|m| !m.rigid_body).nth(1).unwrap().frequency_hz;
+    let critical = 60.0 * f2 / 8.0;
+    let rpm = PI / 30.0;
+    let (n0, rate) = (1900.0, 200.0);
+    let spec = SimulationSpec {
+        record: vec!["angle@pulley".into(), "speed@pulley".into()],
+        initial: InitialState { speed: n0 * rpm, nodes: vec![] },
+        drives: vec![Drive::ideal("dyno", SpeedLaw::Ramp { start_speed: n0 * rpm, rate: rate * rpm, end_speed: None })],
+        engine: Some(Default::default()),
+        ..SimulationSpec::new(2.0, 5e-5)
+    };
+    let t = transient::simulate(&model, &system, &spec).unwrap();
+    let angle = &t.find("angle", "pulley").unwrap().values;
+    let speed = &t.find("speed", "pulley").unwrap().values;
+    let a = order_analysis(&t.time, angle, speed, &OrderOptions::default()).unwrap();
+    let track = a.tracking(&[2.0, 8.0]).unwrap();
+    let eighth = &track.tracks[1].amplitude;
+    let peak = (0..eighth.len()).max_by(|&i, &j| eighth[i].total_cmp(&eighth[j])).unwrap();
+    // Independent: the steady-state forced response at each window's mean speed, of the same model with each
+    // loss factor replaced by the viscous damping the time domain uses for it (c = eta k / w_ref), and the
+    // dynamometer free instead of speed-held (it is behind the soft coupling, far from the crankshaft mode):
+    // the speed amplitude of order q is q w times the angle amplitude.
+    let w_ref = t.hysteresis_frequency.unwrap();
+    let mut viscous = model.clone();
+    for s in &mut viscous.shafts {
+        s.damping += s.loss_factor * s.stiffness / w_ref;
+        s.loss_factor = 0.0;
+    }
+    let vsys = holzer::System::new(&viscous, None).unwrap();
+    let engine =
+        holzer::forced::engine::EngineExcitation::new(viscous.engine.as_ref().unwrap(), Default::default()).unwrap();
+    let options =
+        holzer::forced::ForcedOptions { speeds_rpm: track.speed_rpm.clone(), orders: Some(vec![8.0]), twists: vec![] };
+    let forced = holzer::forced::forced_response(&viscous, &vsys, &engine, &options).unwrap();
+    let steady = &forced.find("angle", "pulley", holzer::forced::OrderKey::Order(8.0)).unwrap().values;
+    // The peak: at the critical speed (the run-up lags a little), where the steady state has it, well above
+    // both ends of the range.
+    let steady: Vec<f64> = steady.iter().zip(&track.speed).map(|(x, w)| 8.0 * w * x).collect();
+    let steady_peak = (0..steady.len()).max_by(|&i, &j| steady[i].total_cmp(&steady[j])).unwrap();
+    assert!((track.speed_rpm[peak] - track.speed_rpm[steady_peak]).abs() < 20.0, "{}", track.speed_rpm[steady_peak]);
+    assert!(eighth[peak] > 1.5 * eighth[0] && eighth[peak] > 1.5 * eighth[eighth.len() - 1]);
+    // Every window after the start-up transient of the soft coupling (22 Hz, decaying in ~0.1 s) against the
+    // steady state: within 6 % (the run-up is quasi-static: the time constant of the crankshaft mode, about
+    // 10 ms, is short against the 1.3 s the sweep takes through its half-power band).
+    for i in (0..eighth.len()).filter(|&i| track.time[i] > 0.3) {
+        let expected = steady[i];
+        assert!(
+            (eighth[i] - expected).abs() < 0.06 * expected,
+            "{} rpm: {} vs {expected}",
+            track.speed_rpm[i],
+            eighth[i]
+        );
+    }
+    assert!((track.speed_rpm[peak] - critical).abs() < 0.03 * critical, "peak at {} rpm", track.speed_rpm[peak]);
+}

@@ -16,6 +16,8 @@
 //!   order, mean and peak-to-peak per window, the mean speed of the window, and the coherent average over the
 //!   windows. [`OrderAnalysis::tracking`] gives chosen orders against speed (a run-up),
 //!   [`OrderAnalysis::speed_order_map`] the amplitude of every order in speed bins (a colour map).
+//! - **Engine-torque reconstruction** ([`reconstruct`]): T_e = J_e dw_e/dt + C_e w_e + T_c (+ c_s (w_e - w_r)
+//!   when the torque meter reads the elastic torque only), with a zero-phase derivative.
 //!
 //! # Conventions
 //!
@@ -34,12 +36,14 @@
 
 mod filter;
 mod orders;
+pub mod reconstruct;
 mod resample;
 
 pub use filter::{derivative, zero_phase_lowpass};
 pub use orders::{
     order_analysis, OrderAnalysis, OrderOptions, OrderTrack, OrderTracking, Spectrum, SpeedOrderMap, Window,
 };
+pub use reconstruct::{engine_side, reconstruct, EngineSide, ReconstructOptions, Reconstruction, TorqueReading};
 pub use resample::{interpolate, resample_to_angle, AngleSignal, Interpolation};
 
 use serde::Serialize;

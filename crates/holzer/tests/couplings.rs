@@ -469,3 +469,76 @@ fn couplings_in_the_linear_analyses_use_their_linearisation() {
         assert!((a.frequency_hz - b.frequency_hz).abs() <= 1e-12 * (1.0 + b.frequency_hz));
     }
 }
+
+#[test]
+fn couplings_behind_a_gear_do_not_depend_on_the_reference() {
+    // A motor drives a load through a 3:1 gear, a backlash coupling and a clutch behind it. Reducing the
+    // model to the motor's speed or to the load's must give the same torques and speeds in each element's
+    // own frame (reduction with n^2 is exact).
+    let text = r#"
+[[inertia]]
+name = "motor"
+inertia = 0.2
+[[inertia]]
+name = "pinion"
+inertia = 0.01
+[[inertia]]
+name = "wheel"
+inertia = 0.09
+[[inertia]]
+name = "hub"
+inertia = 0.05
+[[inertia]]
+name = "load"
+inertia = 0.6
+[[shaft]]
+between = ["motor", "pinion"]
+stiffness = 3e4
+damping = 0.5
+[[gear]]
+between = ["pinion", "wheel"]
+ratio = 3.0
+[[coupling]]
+name = "spline"
+type = "backlash"
+between = ["wheel", "hub"]
+stiffness = 2e5
+backlash = "1 deg"
+damping = 4.0
+[[coupling]]
+name = "clutch"
+type = "clutch"
+between = ["hub", "load"]
+stiffness = 1e5
+capacity = "150 N m"
+"#;
+    let model = Model::from_toml(text, "test").unwrap();
+    let spec = SimulationSpec {
+        drives: vec![Drive {
+            node: "motor".into(),
+            law: SpeedLaw::Ramp { start_speed: 0.0, rate: 2000.0, end_speed: Some(300.0) },
+            control: Some(SpeedControl { proportional_gain: 5.0, integral_gain: 50.0, torque_limit: 80.0 }),
+        }],
+        torques: vec![NodeTorque { node: "load".into(), law: TorqueLaw::Quadratic { coefficient: 0.01 } }],
+        record: vec![
+            "torque@spline".into(),
+            "twist@spline".into(),
+            "torque@clutch".into(),
+            "speed@load".into(),
+            "speed@motor".into(),
+            "reaction@motor".into(),
+        ],
+        ..SimulationSpec::new(0.5, 5e-5)
+    };
+    let a = transient::simulate(&model, &System::new(&model, Some("motor")).unwrap(), &spec).unwrap();
+    let b = transient::simulate(&model, &System::new(&model, Some("load")).unwrap(), &spec).unwrap();
+    // The clutch slips (the load is heavy, the capacity low) and the spline rattles: a real test.
+    let slip = values(&a, "torque", "clutch").iter().any(|t| (t.abs() - 150.0).abs() < 1e-6);
+    assert!(slip, "the clutch slips at some time");
+    for (sa, sb) in a.series.iter().zip(&b.series) {
+        let scale = sa.values.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-12);
+        for (x, y) in sa.values.iter().zip(&sb.values) {
+            assert!((x - y).abs() < 1e-7 * scale, "{}@{}: {x} vs {y}", sa.quantity, sa.at);
+        }
+    }
+}

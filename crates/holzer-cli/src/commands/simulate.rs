@@ -86,6 +86,12 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     if let Some(h) = &a.step {
         spec.step = time_arg(h, "step")?;
     }
+    if let Some(ad) = spec.adaptive.as_mut() {
+        // The limits follow the step and the duration as in the model file (docs/model-format.md).
+        ad.min_step = spec.step * 1e-3;
+        ad.max_step = spec.duration / 10.0;
+        ad.max_step = ad.max_step.max(spec.step);
+    }
     if !a.record.is_empty() {
         spec.record = a.record.clone();
     }

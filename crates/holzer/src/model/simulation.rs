@@ -283,8 +283,11 @@ pub(super) fn simulation(
     };
     spec.record_every = record_every;
     spec.record = record;
-    spec.adaptive =
-        adaptive.map(|tol| AdaptiveStep { tolerance: tol, min_step: spec.step * 1e-3, max_step: spec.duration / 10.0 });
+    spec.adaptive = adaptive.map(|tol| AdaptiveStep {
+        tolerance: tol,
+        min_step: spec.step * 1e-3,
+        max_step: (spec.duration / 10.0).max(spec.step),
+    });
     spec.initial = InitialState { speed: initial_speed, nodes };
     spec.drives = drives;
     spec.torques = torques;

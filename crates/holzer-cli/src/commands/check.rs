@@ -1,6 +1,6 @@
 //! `holzer check MODEL`: validates the model and shows what was assembled from it.
 
-use holzer::model::End;
+use holzer::model::{CouplingLaw, End};
 
 use crate::render::table::{sig, Table};
 use crate::{load, CheckArgs, Failure, Format};
@@ -26,8 +26,18 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
                 "stiffness": s.stiffness, "damping": s.damping, "own_inertia": s.own_inertia, "segments": s.segments})
             })
             .collect();
+        let couplings: Vec<_> = model
+            .couplings
+            .iter()
+            .map(|c| {
+                serde_json::json!({"name": c.name, "type": kind(&c.law),
+                "between": [model.end_name(c.ends[0]), model.end_name(c.ends[1])],
+                "linear_stiffness": c.linear_stiffness(), "linear_damping": c.linear_damping(), "law": law(&c.law)})
+            })
+            .collect();
         let doc = serde_json::json!({"valid": true, "dofs": system.dofs(), "rigid_body_modes": rigid,
-            "reference": system.nodes[system.reference].name, "nodes": nodes, "shafts": shafts});
+            "reference": system.nodes[system.reference].name, "nodes": nodes, "shafts": shafts,
+            "couplings": couplings});
         crate::outln!("{}", serde_json::to_string_pretty(&doc).map_err(|e| Failure::Run(e.to_string()))?);
         return Ok(());
     }
@@ -46,6 +56,15 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
         t.row([s.name.clone(), between, sig(s.stiffness, 5), sig(s.own_inertia, 4), s.segments.to_string()]);
     }
     crate::out!("{}", t.render());
+    if !model.couplings.is_empty() {
+        crate::outln!();
+        let mut t = Table::new(["coupling", "type", "between", "linearised [N m/rad]", "law"]);
+        for c in &model.couplings {
+            let between = format!("{} - {}", model.end_name(c.ends[0]), model.end_name(c.ends[1]));
+            t.row([c.name.clone(), kind(&c.law).into(), between, sig(c.linear_stiffness(), 5), law(&c.law)]);
+        }
+        crate::out!("{}", t.render());
+    }
     if !model.gears.is_empty() {
         crate::outln!();
         let mut t = Table::new(["gear", "between", "ratio"]);
@@ -57,4 +76,40 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
         crate::out!("{}", t.render());
     }
     Ok(())
+}
+
+fn kind(law: &CouplingLaw) -> &'static str {
+    match law {
+        CouplingLaw::Backlash { .. } => "backlash",
+        CouplingLaw::Progressive(_) => "progressive",
+        CouplingLaw::Clutch { .. } => "clutch",
+        CouplingLaw::Spring { .. } => "spring",
+    }
+}
+
+/// The law in a few words, SI units.
+fn law(law: &CouplingLaw) -> String {
+    match law {
+        CouplingLaw::Backlash { stiffness, backlash } => {
+            format!("free play {} deg, contact {} N m/rad", sig(backlash.to_degrees(), 4), sig(*stiffness, 4))
+        }
+        CouplingLaw::Progressive(c) => format!(
+            "table of {} points, {} .. {} rad",
+            c.twist.len(),
+            sig(c.twist[0], 4),
+            sig(c.twist[c.twist.len() - 1], 4)
+        ),
+        CouplingLaw::Clutch { capacity, engagement, .. } => match engagement {
+            Some((start, duration)) => {
+                format!(
+                    "capacity {} N m, engaging from {} s over {} s",
+                    sig(*capacity, 4),
+                    sig(*start, 4),
+                    sig(*duration, 4)
+                )
+            }
+            None => format!("capacity {} N m", sig(*capacity, 4)),
+        },
+        CouplingLaw::Spring { stiffness } => format!("{} N m/rad", sig(*stiffness, 4)),
+    }
 }

@@ -164,11 +164,11 @@ def forced_case(model, h, budget):
     if h["nodes"] != names:
         raise BadModel("holzer's node order differs from the file's")
     scale = np.max(a_ot, axis=1, keepdims=True)
-    dev = 0.0
+    dev = normalised = 0.0
     for key in ("amplitudes", "forced_response_amplitudes"):
         a_h = np.array(h[key])
-        dev = max(dev, float(np.max(np.abs(a_h - a_ot) / scale)))
-    elementwise = float(np.max(np.abs(np.array(h["amplitudes"]) - a_ot) / a_ot))
+        dev = max(dev, float(np.max(np.abs(a_h - a_ot) / a_ot)))
+        normalised = max(normalised, float(np.max(np.abs(a_h - a_ot) / scale)))
     t_ot, runs = median_time(call, budget)
     return {
         "ot_call": "Assembly.ss_response(U, omegas)",
@@ -176,9 +176,9 @@ def forced_case(model, h, budget):
         "ot_runs": runs,
         "deviation": dev,
         "tolerance": AMPLITUDE_RTOL,
-        "measure": "node amplitudes, max |diff| / largest amplitude at that frequency",
+        "measure": "node amplitudes (kernel and forced_response), max relative, each node and frequency",
         "detail": f"{len(ws)} frequencies {ws[0]:.4g} .. {ws[-1]:.4g} rad/s, all {len(names)} nodes; "
-        f"largest elementwise relative difference {elementwise:.1e}",
+        f"max |diff| / largest amplitude at that frequency {normalised:.1e}",
         "extra": f"holzer forced::forced_response (also every twist, torque and their synthesis, "
         f"{h['forced_response_series']} series): {fmt(h['forced_response_time_s'])}",
     }

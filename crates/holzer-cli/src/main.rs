@@ -69,6 +69,10 @@ enum Command {
     Simulate(commands::simulate::SimulateArgs),
     /// Validate a model file and print the assembled system.
     Check(CheckArgs),
+    /// Order analysis of traces (CSV): order spectrum, order tracking over a run-up, speed-order map.
+    Orders(commands::orders::OrdersArgs),
+    /// Engine torque from a measured shaft torque and the speeds of both shaft ends.
+    Reconstruct(commands::reconstruct::ReconstructArgs),
 }
 
 /// Output format of results on standard output.
@@ -185,6 +189,8 @@ fn main() -> ExitCode {
         Command::Excitation(a) => commands::excitation::run(&a),
         Command::Simulate(a) => commands::simulate::run(&a),
         Command::Check(a) => commands::check::run(&a),
+        Command::Orders(a) => commands::orders::run(&a),
+        Command::Reconstruct(a) => commands::reconstruct::run(&a),
     };
     let result = result.and_then(|()| {
         if STDOUT_STATE.load(std::sync::atomic::Ordering::Relaxed) == 2 {

@@ -335,7 +335,7 @@ fn bad_inputs_are_named() {
     assert!(m.contains("sample 2"), "{m}");
     assert!(encoder_speed(&[0.0, 1.0], 0).is_err());
     let m = input_error(integrate_speed(&[0.0, 1.0, 2.0], &[1.0, -3.0, 1.0], 0.0));
-    assert!(m.contains("samples 0 and 1"), "{m}");
+    assert!(m.contains("sample 0 and sample 1"), "{m}");
     assert!(input_error(zero_phase_lowpass(&x, 1e4, 6e3)).contains("half the sample rate"));
 }
 

@@ -4,5 +4,8 @@ pub mod campbell;
 pub mod check;
 pub mod excitation;
 pub mod forced;
+pub mod measured;
 pub mod modes;
+pub mod orders;
+pub mod reconstruct;
 pub mod simulate;

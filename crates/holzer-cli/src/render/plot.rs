@@ -18,7 +18,7 @@ use super::output::{write_via_temporary, PlotKind};
 use crate::Failure;
 
 const SIZE: (u32, u32) = (1280, 760);
-const FONT: &str = "sans-serif";
+pub(super) const FONT: &str = "sans-serif";
 static FONT_BYTES: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 fn register_font() {
@@ -29,7 +29,7 @@ fn register_font() {
     });
 }
 
-const COLOURS: [RGBColor; 8] = [
+pub(super) const COLOURS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -40,9 +40,9 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(23, 190, 207),
 ];
 
-type DrawResult = Result<(), Box<dyn std::error::Error>>;
+pub(super) type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
-fn render(
+pub(super) fn render(
     path: &Path,
     kind: PlotKind,
     draw: impl Fn(DrawingArea<SVGBackend, Shift>) -> DrawResult,
@@ -324,7 +324,7 @@ where
 
 /// Axis numbers: plain decimals for everyday magnitudes (enough decimals for the axis span `top`), powers
 /// of ten beyond.
-fn axis_number(y: f64, top: f64) -> String {
+pub(super) fn axis_number(y: f64, top: f64) -> String {
     if y == 0.0 {
         return "0".into();
     }

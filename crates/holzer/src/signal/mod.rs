@@ -110,7 +110,7 @@ pub fn integrate_speed(time: &[f64], speed: &[f64], start_angle: f64) -> Result<
             let step = 0.5 * (time[i] - time[i - 1]) * (speed[i] + speed[i - 1]);
             if step <= 0.0 {
                 return Err(Error::Input(format!(
-                    "speed: the angle integrated from the speed does not increase between samples {} and {i} \
+                    "speed: the angle integrated from the speed does not increase between sample {} and sample {i} \
                      (speeds {} and {} rad/s); the crank must turn in the positive direction",
                     i - 1,
                     speed[i - 1],

@@ -368,7 +368,7 @@ pub fn reconstruct(
     let (grid, h, regridded, mut s) = uniform(time, &series)?;
     if regridded {
         notes.push(format!(
-            "the record is not uniformly sampled: interpolated linearly onto {} points every {h} s",
+            "the record is not uniformly sampled: interpolated linearly onto {} points every {h:.9e} s",
             grid.len()
         ));
     }

@@ -39,7 +39,7 @@ CASES = ["modal_19", "modal_100", "modal_1000", "forced_19", "forced_100", "tran
 # Tolerances of the answers check (see docs/benchmarks.md).
 FREQUENCY_RTOL = 1e-8  # natural frequencies, relative, each mode
 AMPLITUDE_RTOL = 1e-6  # forced amplitudes, relative to the largest amplitude at the same frequency
-TRANSIENT_RTOL = 1e-6  # Richardson-extrapolated holzer traces against openTorsion, relative to the peak
+TRANSIENT_RTOL = 2e-7  # Richardson-extrapolated holzer traces against openTorsion, relative to the peak
 TRANSIENT_ESTIMATE_FACTOR = 1.5  # holzer's raw traces: within 1.5x their own Richardson error estimate
 
 

@@ -10,8 +10,8 @@ give the same answers, and prints a table plus one line per case:
 
 It exits with status 1 when any answer disagrees beyond its tolerance (the table says which), 2 on bad input.
 
-What is timed, on both sides: the analysis call only (median of repeated runs, one warm-up run excluded,
-wall clock, one thread), not reading the file nor building the model (holzer: `Model::from_toml` and
+What is timed, on both sides: the analysis call only (median of repeated runs, warm-up runs excluded, taken
+in alternating turns of the two tools, wall clock, one thread), not reading the file nor building the model (holzer: `Model::from_toml` and
 `System::new`; openTorsion: `Assembly(...)`, which assembles its matrices, and the excitation objects).
 """
 
@@ -33,6 +33,9 @@ except ModuleNotFoundError:  # Python < 3.11
 
 import numpy as np
 import opentorsion as ot
+
+# Timed runs are taken in this many turns of holzer then openTorsion, pooled for each tool's median.
+ROUNDS = 3
 
 CASES = ["modal_19", "modal_100", "modal_1000", "forced_19", "forced_100", "transient_19"]
 
@@ -96,15 +99,21 @@ def assembly(model):
     return ot.Assembly(shaft_elements, disk_elements=disks)
 
 
-def median_time(call, budget, min_runs=3):
-    """Median wall time of `call` over repeated runs (one untimed warm-up, at least `min_runs`)."""
-    call()
+def timed_runs(call, budget, min_runs):
+    """Wall times of repeated runs of `call` (no warm-up here), at least `min_runs`, about `budget` s."""
     runs = []
     start = time.perf_counter()
     while len(runs) < min_runs or (time.perf_counter() - start < budget and len(runs) < 1000):
         t = time.perf_counter()
         call()
         runs.append(time.perf_counter() - t)
+    return runs
+
+
+def median_time(call, budget, min_runs=3):
+    """Median wall time of `call` over repeated runs (one untimed warm-up, at least `min_runs`)."""
+    call()
+    runs = timed_runs(call, budget, min_runs)
     return statistics.median(runs), len(runs)
 
 
@@ -129,12 +138,10 @@ def modal_case(model, h, budget):
         dev = math.inf
     else:
         dev = float(np.max(np.abs(f_h - f_ot) / f_ot))
-    t_ot, runs = median_time(call, budget)
     t_eig, _ = median_time(asm.undamped_modal_analysis, budget)
     return {
         "ot_call": "Assembly.modal_analysis()",
-        "ot_time": t_ot,
-        "ot_runs": runs,
+        "ot_fn": call,
         "deviation": dev,
         "tolerance": FREQUENCY_RTOL,
         "measure": "natural frequencies, max relative",
@@ -169,11 +176,9 @@ def forced_case(model, h, budget):
         a_h = np.array(h[key])
         dev = max(dev, float(np.max(np.abs(a_h - a_ot) / a_ot)))
         normalised = max(normalised, float(np.max(np.abs(a_h - a_ot) / scale)))
-    t_ot, runs = median_time(call, budget)
     return {
         "ot_call": "Assembly.ss_response(U, omegas)",
-        "ot_time": t_ot,
-        "ot_runs": runs,
+        "ot_fn": call,
         "deviation": dev,
         "tolerance": AMPLITUDE_RTOL,
         "measure": "node amplitudes (kernel and forced_response), max relative, each node and frequency",
@@ -233,11 +238,9 @@ def transient_case(model, h, budget):
     if compared != len(ot_series):
         raise BadModel("transient case: record every shaft torque and node speed")
     raw_ok = worst["raw"] <= TRANSIENT_ESTIMATE_FACTOR * worst["estimate"] + 1e-12
-    t_ot, runs = median_time(call, budget)
     return {
         "ot_call": "Assembly.dsim(TransientExcitation)",
-        "ot_time": t_ot,
-        "ot_runs": runs,
+        "ot_fn": call,
         # The check: the extrapolated traces agree to the tolerance, and the raw traces lie within their
         # own discretisation-error estimate (otherwise the deviation is reported as infinite).
         "deviation": worst["extrapolated"] if raw_ok else math.inf,
@@ -285,8 +288,9 @@ def main():
     threads = {k: os.environ.get(k, "unset") for k in
                ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "RAYON_NUM_THREADS")}
     print("threads: " + ", ".join(f"{k}={v}" for k, v in threads.items()) + "; holzer is single-threaded")
-    print(f"timing: median of repeated runs, one warm-up run excluded, about {args.budget:g} s of runs per "
-          "tool and case (at least 3 openTorsion and 5 holzer runs); the analysis call only")
+    print(f"timing: median of repeated runs, warm-up runs excluded, about {args.budget:g} s of runs per tool "
+          f"and case in {ROUNDS} alternating turns (at least {ROUNDS} openTorsion and {5 * ROUNDS} holzer runs); "
+          "the analysis call only")
     print()
 
     rows = []
@@ -294,14 +298,23 @@ def main():
     for case in cases:
         kind, _, n = case.partition("_")
         path = Path(args.models) / f"{case}.toml"
+        share = args.budget / ROUNDS
         try:
             model = read_model(path)
-            h = run_holzer(args.holzer, path, kind, args.budget)
-            r = {"modal": modal_case, "forced": forced_case, "transient": transient_case}[kind](model, h, args.budget)
+            h = run_holzer(args.holzer, path, kind, share)
+            # Checks the answers; its first openTorsion call is openTorsion's warm-up.
+            r = {"modal": modal_case, "forced": forced_case, "transient": transient_case}[kind](model, h, share)
         except BadModel as e:
             print(f"compare: {e}", file=sys.stderr)
             sys.exit(2)
-        r.update(case=case, dofs=h["dofs"], h_time=h["time_s"], h_runs=len(h["runs_s"]), h_call=h["timed"])
+        # The two tools take turns, so that a change of load on the machine reaches both.
+        h_runs = list(h["runs_s"])
+        ot_runs = timed_runs(r["ot_fn"], share, 1)
+        for _ in range(ROUNDS - 1):
+            h_runs += run_holzer(args.holzer, path, kind, share)["runs_s"]
+            ot_runs += timed_runs(r["ot_fn"], share, 1)
+        r.update(case=case, dofs=h["dofs"], h_time=statistics.median(h_runs), h_runs=len(h_runs), h_call=h["timed"])
+        r.update(ot_time=statistics.median(ot_runs), ot_runs=len(ot_runs))
         r["ok"] = r["deviation"] <= r["tolerance"]
         failed |= not r["ok"]
         rows.append(r)

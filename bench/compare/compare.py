@@ -11,8 +11,10 @@ give the same answers, and prints a table plus one line per case:
 It exits with status 1 when any answer disagrees beyond its tolerance (the table says which), 2 on bad input.
 
 What is timed, on both sides: the analysis call only (median of repeated runs, warm-up runs excluded, taken
-in alternating turns of the two tools, wall clock, one thread), not reading the file nor building the model (holzer: `Model::from_toml` and
+in alternating turns of the two tools, one thread), not reading the file nor building the model (holzer: `Model::from_toml` and
 `System::new`; openTorsion: `Assembly(...)`, which assembles its matrices, and the excitation objects).
+Each run is measured in process CPU time (what the RATIO lines use: on a shared machine it leaves out the
+time a process waits while others run) and in wall-clock time (printed beside it).
 """
 
 import argparse
@@ -100,21 +102,22 @@ def assembly(model):
 
 
 def timed_runs(call, budget, min_runs):
-    """Wall times of repeated runs of `call` (no warm-up here), at least `min_runs`, about `budget` s."""
+    """Repeated runs of `call` (no warm-up here), at least `min_runs`, about `budget` s: a list of
+    (process CPU seconds, wall seconds) per run."""
     runs = []
     start = time.perf_counter()
     while len(runs) < min_runs or (time.perf_counter() - start < budget and len(runs) < 1000):
-        t = time.perf_counter()
+        c, t = time.process_time(), time.perf_counter()
         call()
-        runs.append(time.perf_counter() - t)
+        runs.append((time.process_time() - c, time.perf_counter() - t))
     return runs
 
 
 def median_time(call, budget, min_runs=3):
-    """Median wall time of `call` over repeated runs (one untimed warm-up, at least `min_runs`)."""
+    """Median CPU time of `call` over repeated runs (one untimed warm-up, at least `min_runs`)."""
     call()
     runs = timed_runs(call, budget, min_runs)
-    return statistics.median(runs), len(runs)
+    return statistics.median(c for c, _ in runs), len(runs)
 
 
 def run_holzer(binary, model_path, kind, budget):
@@ -290,7 +293,7 @@ def main():
     print("threads: " + ", ".join(f"{k}={v}" for k, v in threads.items()) + "; holzer is single-threaded")
     print(f"timing: median of repeated runs, warm-up runs excluded, about {args.budget:g} s of runs per tool "
           f"and case in {ROUNDS} alternating turns (at least {ROUNDS} openTorsion and {5 * ROUNDS} holzer runs); "
-          "the analysis call only")
+          "the analysis call only; process CPU time (RATIO lines), wall clock beside it")
     print()
 
     rows = []
@@ -308,13 +311,16 @@ def main():
             print(f"compare: {e}", file=sys.stderr)
             sys.exit(2)
         # The two tools take turns, so that a change of load on the machine reaches both.
-        h_runs = list(h["runs_s"])
+        h_cpu, h_wall = list(h["runs_s"]), list(h["wall_runs_s"])
         ot_runs = timed_runs(r["ot_fn"], share, 1)
         for _ in range(ROUNDS - 1):
-            h_runs += run_holzer(args.holzer, path, kind, share)["runs_s"]
+            more = run_holzer(args.holzer, path, kind, share)
+            h_cpu += more["runs_s"]
+            h_wall += more["wall_runs_s"]
             ot_runs += timed_runs(r["ot_fn"], share, 1)
-        r.update(case=case, dofs=h["dofs"], h_time=statistics.median(h_runs), h_runs=len(h_runs), h_call=h["timed"])
-        r.update(ot_time=statistics.median(ot_runs), ot_runs=len(ot_runs))
+        r.update(case=case, dofs=h["dofs"], h_call=h["timed"], h_runs=len(h_cpu), ot_runs=len(ot_runs))
+        r.update(h_time=statistics.median(h_cpu), h_wall=statistics.median(h_wall))
+        r.update(ot_time=statistics.median(c for c, _ in ot_runs), ot_wall=statistics.median(w for _, w in ot_runs))
         r["ok"] = r["deviation"] <= r["tolerance"]
         failed |= not r["ok"]
         rows.append(r)
@@ -324,12 +330,14 @@ def main():
             print(f"{case}: also: {r['extra']}", flush=True)
 
     print()
-    head = f"| {'case':<13} | {'DOF':>5} | {'openTorsion':>11} | {'holzer':>10} | {'ratio':>8} | {'max deviation':>13} | {'tolerance':>9} | answers  |"
+    head = (f"| {'case':<13} | {'DOF':>5} | {'openTorsion':>11} | {'holzer':>10} | {'ratio':>8} | "
+            f"{'wall: openTorsion':>17} | {'holzer':>10} | {'ratio':>8} | {'max deviation':>13} | {'tolerance':>9} | answers  |")
     print(head)
     print("|" + "|".join("-" * (len(c)) for c in head.split("|")[1:-1]) + "|")
     for r in rows:
         print(f"| {r['case']:<13} | {r['dofs']:>5} | {fmt(r['ot_time']):>11} | {fmt(r['h_time']):>10} | "
-              f"{r['ot_time'] / r['h_time']:>7.1f}x | {r['deviation']:>13.1e} | {r['tolerance']:>9.0e} | "
+              f"{r['ot_time'] / r['h_time']:>7.1f}x | {fmt(r['ot_wall']):>17} | {fmt(r['h_wall']):>10} | "
+              f"{r['ot_wall'] / r['h_wall']:>7.1f}x | {r['deviation']:>13.1e} | {r['tolerance']:>9.0e} | "
               f"{'agree' if r['ok'] else 'DISAGREE':<8} |")
     print()
     for r in rows:

@@ -6,8 +6,8 @@
 //!
 //! Loads the model file (not timed), runs the analysis once as a warm-up, then repeatedly for about
 //! `--budget` seconds (at least 5 timed runs), and prints one JSON object on stdout: the median and all
-//! timed runs (seconds, wall clock, one thread: holzer runs single-threaded) and the results the Python
-//! driver compares with openTorsion's. What is timed:
+//! timed runs (seconds of process CPU time, `time_s`, and of wall clock, `wall_time_s`; one thread: holzer
+//! runs single-threaded) and the results the Python driver compares with openTorsion's. What is timed:
 //!
 //! - `modal`: `modal::modes` with the default options: every natural frequency with its mode shape at every
 //!   node and the kinetic- and strain-energy shares. Result: the elastic natural frequencies, Hz.
@@ -35,19 +35,75 @@ use serde_json::{json, Value};
 /// Frequencies of the forced case.
 const FREQUENCIES: usize = 1000;
 
-/// Median and all timed runs of `f` (seconds), after one untimed warm-up run.
-fn time<T>(budget: Duration, mut f: impl FnMut() -> T) -> (f64, Vec<f64>) {
-    black_box(f());
-    let mut runs = Vec::new();
-    let start = Instant::now();
-    while runs.len() < 5 || (start.elapsed() < budget && runs.len() < 10_000) {
-        let t = Instant::now();
-        black_box(f());
-        runs.push(t.elapsed().as_secs_f64());
+/// CPU time of this process, seconds (`CLOCK_PROCESS_CPUTIME_ID`): unlike the wall clock it does not count
+/// the time the process waits while other programs run on a shared machine.
+#[cfg(target_os = "linux")]
+fn cpu_time() -> f64 {
+    #[repr(C)]
+    struct Timespec {
+        sec: i64,
+        nsec: i64,
     }
-    let mut sorted = runs.clone();
+    extern "C" {
+        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
+    }
+    const CLOCK_PROCESS_CPUTIME_ID: i32 = 2;
+    let mut ts = Timespec { sec: 0, nsec: 0 };
+    // SAFETY: clock_gettime writes one timespec (two 64-bit fields on 64-bit Linux) to the pointer.
+    let rc = unsafe { clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime");
+    ts.sec as f64 + ts.nsec as f64 * 1e-9
+}
+
+/// Elsewhere: the wall clock since the first call.
+#[cfg(not(target_os = "linux"))]
+fn cpu_time() -> f64 {
+    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    START.get_or_init(Instant::now).elapsed().as_secs_f64()
+}
+
+/// Timed runs of `f` after one untimed warm-up run: CPU and wall seconds of each.
+struct Runs {
+    cpu: Vec<f64>,
+    wall: Vec<f64>,
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut sorted = v.to_vec();
     sorted.sort_by(f64::total_cmp);
-    (sorted[sorted.len() / 2], runs)
+    sorted[sorted.len() / 2]
+}
+
+impl Runs {
+    fn json(&self, prefix: &str) -> Value {
+        json!({
+            format!("{prefix}time_s"): median(&self.cpu),
+            format!("{prefix}runs_s"): self.cpu,
+            format!("{prefix}wall_time_s"): median(&self.wall),
+            format!("{prefix}wall_runs_s"): self.wall,
+        })
+    }
+}
+
+fn time<T>(budget: Duration, mut f: impl FnMut() -> T) -> Runs {
+    black_box(f());
+    let mut runs = Runs { cpu: Vec::new(), wall: Vec::new() };
+    let start = Instant::now();
+    while runs.cpu.len() < 5 || (start.elapsed() < budget && runs.cpu.len() < 10_000) {
+        let (c, t) = (cpu_time(), Instant::now());
+        black_box(f());
+        runs.wall.push(t.elapsed().as_secs_f64());
+        runs.cpu.push(cpu_time() - c);
+    }
+    runs
+}
+
+/// `a` with the keys of `b` added.
+fn merge(mut a: Value, b: Value) -> Value {
+    if let (Some(a), Value::Object(b)) = (a.as_object_mut(), b) {
+        a.extend(b);
+    }
+    a
 }
 
 fn fail(msg: impl std::fmt::Display) -> ! {
@@ -58,16 +114,17 @@ fn fail(msg: impl std::fmt::Display) -> ! {
 fn modal_case(system: &System, budget: Duration) -> Value {
     let options = ModalOptions::default();
     let modes = modal::modes(system, &options).unwrap_or_else(|e| fail(e));
-    let (median, runs) = time(budget, || modal::modes(system, &options).unwrap());
+    let runs = time(budget, || modal::modes(system, &options).unwrap());
     let elastic: Vec<f64> = modes.modes.iter().filter(|m| !m.rigid_body).map(|m| m.frequency_hz).collect();
-    json!({
-        "time_s": median,
-        "runs_s": runs,
-        "timed": "modal::modes, default options: all modes with shapes at every node and energy shares",
-        "method": modes.method,
-        "rigid_body_modes": modes.modes.len() - elastic.len(),
-        "frequencies_hz": elastic,
-    })
+    merge(
+        runs.json(""),
+        json!({
+            "timed": "modal::modes, default options: all modes with shapes at every node and energy shares",
+            "method": modes.method,
+            "rigid_body_modes": modes.modes.len() - elastic.len(),
+            "frequencies_hz": elastic,
+        }),
+    )
 }
 
 fn forced_case(model: &Model, system: &System, budget: Duration) -> Value {
@@ -89,7 +146,7 @@ fn forced_case(model: &Model, system: &System, budget: Duration) -> Value {
         ds.solve_many(&ws, &mut xs).unwrap();
         xs
     };
-    let (median, runs) = time(budget, kernel);
+    let runs = time(budget, kernel);
     let xs = kernel();
     // Amplitudes of the model's inertias, in file order, own frame.
     let nodes: Vec<&holzer::system::Node> = system.nodes.iter().filter(|n| n.inertia_index.is_some()).collect();
@@ -99,7 +156,7 @@ fn forced_case(model: &Model, system: &System, budget: Duration) -> Value {
     let rad_to_rpm = 60.0 / (2.0 * std::f64::consts::PI);
     let options = ForcedOptions { speeds_rpm: ws.iter().map(|w| w * rad_to_rpm).collect(), ..Default::default() };
     let full = || forced::forced_response(model, system, &sources, &options).unwrap();
-    let (full_median, full_runs) = time(budget, full);
+    let full_runs = time(budget, full);
     let response = full();
     let order = OrderKey::Order(response.orders[0]);
     let angle_series: Vec<&Vec<f64>> = nodes
@@ -112,25 +169,25 @@ fn forced_case(model: &Model, system: &System, budget: Duration) -> Value {
         })
         .collect();
     let full_amplitudes: Vec<Vec<f64>> = (0..ws.len()).map(|k| angle_series.iter().map(|s| s[k]).collect()).collect();
-    json!({
-        "time_s": median,
-        "runs_s": runs,
-        "timed": "forced::kernel::DynamicStiffness::new + solve_many: complex amplitudes at every node, 1000 frequencies",
-        "forced_response_time_s": full_median,
-        "forced_response_runs_s": full_runs,
-        "forced_response_series": response.series.len(),
-        "tree_kernel": DynamicStiffness::new(system, model.modal_damping).unwrap().is_tree(),
-        "nodes": nodes.iter().map(|n| n.name.clone()).collect::<Vec<_>>(),
-        "frequencies_rad_s": ws,
-        "amplitudes": amplitudes,
-        "forced_response_amplitudes": full_amplitudes,
-    })
+    let timings = merge(runs.json(""), full_runs.json("forced_response_"));
+    merge(
+        timings,
+        json!({
+            "timed": "forced::kernel::DynamicStiffness::new + solve_many: complex amplitudes at every node, 1000 frequencies",
+            "forced_response_series": response.series.len(),
+            "tree_kernel": DynamicStiffness::new(system, model.modal_damping).unwrap().is_tree(),
+            "nodes": nodes.iter().map(|n| n.name.clone()).collect::<Vec<_>>(),
+            "frequencies_rad_s": ws,
+            "amplitudes": amplitudes,
+            "forced_response_amplitudes": full_amplitudes,
+        }),
+    )
 }
 
 fn transient_case(model: &Model, system: &System, budget: Duration) -> Value {
     let spec = model.simulation.clone().unwrap_or_else(|| fail("the transient case needs a [simulation] table"));
     let traces = transient::simulate(model, system, &spec).unwrap_or_else(|e| fail(e));
-    let (median, runs) = time(budget, || transient::simulate(model, system, &spec).unwrap());
+    let runs = time(budget, || transient::simulate(model, system, &spec).unwrap());
     // The same run at half the step, recorded at the same times (not timed).
     let half = transient::SimulationSpec { step: spec.step / 2.0, record_every: spec.record_every * 2, ..spec.clone() };
     let fine = transient::simulate(model, system, &half).unwrap_or_else(|e| fail(e));
@@ -143,15 +200,16 @@ fn transient_case(model: &Model, system: &System, budget: Duration) -> Value {
             .map(|s| json!({"quantity": s.quantity, "at": s.at, "unit": s.unit, "values": s.values}))
             .collect()
     };
-    json!({
-        "time_s": median,
-        "runs_s": runs,
-        "timed": "transient::simulate of [simulation] (Newmark average acceleration), every recorded trace",
-        "steps": traces.steps,
-        "time": traces.time,
-        "series": series(&traces),
-        "half_step_series": series(&fine),
-    })
+    merge(
+        runs.json(""),
+        json!({
+            "timed": "transient::simulate of [simulation] (Newmark average acceleration), every recorded trace",
+            "steps": traces.steps,
+            "time": traces.time,
+            "series": series(&traces),
+            "half_step_series": series(&fine),
+        }),
+    )
 }
 
 fn main() {

@@ -69,16 +69,24 @@ pub fn check_finite(what: &str, values: &[f64]) -> Result<(), Error> {
 /// # Errors
 /// [`Error::Input`] naming the first sample that is not finite or not larger than the one before.
 pub fn check_increasing(what: &str, values: &[f64]) -> Result<(), Error> {
-    check_finite(what, values)?;
-    match values.windows(2).position(|w| w[1] <= w[0]) {
-        Some(i) => Err(Error::Input(format!(
-            "{what}: sample {} ({}) is not larger than sample {i} ({}); it must increase strictly",
-            i + 1,
-            values[i + 1],
-            values[i]
-        ))),
-        None => Ok(()),
+    // One pass; a NaN fails `v > prev` too, so the slow path below tells which it is.
+    let mut prev = f64::NEG_INFINITY;
+    let mut bad = None;
+    for (i, &v) in values.iter().enumerate() {
+        if !(v > prev && v < f64::INFINITY) {
+            bad = Some(i);
+            break;
+        }
+        prev = v;
     }
+    let Some(i) = bad else { return Ok(()) };
+    check_finite(what, &values[..=i])?;
+    Err(Error::Input(format!(
+        "{what}: sample {i} ({}) is not larger than sample {} ({}); it must increase strictly",
+        values[i],
+        i - 1,
+        values[i - 1]
+    )))
 }
 
 /// Checks that two series have the same length.

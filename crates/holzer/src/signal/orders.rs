@@ -7,8 +7,8 @@ use realfft::num_complex::Complex;
 use realfft::RealFftPlanner;
 use serde::Serialize;
 
-use super::resample::{cycle_span, most_samples_per_cycle, resample_to_angle, Interpolation};
-use super::{check_increasing, check_same_length, RPM_PER_RAD_S};
+use super::resample::{cycle_span, most_samples_per_cycle, resample_checked, Interpolation};
+use super::{check_finite, check_increasing, check_same_length, RPM_PER_RAD_S};
 use crate::error::Error;
 
 /// Largest number of samples per cycle the default will choose (2^16).
@@ -208,7 +208,9 @@ pub fn order_analysis(
     if time.len() < 2 {
         return Err(Error::Input(format!("the record has {} sample(s); at least two are needed", time.len())));
     }
+    check_increasing("time", time)?;
     check_increasing("angle", angle)?;
+    check_finite("signal", signal)?;
     let r = options.cycle_revolutions;
     let cycle_angle = 2.0 * PI * r;
     let m = options.window_cycles;
@@ -220,7 +222,7 @@ pub fn order_analysis(
             most.max(64).next_power_of_two().min(MAX_DEFAULT_SAMPLES)
         }
     };
-    let resampled = resample_to_angle(time, angle, signal, r, n, options.interpolation)?;
+    let resampled = resample_checked(time, angle, signal, r, n, options.interpolation)?;
     let cycles = resampled.cycles;
     if cycles < m {
         return Err(Error::Input(format!(
@@ -256,10 +258,16 @@ pub fn order_analysis(
         let mut amplitude = Vec::with_capacity(kmax);
         let mut phase_deg = Vec::with_capacity(kmax);
         sum[0] += spectrum[0];
+        let mut turn = 0; // (k c) mod m
         for k in 1..=kmax {
-            let z = spectrum[k] * shift[(k % m) * cm % m];
+            turn += cm;
+            if turn >= m {
+                turn -= m;
+            }
+            let z = if m == 1 { spectrum[k] } else { spectrum[k] * shift[turn] };
             sum[k] += z;
-            let a = if 2 * k == len { z.norm() * scale } else { 2.0 * z.norm() * scale };
+            let norm = (z.re * z.re + z.im * z.im).sqrt();
+            let a = if 2 * k == len { norm * scale } else { 2.0 * norm * scale };
             amplitude.push(a);
             phase_deg.push(wrap_deg(z.im.atan2(z.re)));
         }

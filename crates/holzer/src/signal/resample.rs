@@ -19,23 +19,53 @@ pub enum Interpolation {
     Cubic,
 }
 
-/// The interpolated value at `t` in the interval [xs[j], xs[j + 1]].
-#[inline]
-fn eval(xs: &[f64], ys: &[f64], j: usize, t: f64, how: Interpolation) -> f64 {
-    let n = xs.len();
-    if how == Interpolation::Linear || n < 4 {
-        let (x0, x1) = (xs[j], xs[j + 1]);
-        let f = (t - x0) / (x1 - x0);
-        return ys[j] + f * (ys[j + 1] - ys[j]);
+/// Interpolates in the samples (xs, ys), caching the coefficients of the current interval (linear) or node
+/// set (cubic: the values divided by the Lagrange denominators), so that several points in one interval
+/// cost a few multiplications each.
+struct Interpolator<'a> {
+    xs: &'a [f64],
+    ys: &'a [f64],
+    cubic: bool,
+    start: usize,
+    x: [f64; 4],
+    c: [f64; 4],
+}
+
+impl<'a> Interpolator<'a> {
+    fn new(xs: &'a [f64], ys: &'a [f64], how: Interpolation) -> Self {
+        let cubic = how == Interpolation::Cubic && xs.len() >= 4;
+        Interpolator { xs, ys, cubic, start: usize::MAX, x: [0.0; 4], c: [0.0; 4] }
     }
-    let s = j.saturating_sub(1).min(n - 4);
-    let (x0, x1, x2, x3) = (xs[s], xs[s + 1], xs[s + 2], xs[s + 3]);
-    let (d0, d1, d2, d3) = (t - x0, t - x1, t - x2, t - x3);
-    let w0 = d1 * d2 * d3 / ((x0 - x1) * (x0 - x2) * (x0 - x3));
-    let w1 = d0 * d2 * d3 / ((x1 - x0) * (x1 - x2) * (x1 - x3));
-    let w2 = d0 * d1 * d3 / ((x2 - x0) * (x2 - x1) * (x2 - x3));
-    let w3 = d0 * d1 * d2 / ((x3 - x0) * (x3 - x1) * (x3 - x2));
-    w0 * ys[s] + w1 * ys[s + 1] + w2 * ys[s + 2] + w3 * ys[s + 3]
+
+    /// The value at `t` in the interval [xs[j], xs[j + 1]].
+    #[inline]
+    fn at(&mut self, j: usize, t: f64) -> f64 {
+        let (xs, ys) = (self.xs, self.ys);
+        if !self.cubic {
+            if j != self.start {
+                self.start = j;
+                self.x[0] = xs[j];
+                self.c[0] = ys[j];
+                self.c[1] = (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j]);
+            }
+            return self.c[0] + (t - self.x[0]) * self.c[1];
+        }
+        let s = j.saturating_sub(1).min(xs.len() - 4);
+        if s != self.start {
+            self.start = s;
+            let x = [xs[s], xs[s + 1], xs[s + 2], xs[s + 3]];
+            self.x = x;
+            self.c = [
+                ys[s] / ((x[0] - x[1]) * (x[0] - x[2]) * (x[0] - x[3])),
+                ys[s + 1] / ((x[1] - x[0]) * (x[1] - x[2]) * (x[1] - x[3])),
+                ys[s + 2] / ((x[2] - x[0]) * (x[2] - x[1]) * (x[2] - x[3])),
+                ys[s + 3] / ((x[3] - x[0]) * (x[3] - x[1]) * (x[3] - x[2])),
+            ];
+        }
+        let (d0, d1, d2, d3) = (t - self.x[0], t - self.x[1], t - self.x[2], t - self.x[3]);
+        let (p01, p23) = (d0 * d1, d2 * d3);
+        d1 * p23 * self.c[0] + d0 * p23 * self.c[1] + p01 * d3 * self.c[2] + p01 * d2 * self.c[3]
+    }
 }
 
 /// Moves `j` to the interval [xs[j], xs[j + 1]] holding `t` (xs[0] <= t <= xs[last]), walking forward from
@@ -70,13 +100,14 @@ pub fn interpolate(xs: &[f64], ys: &[f64], at: &[f64], how: Interpolation) -> Re
     check_finite("interpolation points", at)?;
     let (lo, hi) = (xs[0], xs[xs.len() - 1]);
     let mut j = 0;
+    let mut f = Interpolator::new(xs, ys, how);
     let mut out = Vec::with_capacity(at.len());
     for (i, &t) in at.iter().enumerate() {
         if t < lo || t > hi {
             return Err(Error::Input(format!("interpolation point {i} ({t}) lies outside the samples [{lo}, {hi}]")));
         }
         locate(xs, t, &mut j);
-        out.push(eval(xs, ys, j, t, how));
+        out.push(f.at(j, t));
     }
     Ok(out)
 }
@@ -156,6 +187,18 @@ pub fn resample_to_angle(
     check_increasing("time", time)?;
     check_increasing("angle", angle)?;
     check_finite("signal", signal)?;
+    resample_checked(time, angle, signal, cycle_revolutions, samples_per_cycle, how)
+}
+
+/// [`resample_to_angle`] for inputs already checked.
+pub(crate) fn resample_checked(
+    time: &[f64],
+    angle: &[f64],
+    signal: &[f64],
+    cycle_revolutions: f64,
+    samples_per_cycle: usize,
+    how: Interpolation,
+) -> Result<AngleSignal, Error> {
     let cycle_angle = 2.0 * std::f64::consts::PI * cycle_revolutions;
     let (first, cycles) = cycle_span(angle, cycle_angle);
     if cycles == 0 {
@@ -174,19 +217,22 @@ pub fn resample_to_angle(
     let mut cycle_times = Vec::with_capacity(cycles + 1);
     let last_angle = angle[angle.len() - 1];
     let mut j = 0;
+    let mut jt = 0;
+    let mut x_of = Interpolator::new(angle, signal, how);
+    let mut t_of = Interpolator::new(angle, time, how);
     for c in 0..=cycles {
         let base = (first + c as i64) as f64 * cycle_angle;
         // The last boundary may exceed the last sample by rounding.
         let b = base.min(last_angle).max(angle[0]);
-        locate(angle, b, &mut j);
-        cycle_times.push(eval(angle, time, j, b, how));
+        locate(angle, b, &mut jt);
+        cycle_times.push(t_of.at(jt, b));
         if c == cycles {
             break;
         }
         for i in 0..n {
             let t = (base + i as f64 * step).max(angle[0]);
             locate(angle, t, &mut j);
-            values.push(eval(angle, signal, j, t, how));
+            values.push(x_of.at(j, t));
         }
     }
     Ok(AngleSignal {

@@ -44,15 +44,17 @@ fn main() {
     let n = 10_000_000;
 
     // Steady running with a +-5 % speed fluctuation at 11 Hz: 3000 rpm sampled at 100 kHz for 100 s,
-    // 2500 four-stroke cycles of about 4000 samples (4096 per cycle after resampling).
+    // 2500 four-stroke cycles of about 4000 samples (up to 4200: 4374 = 2 3^7 per cycle after resampling).
     let w0 = 100.0 * PI;
     let steady = record(n, 1e-5, |t| w0 * t + 0.05 * w0 * (1.0 - (22.0 * PI * t).cos()) / (22.0 * PI));
-    // A run-up 1000 -> 3000 rpm in 100 s at 100 kHz: 1667 cycles, up to 12,000 samples a cycle (16384 after
-    // resampling, so the resampled record is 2.7 times longer than the input).
+    // A run-up 1000 -> 3000 rpm in 100 s at 100 kHz: 1667 cycles, up to 12,000 samples a cycle (12288 = 2^12 3
+    // after resampling, so the resampled record is twice as long as the input).
     let (a0, rate) = (1000.0 * PI / 30.0, 2000.0 * PI / 30.0 / 100.0);
     let run_up = record(n, 1e-5, |t| a0 * t + 0.5 * rate * t * t);
 
     for (label, (t, th, x)) in [("steady 3000 rpm +-5 %", &steady), ("run-up 1000 -> 3000 rpm", &run_up)] {
+        let a = signal::order_analysis(t, th, x, &OrderOptions { max_order: Some(1.0), ..Default::default() }).unwrap();
+        println!("  {label}: {} samples per cycle, {} cycles", a.samples_per_cycle, a.cycles);
         for (how, hname) in [(Interpolation::Cubic, "cubic"), (Interpolation::Linear, "linear")] {
             for (max_order, oname) in [(Some(24.0), "orders <= 24"), (None, "all orders")] {
                 let name = format!("signal/order analysis/1e7 samples/{label}, {hname}, {oname}");
@@ -75,10 +77,10 @@ fn main() {
         }
     }
     let (t, th, x) = &steady;
-    let name = "signal/resample to angle only/1e7 samples/steady, cubic, 4096 per cycle";
+    let name = "signal/resample to angle only/1e7 samples/steady, cubic, 4374 per cycle";
     if run(name) {
         time(name, || {
-            black_box(signal::resample_to_angle(t, th, x, 2.0, 4096, Interpolation::Cubic).unwrap());
+            black_box(signal::resample_to_angle(t, th, x, 2.0, 4374, Interpolation::Cubic).unwrap());
         });
     }
     let name = "signal/angle from speed (trapezoidal)/1e7 samples";

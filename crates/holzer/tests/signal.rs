@@ -94,8 +94,21 @@ fn multi_order_signal_with_varying_speed_is_recovered_linear_and_cubic() {
     {
         let opts = OrderOptions { cycle_revolutions: 2.0, interpolation: how, ..Default::default() };
         let a = order_analysis(&t, &th, &x, &opts).unwrap();
-        // No cycle decimated: 1024 >= the most samples in a cycle (4 pi / (0.8 w0 dt) = 1000).
-        assert_eq!(a.samples_per_cycle, 1024);
+        // No cycle decimated: at least the most samples in a cycle, and a 2^a 3^b at most a fifth above.
+        let cycle = 4.0 * PI;
+        let most = (0..=(th[th.len() - 1] / cycle) as usize)
+            .map(|c| th.iter().filter(|&&x| x >= c as f64 * cycle && x < (c + 1) as f64 * cycle).count())
+            .max()
+            .unwrap();
+        let n = a.samples_per_cycle;
+        assert!(n >= most && (n as f64) < 1.2 * most as f64, "{n} for {most}");
+        let mut m = n;
+        for p in [2, 3] {
+            while m % p == 0 {
+                m /= p;
+            }
+        }
+        assert_eq!(m, 1, "{n} is 2^a 3^b");
         assert!((a.orders[0] - 0.5).abs() < 1e-12 && (a.orders[1] - 1.0).abs() < 1e-12);
         check_windows(&a, e);
         assert!(e < if how == Interpolation::Linear { 2e-3 } else { 1e-5 }, "the bound itself is tight: {e}");

@@ -119,7 +119,7 @@ pub struct OrdersArgs {
     /// Cycles from one window to the next (default 1: windows of several cycles slide by one).
     #[arg(long, value_name = "CYCLES", default_value_t = 1)]
     pub hop: usize,
-    /// Equal angle steps per cycle (default: a power of two at least the most samples in a cycle).
+    /// Equal angle steps per cycle (default: the smallest 2^a 3^b at least the most samples in a cycle).
     #[arg(long, value_name = "N")]
     pub samples: Option<usize>,
     /// Interpolation over the crank angle.

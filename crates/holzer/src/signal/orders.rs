@@ -20,8 +20,8 @@ pub struct OrderOptions {
     /// Revolutions per cycle, > 0: 2 for a four-stroke engine (half orders), 1 for a two-stroke or per
     /// revolution.
     pub cycle_revolutions: f64,
-    /// Equal angle steps per cycle; `None`: the smallest power of two (at least 64, at most 2^16) that is at
-    /// least the most samples the record has in one cycle, so that no cycle is decimated.
+    /// Equal angle steps per cycle; `None`: the smallest 2^a 3^b (at least 64, at most 2^16) that is at least
+    /// the most samples the record has in one cycle, so that no cycle is decimated.
     pub samples_per_cycle: Option<usize>,
     /// Interpolation of the signal over the crank angle.
     pub interpolation: Interpolation,
@@ -170,13 +170,30 @@ fn check_options(o: &OrderOptions) -> Result<(), Error> {
     Ok(())
 }
 
+/// The smallest 2^a 3^b >= n: FFT sizes that the mixed-radix FFT handles as fast as powers of two, and at
+/// most 4/3 above n for n >= 64 (a power of two alone can be twice as much).
+fn next_smooth(n: usize) -> usize {
+    let mut best = n.next_power_of_two();
+    let mut three = 1;
+    while three < best {
+        let mut m = three;
+        while m < n {
+            m *= 2;
+        }
+        best = best.min(m);
+        three *= 3;
+    }
+    best
+}
+
+/// Degrees in (-180, 180] of an angle from `atan2` (in [-pi, pi]).
+#[inline]
 fn wrap_deg(phase_rad: f64) -> f64 {
     let d = phase_rad.to_degrees();
-    let w = d - 360.0 * (d / 360.0).round();
-    if w <= -180.0 {
-        w + 360.0
+    if d <= -180.0 {
+        d + 360.0
     } else {
-        w
+        d
     }
 }
 
@@ -219,7 +236,7 @@ pub fn order_analysis(
         None => {
             let (first, cycles) = cycle_span(angle, cycle_angle);
             let most = most_samples_per_cycle(angle, cycle_angle, first, cycles);
-            most.max(64).next_power_of_two().min(MAX_DEFAULT_SAMPLES)
+            next_smooth(most.max(64)).min(MAX_DEFAULT_SAMPLES)
         }
     };
     let resampled = resample_checked(time, angle, signal, r, n, options.interpolation)?;

@@ -690,3 +690,83 @@ fn periodic_start_is_periodic_from_the_first_cycle() {
     let t_mean = 8e5 * (PI / 4.0 * 0.05f64.powi(2) * 0.05) / (4.0 * PI);
     assert!((mean_twist - t_mean / k).abs() < 0.02 * t_mean / k, "mean twist {mean_twist} vs {}", t_mean / k);
 }
+
+/// A driven shaft to a damped mass with two harmonic sources and a constant load: the mean twist
+/// (20 N m load + 0.5 N m s/rad x 100 rad/s friction) / 1e4 = 7 mrad offsets the angle the sources see.
+fn periodic_model(pi_drive: bool) -> String {
+    let drive = if pi_drive { "proportional_gain = 20.0\nintegral_gain = 200.0\n" } else { "" };
+    format!(
+        r#"
+[[inertia]]
+name = "motor"
+inertia = 0.3
+[[inertia]]
+name = "mass"
+inertia = 0.1
+damping = 0.5
+[[shaft]]
+name = "shaft"
+between = ["motor", "mass"]
+stiffness = 1e4
+damping = 2.0
+[[excitation]]
+at = "mass"
+order = 3.0
+amplitude = 0.1
+phase = 30.0
+[[excitation]]
+at = "mass"
+order = 4.5
+amplitude = 0.05
+phase = -60.0
+[simulation]
+duration = 0.1
+step = 2e-5
+initial_speed = 100.0
+record = ["twist@shaft", "speed@mass", "speed@motor"]
+[[simulation.drive]]
+node = "motor"
+speed = 100.0
+{drive}
+[[simulation.load]]
+node = "mass"
+coefficient = 0.002
+"#
+    )
+}
+
+#[test]
+fn periodic_start_equals_the_settled_run() {
+    // Started on the periodic steady state, the run is the one a rigid start settles to after many
+    // decay times (shaft mode 316 rad/s, zeta 0.03: 1/(zeta w) = 0.1 s; settled at 2.5 s to e^-25).
+    // The common period of orders 3 and 4.5 at 100 rad/s is 2 pi / 150 s; 60 periods after t = 0 the
+    // phase of the rotation is the same. Both with an ideal drive and with a PI dynamometer (whose
+    // integral holds the motor's mean angle offset, which the sources see too).
+    let period = 2.0 * PI / 150.0;
+    for pi_drive in [false, true] {
+        let (m, s) = model(&periodic_model(pi_drive));
+        // A whole number of steps per period, so that the samples of the two runs fall at the same phases.
+        let mut spec = m.simulation.clone().unwrap();
+        spec.step = period / 2000.0;
+        spec.periodic_start = true;
+        spec.duration = 2.0 * period;
+        let periodic = transient::simulate(&m, &s, &spec).unwrap();
+        let mut settled_spec = spec.clone();
+        settled_spec.periodic_start = false;
+        settled_spec.duration = 62.0 * period;
+        let settled = transient::simulate(&m, &s, &settled_spec).unwrap();
+        let shift = settled.time.iter().position(|&t| t >= 60.0 * period - 1e-9).unwrap();
+        for q in [("twist", "shaft"), ("speed", "mass"), ("speed", "motor")] {
+            let (a, b) = (values(&periodic, q.0, q.1), values(&settled, q.0, q.1));
+            let mean = a.iter().sum::<f64>() / a.len() as f64;
+            let amplitude = a.iter().fold(0.0_f64, |m, x| m.max((x - mean).abs()));
+            let worst = (0..a.len() - 1).map(|i| (a[i] - b[shift + i]).abs()).fold(0.0, f64::max);
+            // The start is the linear steady state; the run evaluates the sources at the actual angle, which
+            // the vibration moves (second order in the amplitude), and the settled run carries e^-25 of its
+            // start. Before the start included the sources' phase at the mean offset, the friction torque in
+            // the static twist and the load's damping, the difference was 5 to 15 % of the amplitude.
+            // Measured: 5e-5 (ideal drive) and 2e-5 (PI) of the amplitude.
+            assert!(worst <= 1e-4 * amplitude, "pi {pi_drive}, {q:?}: {worst:e} of an amplitude {amplitude:e}");
+        }
+    }
+}

@@ -265,6 +265,11 @@ pub(super) fn simulation(
     }
     let compare_from =
         v.optional(&r.compare_from, Quantity::Time, Rule::NonNegative, EL, "compare_from").unwrap_or(0.0);
+    if let (Some(d), Some(at)) = (duration, &r.compare_from) {
+        if compare_from >= d {
+            v.push(EL, "compare_from", format!("{compare_from} s is not before the end of the run ({d} s)"), span(at));
+        }
+    }
     let mut spec = SimulationSpec::new(duration?, step?);
     spec.compare = compare;
     spec.compare_from = compare_from;

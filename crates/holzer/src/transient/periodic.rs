@@ -1,14 +1,17 @@
 //! A start from the periodic steady state: the run begins on the vibration it would settle to at its
 //! initial speed, so a study of steady running needs no settling time.
 //!
-//! At the reference speed Omega of the rigid start, every excitation order q (the engine's at its crank
-//! speed, the `[[excitation]]` sources) is solved in the frequency domain on the **time-domain model**:
-//! D(w) X = T with w = q Omega and D = K + i w C - w^2 J, where C holds the same viscous damping the run
-//! integrates (loss factors as c = eta k / w_ref), couplings enter with their linearisation, ideal drives
-//! hold their DOFs (X = 0 there) and a PI controller adds ki + i w kp. The static twist under the mean
-//! torques (engine mean, loads at the start speed) is added where the system is held (by the ground, a drive
-//! or a controller's integral action); a system free to turn has no static twist (its mean torque
-//! accelerates it, a note says so). The deviations at t = 0 are Re X (angles) and Re(i w X) (speeds).
+//! At the reference speed Omega of the rigid start, the time-domain model is linearised about the rigid
+//! rotation and solved in the frequency domain: D(w) X = T with D = K + i w C - w^2 J, where C holds the
+//! same viscous damping the run integrates (loss factors as c = eta k / w_ref), plus the loads' -dT/domega
+//! at the start speed; couplings enter with their linearisation, ideal drives hold their DOFs (X = 0
+//! there) and a PI controller adds ki + i w kp. First the static twist X0 under the mean torques (engine
+//! mean, loads at the start speed, absolute dampers' -c Omega) where the system is held (by the ground, a
+//! drive or a controller's integral action; a system free to turn has no static twist, a note says so).
+//! Then every excitation order q (the engine's at its crank speed, the `[[excitation]]` sources), with the
+//! phase factor e^{i q theta0} of its node's static offset theta0 (the run evaluates them at the actual
+//! angle). The deviations at t = 0 are Re X (angles) and Re(i w X) (speeds); a controller's integral
+//! starts at the value that holds the static offset.
 //!
 //! Exact for linear models with damping (the run then stays periodic to the integrator's error); for
 //! nonlinear couplings it is the linearised steady state, a close start. Cost: one dense complex LU per
@@ -22,7 +25,7 @@ use super::nonlinear::Controller;
 use super::{SimulationSpec, TorqueLaw};
 use crate::error::Error;
 use crate::forced::{Excitation, TorqueSources};
-use crate::model::Model;
+use crate::model::{CouplingLaw, Model};
 use crate::system::System;
 
 /// The deviations (DOF angles, rad, and speeds, rad/s, reference frame) of the periodic steady state at
@@ -57,10 +60,27 @@ pub(crate) fn deviations(
             springs.push((e.a, e.b, e.k, e.c));
         }
     }
+    // Loads that depend on speed act, about the start speed, as absolute damping -dT/domega (own frame;
+    // n^2 in the reference frame).
+    let mut load_damping = vec![0.0; n];
+    for l in &spec.torques {
+        let Some(i) = system.node_index(&l.node) else { continue };
+        let node = &system.nodes[i];
+        let speed = node.ratio * omega;
+        let slope = match &l.law {
+            TorqueLaw::Quadratic { coefficient } => -2.0 * coefficient * speed.abs(),
+            TorqueLaw::SpeedTable { speeds, torques } => {
+                let dw = 1e-6 * (1.0 + speed.abs());
+                (interpolate(speeds, torques, speed + dw) - interpolate(speeds, torques, speed - dw)) / (2.0 * dw)
+            }
+            _ => 0.0,
+        };
+        load_damping[node.dof] -= slope * node.ratio * node.ratio;
+    }
     let build = |w: f64| {
         let mut d = Mat::<c64>::zeros(n, n);
         for i in 0..n {
-            d[(i, i)] = c64::new(-w * w * system.inertia[i], w * system.damping[i]);
+            d[(i, i)] = c64::new(-w * w * system.inertia[i], w * (system.damping[i] + load_damping[i]));
         }
         for &(a, b, k, c) in &springs {
             let z = c64::new(k, w * c);
@@ -99,39 +119,28 @@ pub(crate) fn deviations(
 
     let mut u = vec![0.0; n];
     let mut v = vec![0.0; n];
-    let mut mean = vec![0.0; n];
-    let mut orders = 0;
     let mut add = |w: f64, x: &[c64]| {
         for i in 0..n {
             u[i] += x[i].re;
             v[i] -= w * x[i].im;
         }
     };
-    if spec.excitations {
-        for load in TorqueSources(&model.excitations).loads(system, omega)? {
-            let w = load.order * omega;
-            add(w, &solve(w, &load.torque)?);
-            orders += 1;
-        }
-    }
-    if let (Some(opts), Some(engine)) = (&spec.engine, &model.engine) {
-        let crank = &system.nodes[engine.cylinder_nodes()[0]];
-        let eo = engine.analyzer().orders(omega * crank.ratio.abs(), opts)?;
-        for (k, &q) in eo.orders.iter().enumerate() {
-            let mut t = vec![c64::new(0.0, 0.0); n];
-            for (j, cyl) in eo.cylinders.iter().enumerate() {
+
+    // Mean torques: the engine's, the loads' at the start speed, the absolute dampers' (c Omega on every
+    // DOF of the rigid rotation).
+    let mut mean: Vec<f64> = system.damping.iter().map(|c| -c * omega).collect();
+    let engine = match (&spec.engine, &model.engine) {
+        (Some(opts), Some(engine)) => {
+            let crank = &system.nodes[engine.cylinder_nodes()[0]];
+            let eo = engine.analyzer().orders(omega * crank.ratio.abs(), opts)?;
+            for cyl in &eo.cylinders {
                 let node = &system.nodes[cyl.node];
-                t[node.dof] += eo.amplitude(j, k) * node.ratio;
+                mean[node.dof] += node.ratio * cyl.torque.mean;
             }
-            let w = q * crank.ratio.abs() * omega;
-            add(w, &solve(w, &t)?);
-            orders += 1;
+            Some((eo, crank.ratio.abs()))
         }
-        for cyl in &eo.cylinders {
-            let node = &system.nodes[cyl.node];
-            mean[node.dof] += node.ratio * cyl.torque.mean;
-        }
-    }
+        _ => None,
+    };
     for l in &spec.torques {
         let Some(i) = system.node_index(&l.node) else { continue };
         let node = &system.nodes[i];
@@ -154,15 +163,61 @@ pub(crate) fn deviations(
             })
     });
     let has_mean = mean.iter().any(|&m| m != 0.0);
-    let mut note = format!("started on the periodic steady state at {omega:.6} rad/s ({orders} orders");
+    let mut note = String::new();
+    let mut offset = vec![0.0; n];
     if has_mean && held {
         let t: Vec<c64> = mean.iter().map(|&m| c64::new(m, 0.0)).collect();
-        add(0.0, &solve(0.0, &t)?);
+        let x = solve(0.0, &t)?;
+        offset = x.iter().map(|z| z.re).collect();
+        add(0.0, &x);
         note.push_str(", static twist under the mean torques");
     } else if has_mean {
         note.push_str("; no static twist: nothing holds the system against its mean torques");
     }
-    note.push(')');
+
+    // The orders. A torque that depends on a node's angle sees the rigid rotation plus the node's static
+    // offset theta0: order q of it carries the phase factor e^{i q theta0}.
+    let mut orders = 0;
+    if spec.excitations {
+        let loads = TorqueSources(&model.excitations).loads(system, omega)?;
+        for (source, mut load) in model.excitations.iter().zip(loads) {
+            let node = &system.nodes[source.at];
+            let shift = c64::from_polar(1.0, source.order * node.ratio * offset[node.dof]);
+            load.torque.iter_mut().for_each(|t| *t *= shift);
+            let w = load.order * omega;
+            add(w, &solve(w, &load.torque)?);
+            orders += 1;
+        }
+    }
+    if let Some((eo, crank_ratio)) = &engine {
+        for (k, &q) in eo.orders.iter().enumerate() {
+            let mut t = vec![c64::new(0.0, 0.0); n];
+            for (j, cyl) in eo.cylinders.iter().enumerate() {
+                let node = &system.nodes[cyl.node];
+                let shift = c64::from_polar(1.0, q * node.ratio * offset[node.dof]);
+                t[node.dof] += eo.amplitude(j, k) * shift * node.ratio;
+            }
+            let w = q * crank_ratio * omega;
+            add(w, &solve(w, &t)?);
+            orders += 1;
+        }
+    }
+    // Couplings that the linearisation takes as engaged although they may not be at the start.
+    for c in &model.couplings {
+        match c.law {
+            CouplingLaw::Backlash { backlash, .. } if backlash > 0.0 => {
+                note.push_str(&format!("; backlash '{}' taken in contact", c.name))
+            }
+            CouplingLaw::Clutch { engagement: Some((start, _)), .. } if start > 0.0 => {
+                note.push_str(&format!("; clutch '{}' taken as stuck although it is open at t = 0", c.name))
+            }
+            CouplingLaw::Progressive(_) => {
+                note.push_str(&format!("; progressive '{}' linearised at zero twist", c.name))
+            }
+            _ => {}
+        }
+    }
+    let note = format!("started on the periodic steady state at {omega:.6} rad/s ({orders} orders{note})");
     Ok((u, v, note))
 }
 

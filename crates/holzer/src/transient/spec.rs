@@ -153,8 +153,9 @@ pub struct InitialState {
     /// Speed of the reference node, rad/s: every node starts at its speed ratio times this (a rigid
     /// rotation; 0 is rest). All angles start at 0.
     pub speed: f64,
-    /// Angles and speeds of single nodes (own frame) on top of that. Nodes that share a DOF (rigid gears)
-    /// must agree. A drive's node takes its speed from the drive's law.
+    /// Angles and speeds of single nodes at t = 0 (own frame): each given value replaces the rigid start's
+    /// (angle 0, speed ratio x `speed`) for that node. Nodes that share a DOF (rigid gears) must agree. A
+    /// drive's node takes its speed from the drive's law.
     pub nodes: Vec<NodeState>,
 }
 

@@ -387,8 +387,8 @@ fn central_differences_have_the_sinc_gain() {
     assert!((d[0] - w).abs() < (w * h).powi(2) * w);
 }
 
-/// The in-line four of seed 002 (examples/inline-four.toml) run up on its dynamometer, 1900 -> 2300 rpm at
-/// 200 rpm/s, engine firing: the crankshaft mode (pulley against flywheel, mode 2) meets the 8th order at the
+/// The in-line four of seed 002 (examples/inline-four.toml) run up on its dynamometer, 2000 -> 2180 rpm at
+/// 30 rpm/s, engine firing: the crankshaft mode (pulley against flywheel, mode 2) meets the 8th order at the
 /// Campbell diagram's critical speed, and the order tracking of the pulley speed shows it.
 #[test]
 fn run_up_of_the_four_cylinder_shows_its_resonance_in_the_order_tracking() {
@@ -401,13 +401,15 @@ fn run_up_of_the_four_cylinder_shows_its_resonance_in_the_order_tracking() {
     let f2 = modes.modes.iter().filter(|m| !m.rigid_body).nth(1).unwrap().frequency_hz;
     let critical = 60.0 * f2 / 8.0;
     let rpm = PI / 30.0;
-    let (n0, rate) = (1900.0, 200.0);
+    let (n0, rate) = (2000.0, 30.0);
     let spec = SimulationSpec {
         record: vec!["angle@pulley".into(), "speed@pulley".into()],
         initial: InitialState { speed: n0 * rpm, nodes: vec![] },
         drives: vec![Drive::ideal("dyno", SpeedLaw::Ramp { start_speed: n0 * rpm, rate: rate * rpm, end_speed: None })],
         engine: Some(Default::default()),
-        ..SimulationSpec::new(2.0, 5e-5)
+        // On the steady state at the start speed: no start-up transient of the lightly damped modes.
+        periodic_start: true,
+        ..SimulationSpec::new(6.0, 5e-5)
     };
     let t = transient::simulate(&model, &system, &spec).unwrap();
     let angle = &t.find("angle", "pulley").unwrap().values;
@@ -420,10 +422,10 @@ fn run_up_of_the_four_cylinder_shows_its_resonance_in_the_order_tracking() {
     // loss factor replaced by the viscous damping the time domain uses for it (c = eta k / w_ref), and the
     // dynamometer free instead of speed-held (it is behind the soft coupling, far from the crankshaft mode):
     // the speed amplitude of order q is q w times the angle amplitude.
-    let w_ref = t.hysteresis_frequency.unwrap();
+    let w_ref = |name: &str| t.hysteresis_frequencies.iter().find(|(n, _)| n == name).map_or(1.0, |x| x.1);
     let mut viscous = model.clone();
     for s in &mut viscous.shafts {
-        s.damping += s.loss_factor * s.stiffness / w_ref;
+        s.damping += s.loss_factor * s.stiffness / w_ref(&s.name);
         s.loss_factor = 0.0;
     }
     let vsys = holzer::System::new(&viscous, None).unwrap();
@@ -439,10 +441,18 @@ fn run_up_of_the_four_cylinder_shows_its_resonance_in_the_order_tracking() {
     let steady_peak = (0..steady.len()).max_by(|&i, &j| steady[i].total_cmp(&steady[j])).unwrap();
     assert!((track.speed_rpm[peak] - track.speed_rpm[steady_peak]).abs() < 20.0, "{}", track.speed_rpm[steady_peak]);
     assert!(eighth[peak] > 1.5 * eighth[0] && eighth[peak] > 1.5 * eighth[eighth.len() - 1]);
-    // Every window after the start-up transient of the soft coupling (22 Hz, decaying in ~0.1 s) against the
-    // steady state: within 6 % (the run-up is quasi-static: the time constant of the crankshaft mode, about
-    // 10 ms, is short against the 1.3 s the sweep takes through its half-power band).
-    for i in (0..eighth.len()).filter(|&i| track.time[i] > 0.3) {
+    // Every window away from the resonance against the steady state: within 6 %. The crank elements' loss
+    // factor 0.01 gives the crankshaft mode zeta ~ 0.005: a time constant 1 / (zeta w) of ~0.1 s and a
+    // half-power band of 2 zeta 2090 = 21 rpm, which the sweep crosses in ~0.7 s. Near the resonance the
+    // run-up is not quasi-static (the response lags the sweep and overshoots after it: up to 25 % at
+    // 2100 rpm here, the classic run-up distortion), so the windows within 60 rpm (three half-power bands)
+    // of it are left out. The start is the periodic steady state at 2000 rpm, but the ramp's acceleration,
+    // switched on at t = 0, sets the soft coupling's 22 Hz mode ringing (time constant ~0.12 s): the first
+    // 0.5 s are left out too.
+    let away: Vec<usize> =
+        (0..eighth.len()).filter(|&i| (track.speed_rpm[i] - critical).abs() > 60.0 && track.time[i] > 0.5).collect();
+    assert!(away.len() > 20, "{} windows away from the resonance", away.len());
+    for i in away {
         let expected = steady[i];
         assert!(
             (eighth[i] - expected).abs() < 0.06 * expected,

@@ -120,6 +120,7 @@ mod tests {
             max_iterations: 1,
             step_range: (0.0, 0.0),
             hysteresis_frequency: None,
+            hysteresis_frequencies: vec![],
             notes: vec![],
         };
         let c = compare(&tr, "torque@a", "torque@b", 0.0).unwrap();

@@ -32,8 +32,9 @@
 //!   J a + C v + K phi - T on its DOF divided by the node's ratio, is reported in the node's own frame.
 //! - **Loss factors** (hysteretic damping k (1 + i eta)) have no exact time-domain form. They are replaced by
 //!   the equivalent viscous damping c = eta k / w_ref of each element, which dissipates the same energy per
-//!   cycle at w_ref ([`Hysteresis`]; default: w_ref = the first elastic natural frequency of the system, so
-//!   the lowest mode is damped as in the forced response, higher modes more (c grows with w) and lower
+//!   cycle at w_ref ([`Hysteresis`]; default: per shaft, damper or coupling, w_ref = the natural frequency
+//!   of the lowest mode in which it holds at least 10 % of the strain energy, so the mode it damps most is
+//!   damped as in the forced response, higher modes more (c grows with w) and lower
 //!   excitations less). **Modal damping** (`[damping] modal_ratio`) is not applied (a note in
 //!   [`Traces::notes`] says so).
 //! - **Nonlinear couplings** (`[[coupling]]`: backlash, progressive table, friction clutch, speed-dependent
@@ -130,25 +131,41 @@ pub fn simulate_with_progress(
     };
     let mut notes = Vec::new();
 
-    // Elements, with loss factors as equivalent viscous damping.
+    // Elements, with loss factors as equivalent viscous damping at a reference frequency per element
+    // (index into system.shaft_names).
     let has_loss = system.springs.iter().any(|s| s.loss_factor > 0.0);
-    let w_ref = if has_loss {
+    let mut w_shaft: Vec<Option<f64>> = vec![None; system.shaft_names.len()];
+    let mut w_single = None;
+    if has_loss {
         match spec.hysteresis {
-            Hysteresis::Ignore => None,
-            Hysteresis::Frequency(w) => Some(w),
-            Hysteresis::FirstMode => first_elastic_frequency(system)?,
+            Hysteresis::Ignore => {}
+            Hysteresis::Frequency(w) => w_single = Some(w),
+            Hysteresis::FirstMode => w_single = first_elastic_frequency(system)?,
+            Hysteresis::PerElement => w_shaft = element_frequencies(system)?,
         }
-    } else {
-        None
-    };
-    match (has_loss, w_ref) {
-        (true, Some(w)) => notes.push(format!(
-            "loss factors as equivalent viscous damping c = eta k / w_ref, w_ref = {w:.6} rad/s ({:.6} Hz)",
-            w / (2.0 * std::f64::consts::PI)
-        )),
-        (true, None) => notes.push("loss factors left out (no elastic mode or hysteresis = ignore)".into()),
-        _ => {}
+        if let Some(w) = w_single {
+            w_shaft.iter_mut().for_each(|x| *x = Some(w));
+        }
     }
+    let mut lossy: Vec<usize> = system.springs.iter().filter(|s| s.loss_factor > 0.0).map(|s| s.shaft).collect();
+    lossy.dedup();
+    let hysteresis_frequencies: Vec<(String, f64)> =
+        lossy.iter().filter_map(|&i| w_shaft[i].map(|w| (system.shaft_names[i].clone(), w))).collect();
+    if has_loss {
+        if hysteresis_frequencies.is_empty() {
+            notes.push("loss factors left out (no elastic mode or hysteresis = ignore)".into());
+        } else {
+            let list: Vec<String> = hysteresis_frequencies
+                .iter()
+                .map(|(n, w)| format!("{n} {:.4} Hz", w / (2.0 * std::f64::consts::PI)))
+                .collect();
+            notes.push(format!(
+                "loss factors as equivalent viscous damping c = eta k / w_ref, w_ref: {}",
+                list.join(", ")
+            ));
+        }
+    }
+    let w_ref_of = |s: &crate::system::Spring| w_shaft[s.shaft];
     if model.modal_damping > 0.0 {
         notes.push("modal damping ([damping] modal_ratio) is not applied in the time domain".into());
     }
@@ -162,10 +179,15 @@ pub fn simulate_with_progress(
         .map(|s| {
             let (a, b) = (dof_of(s.nodes[0]), dof_of(s.nodes[1]));
             if let Some(ci) = s.coupling {
-                nl.links.push(link(&model.couplings[ci], a, b, s.ratio, w_ref));
+                nl.links.push(link(&model.couplings[ci], a, b, s.ratio, w_ref_of(s)));
                 return Element { a, b, k: 0.0, c: 0.0 };
             }
-            Element { a, b, k: s.stiffness, c: s.damping + w_ref.map_or(0.0, |w| s.loss_factor * s.stiffness / w) }
+            Element {
+                a,
+                b,
+                k: s.stiffness,
+                c: s.damping + w_ref_of(s).map_or(0.0, |w| s.loss_factor * s.stiffness / w),
+            }
         })
         .collect();
     let link_edges: Vec<(usize, usize)> = nl.links.iter().map(|l| (l.a, l.b)).collect();
@@ -307,8 +329,16 @@ pub fn simulate_with_progress(
                     .into(),
             ));
         }
-        let (du, dv, note) =
-            periodic::deviations(model, system, spec, &elements, w_ref, &fixed, &nl.controllers, spec.initial.speed)?;
+        let (du, dv, note) = periodic::deviations(
+            model,
+            system,
+            spec,
+            &elements,
+            &w_shaft,
+            &fixed,
+            &nl.controllers,
+            spec.initial.speed,
+        )?;
         for i in (0..n).filter(|&i| !fixed[i]) {
             u[i] += du[i];
             v[i] += dv[i];
@@ -540,7 +570,8 @@ pub fn simulate_with_progress(
         rejected_steps: rejected,
         max_iterations,
         step_range,
-        hysteresis_frequency: w_ref,
+        hysteresis_frequency: w_single,
+        hysteresis_frequencies,
         notes,
     })
 }
@@ -563,6 +594,23 @@ fn link(c: &crate::model::Coupling, a: usize, b: usize, r: f64, w_ref: Option<f6
     let mut l = Link::new(a, b, r, law, c.damping.clone(), gap);
     l.hysteresis = w_ref.map_or(0.0, |w| c.loss_factor / w);
     l
+}
+
+/// Per shaft, damper and coupling (index of `system.shaft_names`): the natural frequency (rad/s) of the
+/// lowest elastic mode in which it holds at least 10 % of the strain energy, else of the mode of its largest
+/// share; `None` without elastic modes. Modes up to the 60th are looked at (the lowest ones matter).
+fn element_frequencies(system: &System) -> Result<Vec<Option<f64>>, Error> {
+    let opts = crate::modal::ModalOptions { max_modes: Some(60), skip_damped: true, ..Default::default() };
+    let modes = crate::modal::modes(system, &opts)?;
+    let elastic: Vec<&crate::modal::Mode> = modes.modes.iter().filter(|m| !m.rigid_body).collect();
+    Ok((0..system.shaft_names.len())
+        .map(|i| {
+            let w = |m: &crate::modal::Mode| 2.0 * std::f64::consts::PI * m.frequency_hz;
+            elastic.iter().find(|m| m.strain_energy[i] >= 0.1).map(|m| w(m)).or_else(|| {
+                elastic.iter().max_by(|a, b| a.strain_energy[i].total_cmp(&b.strain_energy[i])).map(|m| w(m))
+            })
+        })
+        .collect())
 }
 
 /// The lowest nonzero natural frequency, rad/s; `None` when there is no elastic mode.

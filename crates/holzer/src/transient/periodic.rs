@@ -32,14 +32,15 @@ use crate::system::System;
 /// t = 0 for a rigid rotation at `omega` (rad/s of the reference), and a note on what was included.
 ///
 /// `elements` are the run's linear elements aligned with `system.springs` (couplings zeroed there: their
-/// linearisation is taken from `system.springs`); `w_ref` the loss-factor reference.
+/// linearisation is taken from `system.springs`); `w_ref` the loss-factor reference per element of
+/// `system.shaft_names`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn deviations(
     model: &Model,
     system: &System,
     spec: &SimulationSpec,
     elements: &[Element],
-    w_ref: Option<f64>,
+    w_ref: &[Option<f64>],
     fixed: &[bool],
     controllers: &[Controller],
     omega: f64,
@@ -54,7 +55,7 @@ pub(crate) fn deviations(
     let mut springs: Vec<(usize, usize, f64, f64)> = Vec::with_capacity(elements.len());
     for (e, s) in elements.iter().zip(&system.springs) {
         if s.coupling.is_some() {
-            let c = s.damping + w_ref.map_or(0.0, |w| s.loss_factor * s.stiffness / w);
+            let c = s.damping + w_ref[s.shaft].map_or(0.0, |w| s.loss_factor * s.stiffness / w);
             springs.push((e.a, e.b, s.stiffness, c));
         } else {
             springs.push((e.a, e.b, e.k, e.c));

@@ -163,9 +163,15 @@ pub struct InitialState {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Hysteresis {
-    /// Equivalent viscous damping c = eta k / w_ref at w_ref = the first elastic natural frequency of the
-    /// system as assembled (drives not held).
+    /// Equivalent viscous damping c = eta k / w_ref per shaft, coupling or damper, with w_ref the natural
+    /// frequency of the lowest elastic mode in which that element holds at least 10 % of the strain energy
+    /// (of the system as assembled, drives not held; the mode it damps most, so that mode is damped as in
+    /// the forced response and higher ones more); the mode of its largest share when it reaches 10 % in
+    /// none.
     #[default]
+    PerElement,
+    /// Equivalent viscous damping c = eta k / w_ref at w_ref = the first elastic natural frequency of the
+    /// system as assembled (drives not held), for every element.
     FirstMode,
     /// Equivalent viscous damping c = eta k / w_ref at this w_ref, rad/s.
     Frequency(f64),
@@ -284,8 +290,11 @@ pub struct Traces {
     pub max_iterations: usize,
     /// Smallest and largest accepted step, s.
     pub step_range: (f64, f64),
-    /// The equivalent-viscous reference frequency used for loss factors, rad/s, if any.
+    /// The equivalent-viscous reference frequency used for loss factors, rad/s, when one serves every
+    /// element ([`Hysteresis::FirstMode`], [`Hysteresis::Frequency`]).
     pub hysteresis_frequency: Option<f64>,
+    /// The reference frequency (rad/s) of each shaft, damper or coupling with a loss factor.
+    pub hysteresis_frequencies: Vec<(String, f64)>,
     /// Remarks (what was approximated or left out).
     pub notes: Vec<String>,
 }

@@ -60,6 +60,10 @@ pub(crate) struct Link {
     /// The end torque the current trial step uses (N m) and its derivative by the end twist (N m/rad).
     pub g: f64,
     pub tangent: f64,
+    /// The piece of the law the trial lies in when G is affine in the end twist there (both ends of the
+    /// increment in one linear segment, constant damping; a sticking clutch), and that of the trial before.
+    region: Option<u32>,
+    prev_region: Option<u32>,
 }
 
 impl Link {
@@ -77,6 +81,8 @@ impl Link {
             torque0: 0.0,
             g: 0.0,
             tangent: 0.0,
+            region: None,
+            prev_region: None,
         }
     }
 
@@ -165,12 +171,19 @@ impl Link {
     /// `x0` (accepted) to `x1` with mid-step running speed `omega`; the clutch's trial slip too.
     pub fn trial(&mut self, t1: f64, h: f64, x0: f64, x1: f64, omega: f64) {
         let dx = x1 - x0;
+        self.prev_region = self.region;
+        let constant_damping = matches!(self.damping, CouplingDamping::Constant(_));
+        let mut region = None;
         let (mean, tangent) = match &self.law {
             LinkLaw::Elastic(c) => {
                 let mean = c.mean_torque(x0, x1);
                 let end = c.torque(x1);
                 // Within one linear segment the exact tangent is its slope: no rounding from the quotient.
-                let tangent = if c.segment(x0) == c.segment(x1) { c.slope(x1) } else { 2.0 * (end - mean) / dx };
+                let same = c.segment(x0) == c.segment(x1);
+                let tangent = if same { c.slope(x1) } else { 2.0 * (end - mean) / dx };
+                if same && constant_damping {
+                    region = Some(4 * c.segment(x1) as u32);
+                }
                 (mean, tangent)
             }
             LinkLaw::Clutch { stiffness: k, .. } => {
@@ -185,6 +198,9 @@ impl Link {
                 if trial.abs() <= cap1 {
                     // |trial(s)| - cap(s) is convex and <= 0 at both ends: sticks throughout.
                     self.slip_trial = s0;
+                    if constant_damping && cap0 == cap1 && s0 == self.slip {
+                        region = Some(0);
+                    }
                     (0.5 * (t_start + trial), k)
                 } else {
                     let sign = 1.0_f64.copysign(trial);
@@ -202,15 +218,18 @@ impl Link {
             LinkLaw::Elastic(c) => c.slope(xm),
             LinkLaw::Clutch { .. } => 0.0,
         };
-        let (damp, dt) = match self.viscous(xm, omega, kt) {
+        let (damp, dt, clamped) = match self.viscous(xm, omega, kt) {
             Some(c) => {
                 let (d, clamped) = self.damping_torque(c, dx / h, mean);
-                (d, if clamped { 0.0 } else { 2.0 * c / h })
+                region = region.map(|r| r + if clamped { 2 } else { 1 });
+                (d, 2.0 * c / h, clamped)
             }
-            None => (0.0, 0.0),
+            None => (0.0, 0.0, false),
         };
+        self.region = region;
         self.g = 2.0 * (mean + damp) - self.torque0;
-        self.tangent = (tangent + dt).max(0.0);
+        // Clamped (separating faces): mean + damp = 0 whatever the end twist, so G does not depend on it.
+        self.tangent = if clamped { 0.0 } else { (tangent + dt).max(0.0) };
     }
 
     /// Accepts the trial step: the slip moves on; `torque0` is set by the caller at the new state.
@@ -238,6 +257,9 @@ pub(crate) struct Controller {
     pub torque0: f64,
     pub torque: f64,
     pub tangent: f64,
+    /// Branch of the trial (free, integral held, limited) and of the trial before.
+    region: u32,
+    prev_region: u32,
 }
 
 impl Controller {
@@ -254,6 +276,8 @@ impl Controller {
             torque0: 0.0,
             torque: 0.0,
             tangent: 0.0,
+            region: 0,
+            prev_region: u32::MAX,
         }
     }
 
@@ -272,7 +296,9 @@ impl Controller {
         let free = self.kp * e1 + self.ki * integral;
         // d(generalised force n T)/d(increment) through v1 = 2 du / h - v0: -n^2 dT/domega 2 / h.
         let per = self.n * self.n * 2.0 / h;
+        self.prev_region = self.region;
         if free.abs() <= self.limit {
+            self.region = 0;
             self.integral_trial = integral;
             self.torque = free;
             self.tangent = per * (self.kp + 0.5 * h * self.ki);
@@ -281,6 +307,7 @@ impl Controller {
             let held = self.kp * e1 + self.ki * self.integral;
             self.torque = held.clamp(-self.limit, self.limit);
             self.tangent = if held.abs() <= self.limit { per * self.kp } else { 0.0 };
+            self.region = if held.abs() <= self.limit { 1 } else { 2 };
         }
     }
 
@@ -341,6 +368,13 @@ impl Nonlinear {
         for c in &mut self.controllers {
             c.trial(t1 - h, h, v[c.dof], v1[c.dof]);
         }
+    }
+
+    /// True when every element's last two trials lie in the same piece of its law where its end torque is
+    /// affine in the state: a Newton step taken at the first of them is then exact at the second.
+    pub fn same_linear_regions(&self) -> bool {
+        self.links.iter().all(|l| l.region.is_some() && l.region == l.prev_region)
+            && self.controllers.iter().all(|c| c.region == c.prev_region)
     }
 
     /// Adds the trial's Newton right-hand side: - (end torques) + tangent x current increment `du`.

@@ -106,6 +106,7 @@ impl Stepper<'_> {
             for (_, dof, ratio, law) in self.drives {
                 du[*dof] = law.travel(t0, t1) / ratio;
             }
+            let mut solved = false;
             loop {
                 // The end-of-step state of the current iterate (angles kept in a1 for the moment).
                 self.f1.copy_from_slice(&self.ft);
@@ -120,6 +121,11 @@ impl Stepper<'_> {
                 if nonlinear {
                     // Newton on the couplings and controllers: their end torques and tangents at this iterate.
                     self.nl.trial(t1, h, base, u, v, &self.a1, &self.v1);
+                    // Piecewise-linear laws: when this iterate lies in the pieces the last Newton step was
+                    // made in, and nothing else depends on the state, that step was exact.
+                    if solved && !self.forces.state_dependent() && self.nl.same_linear_regions() {
+                        break;
+                    }
                     self.nl.add_newton_rhs(du, &mut self.b);
                     self.nl.tangents(&mut self.tangents);
                     let stale = self.factor.as_ref().is_none_or(|(hf, _)| *hf != h)
@@ -141,6 +147,7 @@ impl Stepper<'_> {
                 }
                 let Some((_, factor)) = &self.factor else { unreachable!() };
                 factor.solve(&mut self.b);
+                solved = true;
                 let mut change: f64 = 0.0;
                 let mut scale: f64 = 0.0;
                 for (b, d) in self.b.iter().zip(du.iter()) {

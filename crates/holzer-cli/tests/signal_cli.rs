@@ -325,6 +325,19 @@ fn reconstruct_recovers_the_engine_torque_of_a_simulation() {
         let (a, b) = (v["orders"]["amplitude"][i].as_f64().unwrap(), o["engine_amplitude_nm"].as_f64().unwrap());
         assert!((a - b).abs() < 5e-3 * b, "order {q}: {a} vs {b}");
     }
+    // --output by its extension: .json holds the result as --format json prints it; another is an error
+    // that writes nothing.
+    let out_json = d.join("te.json");
+    let mut args = base.to_vec();
+    args.extend(["--output", s(&out_json)]);
+    assert!(holzer(&args).status.success());
+    let written: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap();
+    assert_eq!(written["mean_torque"], v["mean_torque"]);
+    let bad = d.join("te.png");
+    let mut args = base.to_vec();
+    args.extend(["--output", s(&bad)]);
+    fails_with(&args, &["--output", "must end in .csv or .json"]);
+    assert!(!bad.exists());
     // The table and the series file.
     let out_csv = d.join("te.csv");
     let mut args = base.to_vec();

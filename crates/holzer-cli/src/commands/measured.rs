@@ -33,6 +33,11 @@ pub fn header(path: &Path) -> Result<Vec<String>, Failure> {
     let mut reader = reader(path)?;
     let file = path.display().to_string();
     let h = reader.headers().map_err(|e| input(format!("{file}: {e}")))?;
+    if h.iter().all(|c| c.trim().is_empty()) {
+        return Err(input(format!(
+            "{file}: the file is empty: expected a header line naming the columns, e.g. time_s,angle@engine"
+        )));
+    }
     Ok(h.iter().map(|s| s.trim().to_string()).collect())
 }
 
@@ -52,6 +57,11 @@ pub fn read(path: &Path, time: &str, wanted: &[&str]) -> Result<Columns, Failure
     let mut reader = reader(path)?;
     let header: Vec<String> =
         reader.headers().map_err(|e| input(format!("{file}: {e}")))?.iter().map(|s| s.trim().to_string()).collect();
+    if header.iter().all(|c| c.is_empty()) {
+        return Err(input(format!(
+            "{file}: the file is empty: expected a header line naming the columns, e.g. time_s,angle@engine"
+        )));
+    }
     let find = |name: &str, what: &str| {
         header.iter().position(|h| h == name).ok_or_else(|| {
             input(format!(

@@ -69,7 +69,8 @@ pub struct ReconstructArgs {
     /// Report orders up to this one.
     #[arg(long, value_name = "ORDER", default_value_t = 24.0)]
     pub max_order: f64,
-    /// Write the series (time_s, engine_torque, shaft_torque, inertia_torque, damping_torque) to this CSV file.
+    /// Write the series (time_s, engine_torque, shaft_torque, inertia_torque, damping_torque) to this file:
+    /// .csv for that table, .json for the whole result as --format json prints it.
     #[arg(long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// Draw the reconstructed engine torque and the shaft torque against time (.svg or .png).
@@ -81,6 +82,19 @@ pub struct ReconstructArgs {
 pub fn run(a: &ReconstructArgs) -> Result<(), Failure> {
     let (model, system) = load::model_and_system(&a.model)?;
     let plot_kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
+    let output_json = match &a.output {
+        None => false,
+        Some(p) => match p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+            Some("csv") => false,
+            Some("json") => true,
+            _ => {
+                return Err(Failure::Input(format!(
+                    "error: --output '{}': the file name must end in .csv or .json",
+                    p.display()
+                )))
+            }
+        },
+    };
     let side = signal::engine_side(&model, &system, &a.shaft, a.engine.as_deref())?;
     let mut names: Vec<&str> = vec![&a.torque, &a.engine_speed];
     if let Some(w) = &a.receiver_speed {
@@ -155,7 +169,8 @@ pub fn run(a: &ReconstructArgs) -> Result<(), Failure> {
         Format::Csv => crate::out!("{}", csv(&r)),
     }
     if let Some(path) = &a.output {
-        let text = csv(&r);
+        let text =
+            if output_json { serde_json::to_string(&r).map_err(|e| Failure::Run(e.to_string()))? } else { csv(&r) };
         render::output::write_via_temporary(path, |tmp| {
             std::fs::write(tmp, text.as_bytes()).map_err(|e| e.to_string())
         })?;

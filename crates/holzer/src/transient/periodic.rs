@@ -223,12 +223,5 @@ pub(crate) fn deviations(
 }
 
 fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    let k = xs.partition_point(|&s| s <= x);
-    if k == 0 {
-        ys[0]
-    } else if k == xs.len() {
-        ys[k - 1]
-    } else {
-        ys[k - 1] + (x - xs[k - 1]) / (xs[k] - xs[k - 1]) * (ys[k] - ys[k - 1])
-    }
+    super::forces::interpolate(xs, ys, x, &std::cell::Cell::new(0))
 }

@@ -332,3 +332,19 @@ fn bad_records_are_named() {
     assert!(r.orders.is_none() && r.notes.iter().any(|n| n.contains("no order content")));
     assert!((r.mean_torque - 1.0).abs() < 1e-12);
 }
+
+#[test]
+fn a_record_shorter_than_the_filter_settles_is_noted() {
+    // 40 samples every 10 us (0.39 ms) with a 5 kHz cut-off: fewer than 10 filter periods.
+    let (model, system) = load("two-mass-engine.toml");
+    let side = engine_side(&model, &system, "coupling", None).unwrap();
+    let time: Vec<f64> = (0..40).map(|i| i as f64 * 1e-5).collect();
+    let torque: Vec<f64> = time.iter().map(|t| 10.0 + (3000.0 * t).sin()).collect();
+    let speed = vec![314.0; time.len()];
+    let opts = ReconstructOptions { cutoff_hz: Some(5000.0), ..Default::default() };
+    let r = reconstruct(&side, &time, &torque, &speed, None, None, &opts).unwrap();
+    assert!(r.notes.iter().any(|n| n.contains("shorter than 10 periods")), "{:?}", r.notes);
+    let opts = ReconstructOptions { cutoff_hz: Some(4e4), ..Default::default() };
+    let r = reconstruct(&side, &time, &torque, &speed, None, None, &opts).unwrap();
+    assert!(!r.notes.iter().any(|n| n.contains("shorter than 10 periods")), "{:?}", r.notes);
+}

@@ -374,6 +374,15 @@ pub fn reconstruct(
     }
     let angle = engine_angle.map(|_| s.pop().unwrap_or_default());
     let fs = 1.0 / h;
+    if let Some(fc) = options.cutoff_hz {
+        // The forward-backward filter needs a few of its own periods to settle at each end.
+        let span = h * (grid.len().saturating_sub(1)) as f64;
+        if span * fc < 10.0 {
+            notes.push(format!(
+                "the record ({span:.3e} s) is shorter than 10 periods of the {fc} Hz cut-off: the filter's start-up                  and end effects cover much of it"
+            ));
+        }
+    }
     let filt = |x: &[f64]| match options.cutoff_hz {
         Some(fc) => zero_phase_lowpass(x, fs, fc),
         None => Ok(x.to_vec()),

@@ -15,6 +15,12 @@
 use std::f64::consts::PI;
 use std::fmt;
 
+/// rpm to rad/s: multiply a speed in rpm by this (2 pi / 60).
+pub const RPM_TO_RAD_S: f64 = 2.0 * PI / 60.0;
+
+/// rad/s to rpm: multiply a speed in rad/s by this (60 / 2 pi).
+pub const RAD_S_TO_RPM: f64 = 60.0 / (2.0 * PI);
+
 /// Exponents of kg, m, s and rad.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Dim([i8; 4]);

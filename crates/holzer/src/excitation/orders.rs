@@ -118,7 +118,7 @@ pub struct OrderAnalyzer<'a> {
 impl<'a> OrderAnalyzer<'a> {
     /// An analyzer for `engine` with 2048 samples per revolution and orders up to [`DEFAULT_MAX_ORDER`].
     pub fn new(engine: &'a Engine) -> OrderAnalyzer<'a> {
-        OrderAnalyzer::with_samples(engine, SAMPLES_PER_REV * engine.spec.strokes as usize / 2)
+        OrderAnalyzer::with_samples(engine, SAMPLES_PER_REV * engine.spec().strokes as usize / 2)
     }
 
     /// An analyzer with `samples` samples per working cycle (at least 16; a power of two is fastest).
@@ -195,7 +195,7 @@ impl<'a> OrderAnalyzer<'a> {
                 CylinderState::Misfire => misfire.as_ref().expect("computed for the misfire"),
                 CylinderState::CutOut => cut_out.as_ref().expect("computed for the cut-out"),
             };
-            let alpha = e.spec.firing_angles[j];
+            let alpha = e.spec().firing_angles[j];
             let harmonics: Vec<Harmonic> = c
                 .iter()
                 .zip(&orders)
@@ -209,7 +209,7 @@ impl<'a> OrderAnalyzer<'a> {
             total_mean += mean;
             cylinders.push(CylinderOrders {
                 cylinder: j + 1,
-                node: e.spec.cylinders[j],
+                node: e.spec().cylinders[j],
                 firing_angle_deg: alpha.to_degrees(),
                 state: match state {
                     CylinderState::Firing => "firing",

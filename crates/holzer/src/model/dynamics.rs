@@ -237,8 +237,8 @@ pub(super) fn analysis(v: &mut Validator, a: &Spanned<RawAnalysis>, names: &Hash
     let el = "[analysis]";
     let orders = r.orders.as_ref().and_then(|o| {
         let parsed = match o.get_ref() {
-            RawOrders::List(list) => crate::campbell::check_orders(list.clone()),
-            RawOrders::Range(text) => crate::campbell::parse_orders(text),
+            RawOrders::List(list) => super::orders::check_orders(list.clone()),
+            RawOrders::Range(text) => super::orders::parse_orders(text),
         };
         parsed.map_err(|e| v.push(el, "orders", e, span(o))).ok()
     });

@@ -32,7 +32,7 @@ pub(crate) struct RawModel {
     #[serde(default)]
     pub coupling: Vec<Spanned<super::coupling::RawCoupling>>,
     pub damping: Option<Spanned<RawDamping>>,
-    pub engine: Option<Spanned<crate::excitation::RawEngine>>,
+    pub engine: Option<Spanned<super::engine::RawEngine>>,
     pub simulation: Option<Spanned<RawSimulation>>,
     pub analysis: Option<Spanned<RawAnalysis>>,
 }

@@ -6,10 +6,12 @@
 //! into a [`crate::System`], which `from_toml` does once so that a file with such a fault is rejected at once.
 
 pub mod coupling;
+pub mod engine;
 mod dynamics;
 pub(crate) mod file;
 pub mod material;
-mod simulation;
+pub mod orders;
+pub mod simulation;
 mod validate;
 
 use std::ops::Range;
@@ -313,10 +315,10 @@ pub struct Model {
     /// Modal damping ratio applied to every elastic mode in forced response (`[damping] modal_ratio`).
     pub modal_damping: f64,
     /// The reciprocating engine (`[engine]`), whose crank mechanism adds its mean inertia to the throws.
-    pub engine: Option<crate::excitation::Engine>,
+    pub engine: Option<engine::Engine>,
     /// The time-domain run (`[simulation]`), SI units; `engine` there is `Some` unless the file turns it off
     /// (it only acts when the model has an engine).
-    pub simulation: Option<crate::transient::SimulationSpec>,
+    pub simulation: Option<simulation::SimulationSpec>,
     /// `[analysis]` defaults.
     pub analysis: AnalysisSettings,
     /// The text it was read from, if any.

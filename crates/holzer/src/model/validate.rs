@@ -161,7 +161,7 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
     };
     let engine = raw.engine.as_ref().and_then(|e| {
         let index = |n: &str| names.get(n).copied();
-        crate::excitation::validate_engine(e, &index, &load).map_err(|d| v.diags.extend(d)).ok()
+        super::engine::validate_engine(e, &index, &load).map_err(|d| v.diags.extend(d)).ok()
     });
     let mut simulation = raw.simulation.as_ref().and_then(|s| super::simulation::simulation(&mut v, s, &names, &load));
     if let (Some(sim), None) = (&mut simulation, &engine) {

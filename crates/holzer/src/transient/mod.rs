@@ -96,10 +96,11 @@ use kernel::{Element, Structure, GROUND};
 use nonlinear::{Controller, Link, LinkLaw, Nonlinear};
 pub use record::QUANTITIES;
 use spec::{check_control, check_law, check_spec, check_torque_law};
-pub use spec::{
+pub use crate::model::simulation::{
     AdaptiveStep, Drive, Hysteresis, InitialState, NodeState, NodeTorque, SimulationSpec, SpeedControl, SpeedLaw,
-    TorqueLaw, Trace, Traces,
+    TorqueLaw,
 };
+pub use spec::{Trace, Traces};
 use stepper::{rebase, residual, Stepper};
 
 /// Runs the simulation without progress reports. See [`simulate_with_progress`].

@@ -4,12 +4,12 @@ use std::collections::HashMap;
 
 use toml::Spanned;
 
-use super::file::{RawLoad, RawSimulation, RawValue};
-use super::validate::{span, Rule, Validator};
-use crate::excitation::ExcitationOptions;
-use crate::transient::{
+use super::{
     AdaptiveStep, Drive, InitialState, NodeState, NodeTorque, SimulationSpec, SpeedControl, SpeedLaw, TorqueLaw,
 };
+use crate::model::engine::ExcitationOptions;
+use crate::model::file::{RawLoad, RawSimulation, RawValue};
+use crate::model::validate::{span, Rule, Validator};
 use crate::units::Quantity;
 
 const EL: &str = "[simulation]";
@@ -138,7 +138,7 @@ fn load(
 }
 
 /// The `[simulation]` table as a [`SimulationSpec`] (SI units).
-pub(super) fn simulation(
+pub(crate) fn simulation(
     v: &mut Validator,
     s: &Spanned<RawSimulation>,
     names: &HashMap<&str, usize>,

@@ -1,19 +1,17 @@
 //! Reading a model file and rendering its errors for a person: file:line:col, the element and field, the
 //! reason, and the offending line with a caret.
 
-use holzer::{Model, ModelError, System};
+use holzer::{ModelError, Study};
 
 use crate::{Failure, ModelArgs, SelectArgs};
 
-/// Reads, validates and assembles the model named on the command line.
-pub fn model_and_system(args: &ModelArgs) -> Result<(Model, System), Failure> {
-    let path = &args.model;
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Failure::Input(format!("error: cannot read model file '{}': {e}", path.display())))?;
-    let model =
-        Model::from_toml(&text, &path.display().to_string()).map_err(|e| Failure::Input(render_model_error(&e)))?;
-    let system = System::new(&model, args.reference.as_deref())?;
-    Ok((model, system))
+/// Reads, validates and assembles the model named on the command line (reduced to `--reference`).
+pub fn study(args: &ModelArgs) -> Result<Study, Failure> {
+    let study = Study::from_file(&args.model)?;
+    Ok(match args.reference.as_deref() {
+        Some(node) => study.with_reference(node)?,
+        None => study,
+    })
 }
 
 /// All diagnostics, each with the line it points at.
@@ -45,15 +43,13 @@ pub fn modal_options(s: &SelectArgs) -> Result<holzer::modal::ModalOptions, Fail
     if s.modes == Some(0) {
         return Err(Failure::Input("error: --modes must be at least 1".into()));
     }
-    Ok(holzer::modal::ModalOptions {
-        max_modes: s.modes,
-        max_frequency_hz: s.max_frequency,
-        method: match s.method {
-            crate::MethodArg::Auto => Method::Auto,
-            crate::MethodArg::Dense => Method::Dense,
-            crate::MethodArg::Tridiagonal => Method::Tridiagonal,
-            crate::MethodArg::Bisection => Method::Bisection,
-        },
-        skip_damped: false,
-    })
+    let mut options = holzer::modal::ModalOptions::default().method(match s.method {
+        crate::MethodArg::Auto => Method::Auto,
+        crate::MethodArg::Dense => Method::Dense,
+        crate::MethodArg::Tridiagonal => Method::Tridiagonal,
+        crate::MethodArg::Bisection => Method::Bisection,
+    });
+    options.max_modes = s.modes;
+    options.max_frequency_hz = s.max_frequency;
+    Ok(options)
 }

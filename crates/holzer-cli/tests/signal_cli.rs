@@ -393,7 +393,7 @@ fn run_up_of_the_four_cylinder_shows_the_resonance_in_holzer_orders() {
         engine: Some(Default::default()),
         ..SimulationSpec::new(2.0, 5e-5)
     };
-    let t = transient::simulate(&model, &system, &spec).unwrap();
+    let t = transient::simulate(&system, &spec).unwrap();
     let mut text = String::from("time_s,angle@pulley,speed@pulley\n");
     for (i, time) in t.time.iter().enumerate() {
         text.push_str(&format!("{time},{},{}\n", t.series[0].values[i], t.series[1].values[i]));

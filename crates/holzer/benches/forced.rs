@@ -98,9 +98,9 @@ fn main() {
         let model = chain(19, sources);
         let system = System::new(&model, None).unwrap();
         let opts =
-            ForcedOptions { speeds_rpm: (0..1000).map(|i| 500.0 + 2.0 * i as f64).collect(), ..Default::default() };
+            ForcedOptions::default().speed_list_rpm(&(0..1000).map(|i| 500.0 + 2.0 * i as f64).collect::<Vec<_>>());
         time(name, || {
-            black_box(forced::forced_response(&model, &system, &TorqueSources(&model.excitations), &opts).unwrap());
+            black_box(forced::forced_response(&system, &TorqueSources(&model.excitations), &opts).unwrap());
         });
     }
 }

@@ -101,7 +101,7 @@ fn main() {
     let filter: Option<String> = std::env::args().skip(1).find(|a| !a.starts_with('-'));
     let run = |name: &str| filter.as_deref().is_none_or(|f| name.contains(f));
     let all = ModalOptions::default();
-    let lowest20 = ModalOptions { max_modes: Some(20), ..Default::default() };
+    let lowest20 = ModalOptions::default().modes(20);
     let short = Duration::from_secs(2);
     println!("{:<48} {:>12}", "case", "median");
 
@@ -143,7 +143,7 @@ fn main() {
     let name = "modes/all/chain-10000 (bisection)";
     if run(name) {
         let s = chain(10_000);
-        let opts = ModalOptions { method: modal::Method::Bisection, ..Default::default() };
+        let opts = ModalOptions::default().method(modal::Method::Bisection);
         once(name, || {
             black_box(modal::modes(&s, &opts).unwrap());
         });

@@ -86,7 +86,7 @@ fn main() {
         if run(&name) {
             let spec = SimulationSpec { record, ..linear.clone() };
             time(&name, || {
-                black_box(transient::simulate(&model, &system, &spec).unwrap());
+                black_box(transient::simulate(&system, &spec).unwrap());
             });
         }
     }
@@ -99,7 +99,7 @@ fn main() {
             ..linear.clone()
         };
         time(name, || {
-            black_box(transient::simulate(&model, &system, &spec).unwrap());
+            black_box(transient::simulate(&system, &spec).unwrap());
         });
     }
     let name = "transient/1e5 steps/chain-19, two nonlinear couplings (backlash, progressive), 2 outputs";
@@ -108,7 +108,7 @@ fn main() {
         let system = System::new(&nonlinear, None).unwrap();
         let spec = SimulationSpec { record: vec!["torque@s9".into(), "speed@n18".into()], ..linear.clone() };
         time(name, || {
-            black_box(transient::simulate(&nonlinear, &system, &spec).unwrap());
+            black_box(transient::simulate(&system, &spec).unwrap());
         });
     }
     let name = "transient/1e5 steps/chain-19, quadratic load (state-dependent: iterated)";
@@ -119,7 +119,7 @@ fn main() {
             ..linear.clone()
         };
         time(name, || {
-            black_box(transient::simulate(&model, &system, &spec).unwrap());
+            black_box(transient::simulate(&system, &spec).unwrap());
         });
     }
 }

@@ -154,8 +154,8 @@ fn forced_case(model: &Model, system: &System, budget: Duration) -> Value {
         xs.iter().map(|x| nodes.iter().map(|n| (x[n.dof] * n.ratio).norm()).collect()).collect();
 
     let rad_to_rpm = 60.0 / (2.0 * std::f64::consts::PI);
-    let options = ForcedOptions { speeds_rpm: ws.iter().map(|w| w * rad_to_rpm).collect(), ..Default::default() };
-    let full = || forced::forced_response(model, system, &sources, &options).unwrap();
+    let options = ForcedOptions::default().speed_list_rpm(&ws.iter().map(|w| w * rad_to_rpm).collect::<Vec<_>>());
+    let full = || forced::forced_response(system, &sources, &options).unwrap();
     let full_runs = time(budget, full);
     let response = full();
     let order = OrderKey::Order(response.orders[0]);
@@ -186,11 +186,11 @@ fn forced_case(model: &Model, system: &System, budget: Duration) -> Value {
 
 fn transient_case(model: &Model, system: &System, budget: Duration) -> Value {
     let spec = model.simulation.clone().unwrap_or_else(|| fail("the transient case needs a [simulation] table"));
-    let traces = transient::simulate(model, system, &spec).unwrap_or_else(|e| fail(e));
-    let runs = time(budget, || transient::simulate(model, system, &spec).unwrap());
+    let traces = transient::simulate(system, &spec).unwrap_or_else(|e| fail(e));
+    let runs = time(budget, || transient::simulate(system, &spec).unwrap());
     // The same run at half the step, recorded at the same times (not timed).
     let half = transient::SimulationSpec { step: spec.step / 2.0, record_every: spec.record_every * 2, ..spec.clone() };
-    let fine = transient::simulate(model, system, &half).unwrap_or_else(|e| fail(e));
+    let fine = transient::simulate(system, &half).unwrap_or_else(|e| fail(e));
     if fine.time.len() != traces.time.len() {
         fail(format!("half-step run recorded {} times, the run {}", fine.time.len(), traces.time.len()));
     }

@@ -84,3 +84,43 @@ pub fn campbell(modes: &Modes, orders: &[f64], speed_rpm: (f64, f64)) -> Result<
         critical_speeds: critical,
     })
 }
+
+/// What a [`crate::Study::campbell`] draws: orders and speed range, and which modes.
+///
+/// Without orders: the model file's `[analysis] orders`, else the engine's (whole orders 1..12 for a
+/// two-stroke), else half orders 0.5..12. Without a speed range: `[analysis] speed_range`, else 0..3000 rpm.
+///
+/// ```
+/// let options = holzer::campbell::CampbellOptions::default().orders(&[1.0, 2.0]).speed_rpm(0.0, 6000.0);
+/// assert_eq!(options.speed_rpm, Some((0.0, 6000.0)));
+/// ```
+#[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub struct CampbellOptions {
+    /// Orders per revolution of the reference node.
+    pub orders: Option<Vec<f64>>,
+    /// Speed range of the reference node, rpm.
+    pub speed_rpm: Option<(f64, f64)>,
+    /// Which modes.
+    pub modal: crate::modal::ModalOptions,
+}
+
+impl CampbellOptions {
+    /// Draw these orders.
+    pub fn orders(mut self, orders: &[f64]) -> Self {
+        self.orders = Some(orders.to_vec());
+        self
+    }
+
+    /// Over `min..max` rpm of the reference node.
+    pub fn speed_rpm(mut self, min: f64, max: f64) -> Self {
+        self.speed_rpm = Some((min, max));
+        self
+    }
+
+    /// With these modal options.
+    pub fn modal(mut self, modal: crate::modal::ModalOptions) -> Self {
+        self.modal = modal;
+        self
+    }
+}

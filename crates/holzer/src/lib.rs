@@ -16,8 +16,10 @@ pub mod error;
 pub mod excitation;
 pub mod forced;
 pub mod modal;
+pub mod places;
 pub mod model;
 pub mod signal;
+mod study;
 pub mod system;
 pub mod transient;
 pub mod tree;
@@ -25,4 +27,5 @@ pub mod units;
 
 pub use error::{Error, ModelError};
 pub use model::Model;
+pub use study::{Study, DEFAULT_SPEED_RPM, DEFAULT_SPEED_STEPS};
 pub use system::System;

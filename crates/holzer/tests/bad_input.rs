@@ -9,12 +9,13 @@
 //!
 //! `expect:` is a substring of the rendered error (`err.to_string()`; may be given more than once, all must
 //! appear); `line:` (optional) is the line the first diagnostic must point at. Loading must fail, name the
-//! file, and never panic.
+//! file, and never panic. Loading is `Study::from_toml`: parsing, validation, assembly and the checks of
+//! `[simulation]` against the assembled system.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 
-use holzer::Model;
+use holzer::Study;
 
 /// What a bad file's header promises.
 struct Expectation {
@@ -63,11 +64,12 @@ fn check(path: &Path) -> Result<(), String> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read: {e}"))?;
     let want = expectation(path, &text);
-    let result = catch_unwind(AssertUnwindSafe(|| Model::from_toml(&text, &name)))
-        .map_err(|_| "Model::from_toml panicked".to_string())?;
+    let result = catch_unwind(AssertUnwindSafe(|| Study::from_toml(&text, &name)))
+        .map_err(|_| "Study::from_toml panicked".to_string())?;
     let err = match result {
         Ok(_) => return Err("accepted, but it is a bad model".to_string()),
-        Err(e) => e,
+        Err(holzer::Error::Model(e)) => e,
+        Err(e) => return Err(format!("rejected without a location: {e}")),
     };
     let rendered = err.to_string();
     let mut problems = Vec::new();

@@ -66,7 +66,7 @@ fn rattle_energy(r: &Traces) -> Vec<f64> {
 }
 
 fn rattle(contact_damping: f64, step: f64) -> Traces {
-    let (m, s) = model(&gear_rattle(contact_damping));
+    let (_m, s) = model(&gear_rattle(contact_damping));
     let spec = SimulationSpec {
         initial: InitialState {
             speed: 10.0,
@@ -74,7 +74,7 @@ fn rattle(contact_damping: f64, step: f64) -> Traces {
         },
         ..SimulationSpec::new(0.5, step)
     };
-    transient::simulate(&m, &s, &spec).unwrap()
+    transient::simulate(&s, &spec).unwrap()
 }
 
 #[test]
@@ -135,7 +135,7 @@ damping = 30
 
 #[test]
 fn clutch_slips_exactly_above_its_capacity() {
-    let (m, s) = model(BRAKE);
+    let (_m, s) = model(BRAKE);
     // T(t) = 1000 t N m for 0.5 s: it reaches the capacity of 300 N m at 0.3 s.
     let spec = SimulationSpec {
         torques: vec![NodeTorque {
@@ -144,7 +144,7 @@ fn clutch_slips_exactly_above_its_capacity() {
         }],
         ..SimulationSpec::new(0.5, 1e-4)
     };
-    let r = transient::simulate(&m, &s, &spec).unwrap();
+    let r = transient::simulate(&s, &spec).unwrap();
     let (angle, torque, applied) =
         (values(&r, "angle", "a"), values(&r, "torque", "brake"), values(&r, "applied", "a"));
     let speed = values(&r, "speed", "a");
@@ -207,7 +207,7 @@ capacity = "200 N m"
 engage_start = "0.01 s"
 engage_duration = "0.1 s"
 "#;
-    let (m, s) = model(text);
+    let (_m, s) = model(text);
     let w0 = 100.0;
     let spec = SimulationSpec {
         drives: vec![Drive::ideal("motor", SpeedLaw::Constant { speed: w0 })],
@@ -217,7 +217,7 @@ engage_duration = "0.1 s"
         },
         ..SimulationSpec::new(0.4, 2e-5)
     };
-    let r = transient::simulate(&m, &s, &spec).unwrap();
+    let r = transient::simulate(&s, &spec).unwrap();
     let (wl, tq) = (values(&r, "speed", "load"), values(&r, "torque", "clutch"));
     // Capacity ramp: the load's speed is 200 (t - 0.01)^2 / (2 0.1 J) while it slips (t < 0.11 s).
     for (i, &t) in r.time.iter().enumerate() {
@@ -277,10 +277,10 @@ damping_values = [3.0, 3.0]
         torques: vec![NodeTorque { node: "b".into(), law: TorqueLaw::Constant { torque: -40.0 } }],
         ..SimulationSpec::new(0.2, 1e-4)
     };
-    let (m1, s1) = model(shaft);
-    let (m2, s2) = model(table);
-    let r1 = transient::simulate(&m1, &s1, &spec).unwrap();
-    let r2 = transient::simulate(&m2, &s2, &spec).unwrap();
+    let (_m1, s1) = model(shaft);
+    let (_m2, s2) = model(table);
+    let r1 = transient::simulate(&s1, &spec).unwrap();
+    let r2 = transient::simulate(&s2, &spec).unwrap();
     for q in [("twist", "k"), ("torque", "k"), ("speed", "a"), ("angle", "b")] {
         let (x, y) = (values(&r1, q.0, q.1), values(&r2, q.0, q.1));
         let scale = x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
@@ -305,7 +305,7 @@ between = ["a", "ground"]
 twist = ["0 deg", 0.05, 0.1]
 torque = [0.0, 50.0, 550.0]
 "#;
-    let (m, s) = model(text);
+    let (_m, s) = model(text);
     let run = |amp: f64| {
         let spec = SimulationSpec {
             initial: InitialState {
@@ -314,7 +314,7 @@ torque = [0.0, 50.0, 550.0]
             },
             ..SimulationSpec::new(0.5, 2e-5)
         };
-        transient::simulate(&m, &s, &spec).unwrap()
+        transient::simulate(&s, &spec).unwrap()
     };
     let potential = |x: f64| {
         let x = x.abs();
@@ -385,10 +385,10 @@ damping = 6.0
         },
         ..SimulationSpec::new(0.05, 1e-5)
     };
-    let (m1, s1) = model(coupling);
-    let (m2, s2) = model(shaft);
-    let r1 = transient::simulate(&m1, &s1, &spec).unwrap();
-    let r2 = transient::simulate(&m2, &s2, &spec).unwrap();
+    let (_m1, s1) = model(coupling);
+    let (_m2, s2) = model(shaft);
+    let r1 = transient::simulate(&s1, &spec).unwrap();
+    let r2 = transient::simulate(&s2, &spec).unwrap();
     let (x, y) = (values(&r1, "twist", "k"), values(&r2, "twist", "k"));
     for (p, q) in x.iter().zip(y) {
         assert!((p - q).abs() < 1e-9 * 0.01, "{p} vs {q}");
@@ -416,7 +416,7 @@ inertia = 0.001
 between = ["dyno", "tail"]
 stiffness = 1e5
 "#;
-    let (m, s) = model(text);
+    let (_m, s) = model(text);
     let (j, kp, ki, w0, tl) = (0.501, 20.0, 300.0, 150.0, -200.0);
     let spec = |limit: f64| SimulationSpec {
         drives: vec![Drive {
@@ -429,7 +429,7 @@ stiffness = 1e5
         record: vec!["speed@dyno".into(), "reaction@dyno".into()],
         ..SimulationSpec::new(1.0, 1e-4)
     };
-    let r = transient::simulate(&m, &s, &spec(f64::INFINITY)).unwrap();
+    let r = transient::simulate(&s, &spec(f64::INFINITY)).unwrap();
     // Roots of J s^2 + kp s + ki (underdamped here): x(t) = -T_L/ki (1 - e^{-a t}(cos b t + a/b sin b t)).
     let a = kp / (2.0 * j);
     let b = (ki / j - a * a).sqrt();
@@ -444,7 +444,7 @@ stiffness = 1e5
     assert!((tq[last] + tl).abs() < 0.05, "motor torque {} balances the load", tq[last]);
     // With a 150 N m limit the motor cannot hold 200 N m: it saturates and the rotor decelerates at
     // (200 - 150) / J.
-    let r = transient::simulate(&m, &s, &spec(150.0)).unwrap();
+    let r = transient::simulate(&s, &spec(150.0)).unwrap();
     let (w, tq) = (values(&r, "speed", "dyno"), values(&r, "reaction", "dyno"));
     let last = r.time.len() - 1;
     assert!((tq[last] - 150.0).abs() < 1e-9, "saturated at {}", tq[last]);
@@ -530,8 +530,8 @@ capacity = "150 N m"
         ],
         ..SimulationSpec::new(0.5, 5e-5)
     };
-    let a = transient::simulate(&model, &System::new(&model, Some("motor")).unwrap(), &spec).unwrap();
-    let b = transient::simulate(&model, &System::new(&model, Some("load")).unwrap(), &spec).unwrap();
+    let a = transient::simulate(&System::new(&model, Some("motor")).unwrap(), &spec).unwrap();
+    let b = transient::simulate(&System::new(&model, Some("load")).unwrap(), &spec).unwrap();
     // The clutch slips (the load is heavy, the capacity low) and the spline rattles: a real test.
     let slip = values(&a, "torque", "clutch").iter().any(|t| (t.abs() - 150.0).abs() < 1e-6);
     assert!(slip, "the clutch slips at some time");

@@ -11,11 +11,9 @@ use holzer::{Model, System};
 fn run(text: &str, speeds: Vec<f64>) -> (Model, System, ForcedResponse) {
     let model = Model::from_toml(text, "test").unwrap_or_else(|e| panic!("{e}"));
     let system = System::new(&model, None).unwrap();
-    let r = forced::forced_response(
-        &model,
-        &system,
+    let r = forced::forced_response(&system,
         &TorqueSources(&model.excitations),
-        &ForcedOptions { speeds_rpm: speeds, ..Default::default() },
+        &ForcedOptions::default().speed_list_rpm(&speeds),
     )
     .unwrap();
     (model, system, r)
@@ -267,11 +265,9 @@ fn dissipated_power_equals_input_power() {
     let speeds: Vec<f64> = (1..60).map(|i| i as f64 * 50.0).collect();
     let model = Model::from_toml(text, "t").unwrap();
     let system = System::new(&model, None).unwrap();
-    let r = forced::forced_response(
-        &model,
-        &system,
+    let r = forced::forced_response(&system,
         &TorqueSources(&model.excitations),
-        &ForcedOptions { speeds_rpm: speeds.clone(), ..Default::default() },
+        &ForcedOptions::default().speed_list_rpm(&speeds),
     )
     .unwrap();
     let ds = forced::kernel::DynamicStiffness::new(&system, 0.0).unwrap();
@@ -413,7 +409,7 @@ fn engine_throws_must_turn_at_one_speed() {
         compression_ratio = 17.8
         imep = "14 bar"
     "#;
-    let err = Model::from_toml(text, "t").unwrap_err().to_string();
+    let err = holzer::Study::from_toml(text, "t").unwrap_err().to_string();
     assert!(err.contains("must turn at one speed"), "{err}");
 }
 
@@ -421,7 +417,7 @@ fn engine_throws_must_turn_at_one_speed() {
 fn requested_orders_that_are_not_excited_are_an_input_error() {
     let model = Model::from_toml(SDOF, "t").unwrap();
     let system = System::new(&model, None).unwrap();
-    let opts = ForcedOptions { speeds_rpm: vec![100.0], orders: Some(vec![0.25]), ..Default::default() };
-    let err = forced::forced_response(&model, &system, &TorqueSources(&model.excitations), &opts).unwrap_err();
+    let opts = ForcedOptions::default().speed_list_rpm(&[100.0]).orders(&[0.25]);
+    let err = forced::forced_response(&system, &TorqueSources(&model.excitations), &opts).unwrap_err();
     assert!(err.to_string().contains("orders 1"), "{err}");
 }

@@ -17,7 +17,7 @@ fn model(text: &str) -> Model {
 fn solve(text: &str, method: Method) -> (System, Modes) {
     let m = model(text);
     let s = System::new(&m, None).unwrap();
-    let modes = modal::modes(&s, &ModalOptions { method, ..Default::default() }).unwrap();
+    let modes = modal::modes(&s, &ModalOptions::default().method(method)).unwrap();
     (s, modes)
 }
 

@@ -46,7 +46,7 @@ fn simulate(model: &Model, system: &System) -> Traces {
     spec.record = ["applied@engine", "torque@coupling", "twist@coupling", "speed@engine", "speed@receiver"]
         .map(String::from)
         .to_vec();
-    transient::simulate(model, system, &spec).unwrap()
+    transient::simulate(system, &spec).unwrap()
 }
 
 fn series<'a>(t: &'a Traces, q: &str, at: &str) -> &'a [f64] {
@@ -67,8 +67,8 @@ fn rms_diff(t: &[f64], a: &[f64], b: &[f64], edge: f64) -> f64 {
 #[test]
 fn engine_side_inertia_of_the_seed_model() {
     // The coupling is a steel shaft 50 mm x 0.5 m: own inertia rho pi d^4 / 32 L, half of it on each end.
-    let (model, system) = load("two-mass-engine.toml");
-    let side = engine_side(&model, &system, "coupling", None).unwrap();
+    let (_model, system) = load("two-mass-engine.toml");
+    let side = engine_side(&system, "coupling", None).unwrap();
     let own = 7850.0 * PI * 0.05f64.powi(4) / 32.0 * 0.5;
     assert!((side.inertia - (0.001 + 0.5 * own)).abs() < 1e-12, "{}", side.inertia);
     assert_eq!(side.engine_end, "engine");
@@ -78,10 +78,10 @@ fn engine_side_inertia_of_the_seed_model() {
     assert_eq!(side.damping, 0.0);
     let k = 80e9 * PI * 0.05f64.powi(4) / 32.0 / 0.5;
     assert!((side.shaft_stiffness - k).abs() < 1e-6 * k);
-    let (model, system) = load("two-mass-engine-damped.toml");
-    assert!((engine_side(&model, &system, "coupling", None).unwrap().shaft_damping - 10.0).abs() < 1e-12);
+    let (_model, system) = load("two-mass-engine-damped.toml");
+    assert!((engine_side(&system, "coupling", None).unwrap().shaft_damping - 10.0).abs() < 1e-12);
     // The engine named at the other end turns the sign.
-    let side = engine_side(&model, &system, "coupling", Some("receiver")).unwrap();
+    let side = engine_side(&system, "coupling", Some("receiver")).unwrap();
     assert!(!side.engine_is_first);
     assert_eq!(side.engine_end, "receiver");
 }
@@ -111,7 +111,7 @@ fn geared() -> Model {
 fn engine_side_through_gears_is_reduced_to_the_engine_end() {
     let model = geared();
     let system = System::new(&model, Some("brake")).unwrap();
-    let side = engine_side(&model, &system, "meter", Some("engine")).unwrap();
+    let side = engine_side(&system, "meter", Some("engine")).unwrap();
     assert_eq!(side.engine_end, "wheel");
     // The wheel turns at 1/3 of the pinion and the engine (rigid crank), the auxiliary at 1/2 of the engine:
     // J = J_wheel + (J_pinion + J_engine) 3^2 + J_aux (3/2)^2, likewise the absolute damping.
@@ -128,24 +128,24 @@ fn engine_side_through_gears_is_reduced_to_the_engine_end() {
         Err(Error::Input(m)) => m,
         other => panic!("expected an input error, got {other:?}"),
     };
-    assert!(err(engine_side(&model, &system, "nowhere", None)).contains("unknown shaft 'nowhere'"));
-    assert!(err(engine_side(&model, &system, "meter", Some("ghost"))).contains("unknown engine node"));
+    assert!(err(engine_side(&system, "nowhere", None)).contains("unknown shaft 'nowhere'"));
+    assert!(err(engine_side(&system, "meter", Some("ghost"))).contains("unknown engine node"));
     let mut grounded = geared();
     grounded.shafts.push(Shaft::with_stiffness("mount", End::Node(0), End::Ground, 1e3));
     let gs = System::new(&grounded, None).unwrap();
-    assert!(err(engine_side(&grounded, &gs, "meter", Some("engine"))).contains("tied to the ground by 'mount'"));
+    assert!(err(engine_side(&gs, "meter", Some("engine"))).contains("tied to the ground by 'mount'"));
     let mut looped = geared();
     looped.shafts.push(Shaft::with_stiffness("bypass", End::Node(2), End::Node(4), 1e3));
     let mut looped_gears = looped.gears.clone();
     looped_gears[1].ratio = 3.0;
     looped.gears = looped_gears;
     let ls = System::new(&looped, None).unwrap();
-    assert!(err(engine_side(&looped, &ls, "meter", None)).contains("loop"));
+    assert!(err(engine_side(&ls, "meter", None)).contains("loop"));
     let mut split = geared();
     split.shafts[1].segments = 3;
     let ss = System::new(&split, None).unwrap();
-    assert!(err(engine_side(&split, &ss, "meter", None)).contains("meter/k, k = 1..3"));
-    let side = engine_side(&split, &ss, "meter/2", Some("engine")).unwrap();
+    assert!(err(engine_side(&ss, "meter", None)).contains("meter/k, k = 1..3"));
+    let side = engine_side(&ss, "meter/2", Some("engine")).unwrap();
     assert_eq!(side.element, "meter/2");
     assert!(side.nodes.contains(&"meter#1".to_string()));
 }
@@ -197,7 +197,7 @@ fn reconstruction_recovers_the_simulated_engine_torque_under_noise() {
     // frequency (about 1.9 kHz) on top of the engine torque, so T_c alone is far from T_e.
     let (model, system) = load("two-mass-engine.toml");
     let t = simulate(&model, &system);
-    let side = engine_side(&model, &system, "coupling", None).unwrap();
+    let side = engine_side(&system, "coupling", None).unwrap();
     let time = &t.time;
     let (tc, we, wr) =
         (series(&t, "torque", "coupling"), series(&t, "speed", "engine"), series(&t, "speed", "receiver"));
@@ -264,7 +264,7 @@ fn elastic_reading_needs_the_receiver_speed_and_the_shaft_damping() {
     // c (w_e - w_r) comes from the two speeds.
     let (model, system) = load("two-mass-engine-damped.toml");
     let t = simulate(&model, &system);
-    let side = engine_side(&model, &system, "coupling", None).unwrap();
+    let side = engine_side(&system, "coupling", None).unwrap();
     let k = model.shafts[0].stiffness;
     let elastic: Vec<f64> = series(&t, "twist", "coupling").iter().map(|x| k * x).collect();
     let (we, wr) = (series(&t, "speed", "engine"), series(&t, "speed", "receiver"));
@@ -307,8 +307,8 @@ fn elastic_reading_needs_the_receiver_speed_and_the_shaft_damping() {
 
 #[test]
 fn bad_records_are_named() {
-    let (model, system) = load("two-mass-engine.toml");
-    let side = engine_side(&model, &system, "coupling", None).unwrap();
+    let (_model, system) = load("two-mass-engine.toml");
+    let side = engine_side(&system, "coupling", None).unwrap();
     let t: Vec<f64> = (0..100).map(|i| i as f64 * 1e-4).collect();
     let x = vec![1.0; 100];
     let w = vec![300.0; 100];
@@ -336,8 +336,8 @@ fn bad_records_are_named() {
 #[test]
 fn a_record_shorter_than_the_filter_settles_is_noted() {
     // 40 samples every 10 us (0.39 ms) with a 5 kHz cut-off: fewer than 10 filter periods.
-    let (model, system) = load("two-mass-engine.toml");
-    let side = engine_side(&model, &system, "coupling", None).unwrap();
+    let (_model, system) = load("two-mass-engine.toml");
+    let side = engine_side(&system, "coupling", None).unwrap();
     let time: Vec<f64> = (0..40).map(|i| i as f64 * 1e-5).collect();
     let torque: Vec<f64> = time.iter().map(|t| 10.0 + (3000.0 * t).sin()).collect();
     let speed = vec![314.0; time.len()];

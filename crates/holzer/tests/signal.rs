@@ -411,7 +411,7 @@ fn run_up_of_the_four_cylinder_shows_its_resonance_in_the_order_tracking() {
         periodic_start: true,
         ..SimulationSpec::new(6.0, 5e-5)
     };
-    let t = transient::simulate(&model, &system, &spec).unwrap();
+    let t = transient::simulate(&system, &spec).unwrap();
     let angle = &t.find("angle", "pulley").unwrap().values;
     let speed = &t.find("speed", "pulley").unwrap().values;
     let a = order_analysis(&t.time, angle, speed, &OrderOptions::default()).unwrap();
@@ -432,8 +432,8 @@ fn run_up_of_the_four_cylinder_shows_its_resonance_in_the_order_tracking() {
     let engine =
         holzer::forced::engine::EngineExcitation::new(viscous.engine.as_ref().unwrap(), Default::default()).unwrap();
     let options =
-        holzer::forced::ForcedOptions { speeds_rpm: track.speed_rpm.clone(), orders: Some(vec![8.0]), twists: vec![] };
-    let forced = holzer::forced::forced_response(&viscous, &vsys, &engine, &options).unwrap();
+        holzer::forced::ForcedOptions::default().speed_list_rpm(&track.speed_rpm).orders(&[8.0]);
+    let forced = holzer::forced::forced_response(&vsys, &engine, &options).unwrap();
     let steady = &forced.find("angle", "pulley", holzer::forced::OrderKey::Order(8.0)).unwrap().values;
     // The peak: at the critical speed (the run-up lags a little), where the steady state has it, well above
     // both ends of the range.

@@ -68,8 +68,8 @@ proptest! {
             // A gear can join two massless nodes into a free massless part: correctly rejected.
             Err(_) => return Ok(()),
         };
-        let dense = modal::modes(&system, &ModalOptions { method: Method::Dense, ..Default::default() }).unwrap();
-        let bis = modal::modes(&system, &ModalOptions { method: Method::Bisection, ..Default::default() }).unwrap();
+        let dense = modal::modes(&system, &ModalOptions::default().method(Method::Dense)).unwrap();
+        let bis = modal::modes(&system, &ModalOptions::default().method(Method::Bisection)).unwrap();
         prop_assert_eq!(dense.modes.len(), bis.modes.len());
         for (a, b) in dense.modes.iter().zip(&bis.modes) {
             prop_assert_eq!(a.rigid_body, b.rigid_body);
@@ -79,7 +79,7 @@ proptest! {
             prop_assert!((sum - 1.0).abs() < 1e-9);
         }
         // Lowest 3 and a frequency cap give the same leading modes.
-        let few = modal::modes(&system, &ModalOptions { method: Method::Bisection, max_modes: Some(3), ..Default::default() }).unwrap();
+        let few = modal::modes(&system, &ModalOptions::default().method(Method::Bisection).modes(3)).unwrap();
         for (a, b) in few.modes.iter().zip(&dense.modes) {
             prop_assert!((a.frequency_hz - b.frequency_hz).abs() <= 1e-9 * b.frequency_hz.max(1.0));
         }

@@ -52,7 +52,7 @@ damping = {damping}
 
 /// Free vibration of the two-mass system from a twist of `twist0` (engine turned, receiver at 0, at rest).
 fn free_two_mass(damping: f64, duration: f64, step: f64, twist0: f64) -> Traces {
-    let (m, s) = model(&two_mass(damping));
+    let (_m, s) = model(&two_mass(damping));
     let spec = SimulationSpec {
         record: vec!["twist@coupling".into(), "speed@engine".into(), "speed@receiver".into()],
         initial: InitialState {
@@ -61,7 +61,7 @@ fn free_two_mass(damping: f64, duration: f64, step: f64, twist0: f64) -> Traces 
         },
         ..SimulationSpec::new(duration, step)
     };
-    transient::simulate(&m, &s, &spec).unwrap()
+    transient::simulate(&s, &spec).unwrap()
 }
 
 const CHAIN3: &str = r#"
@@ -93,7 +93,7 @@ fn energy_of_undamped_linear_system_is_conserved() {
     // 10^5 steps of a grounded 3-DOF chain started from twists and speeds in all modes. The trapezoidal
     // rule conserves 1/2 v'Jv + 1/2 phi'K phi exactly for linear undamped systems; what remains is rounding,
     // ~1e-16 per step, so a drift below 1e-6 over 10^5 steps is a wide margin (measured 5e-11).
-    let (m, s) = model(CHAIN3);
+    let (_m, s) = model(CHAIN3);
     let spec = SimulationSpec {
         record_every: 100,
         initial: InitialState {
@@ -106,7 +106,7 @@ fn energy_of_undamped_linear_system_is_conserved() {
         },
         ..SimulationSpec::new(1e5 * 1e-4, 1e-4)
     };
-    let r = transient::simulate(&m, &s, &spec).unwrap();
+    let r = transient::simulate(&s, &spec).unwrap();
     assert_eq!(r.steps, 100_000);
     let energy = |i: usize| {
         let kinetic: f64 = [("a", 0.3), ("b", 0.1), ("c", 0.05)]
@@ -269,15 +269,13 @@ phase = -1.1
     let omega = 130.0;
     // Forced response of the grounded chain.
     let (fm, fs) = model(&chain(""));
-    let fr = forced::forced_response(
-        &fm,
-        &fs,
+    let fr = forced::forced_response(&fs,
         &TorqueSources(&fm.excitations),
-        &ForcedOptions { speeds_rpm: vec![omega * 60.0 / (2.0 * PI)], ..Default::default() },
+        &ForcedOptions::default().speed_list_rpm(&[omega * 60.0 / (2.0 * PI)]),
     )
     .unwrap();
     // Time domain: the chain behind a drive at Omega.
-    let (tm, ts) = model(&chain("[[inertia]]\nname = \"drive\"\ninertia = 1.0"));
+    let (_tm, ts) = model(&chain("[[inertia]]\nname = \"drive\"\ninertia = 1.0"));
     let wmax = 2.0 * 1e3 * (5.0 * PI / 14.0).sin(); // highest mode of the grounded chain, rad/s
     let h = (2.0 * PI / wmax).min(2.0 * PI / (3.0 * omega)) / 2000.0;
     let spec = SimulationSpec {
@@ -287,7 +285,7 @@ phase = -1.1
         excitations: true,
         ..SimulationSpec::new(1.6, h)
     };
-    let r = transient::simulate(&tm, &ts, &spec).unwrap();
+    let r = transient::simulate(&ts, &spec).unwrap();
     assert!(values(&r, "speed", "drive").iter().all(|&w| (w - omega).abs() < 1e-9 * omega));
     let cycle = 2.0 * PI / omega;
     let t_end = *r.time.last().unwrap();
@@ -324,7 +322,7 @@ fn speed_source_reaction_balances_engine_torque() {
         engine: Some(Default::default()),
         ..SimulationSpec::new(4.0, 2e-5)
     };
-    let r = transient::simulate(&model, &system, &spec).unwrap();
+    let r = transient::simulate(&system, &spec).unwrap();
     assert!(r.max_iterations <= 5, "iterations {}", r.max_iterations);
     let cycle = 4.0 * PI / omega;
     let t_end = *r.time.last().unwrap();
@@ -351,14 +349,14 @@ fn speed_source_reaction_balances_engine_torque() {
 fn run_up_ramp_and_load_laws() {
     // A rigid-ish two-mass system run up by a ramp on the engine node: the reaction is J_total alpha plus
     // the coupling's vibration (which the smooth ramp barely excites). 1e-3 relative after the start.
-    let (m, s) = model(&two_mass(0.5));
+    let (_m, s) = model(&two_mass(0.5));
     let alpha = 100.0;
     let spec = SimulationSpec {
         record: vec!["reaction@engine".into(), "speed@receiver".into()],
         drives: vec![Drive::ideal("engine", SpeedLaw::Ramp { start_speed: 0.0, rate: alpha, end_speed: Some(50.0) })],
         ..SimulationSpec::new(0.6, 1e-5)
     };
-    let r = transient::simulate(&m, &s, &spec).unwrap();
+    let r = transient::simulate(&s, &spec).unwrap();
     let reaction = values(&r, "reaction", "engine");
     let speed = values(&r, "speed", "receiver");
     let at = |t: f64| r.time.iter().position(|&x| x >= t).unwrap();
@@ -372,12 +370,12 @@ fn run_up_ramp_and_load_laws() {
     // One free inertia from rest under a constant torque: the trapezoidal rule is exact for constant
     // acceleration (to rounding).
     let one = "[[inertia]]\nname = \"a\"\ninertia = 0.5\n";
-    let (m, s) = model(one);
+    let (_m, s) = model(one);
     let spec = SimulationSpec {
         torques: vec![NodeTorque { node: "a".into(), law: TorqueLaw::Constant { torque: 2.0 } }],
         ..SimulationSpec::new(1.0, 1e-3)
     };
-    let r = transient::simulate(&m, &s, &spec).unwrap();
+    let r = transient::simulate(&s, &spec).unwrap();
     let n = r.time.len() - 1;
     assert!((values(&r, "angle", "a")[n] - 2.0).abs() < 1e-12);
     assert!((values(&r, "speed", "a")[n] - 4.0).abs() < 1e-12);
@@ -390,7 +388,7 @@ fn run_up_ramp_and_load_laws() {
         }],
         ..SimulationSpec::new(1.0, 1e-3)
     };
-    let r = transient::simulate(&m, &s, &spec).unwrap();
+    let r = transient::simulate(&s, &spec).unwrap();
     assert!((values(&r, "speed", "a")[n] - 10.0).abs() < 1e-10);
 
     // Spin-down against T = -c w |w| from w0: w(t) = w0 / (1 + c w0 t / J). Second order: with h = 1e-3 and
@@ -400,7 +398,7 @@ fn run_up_ramp_and_load_laws() {
         torques: vec![NodeTorque { node: "a".into(), law: TorqueLaw::Quadratic { coefficient: 0.1 } }],
         ..SimulationSpec::new(0.2, 1e-3)
     };
-    let r = transient::simulate(&m, &s, &spec).unwrap();
+    let r = transient::simulate(&s, &spec).unwrap();
     let exact = 100.0 / (1.0 + 0.1 * 100.0 * 0.2 / 0.5);
     let w = values(&r, "speed", "a")[r.time.len() - 1];
     assert!((w / exact - 1.0).abs() < 1e-4, "{w} vs {exact}");
@@ -414,7 +412,7 @@ fn run_up_ramp_and_load_laws() {
         torques: vec![NodeTorque { node: "a".into(), law: TorqueLaw::SpeedTable { speeds, torques } }],
         ..SimulationSpec::new(0.2, 1e-3)
     };
-    let r = transient::simulate(&m, &s, &spec).unwrap();
+    let r = transient::simulate(&s, &spec).unwrap();
     let w = values(&r, "speed", "a")[r.time.len() - 1];
     assert!((w / exact - 1.0).abs() < 2e-4, "{w} vs {exact}");
 }
@@ -443,7 +441,7 @@ name = "s2"
 between = ["mid", "b"]
 stiffness = 5.0e4
 "#;
-    let (m, s) = model(text);
+    let (_m, s) = model(text);
     let spec = SimulationSpec {
         record: vec!["twist@s1".into(), "twist@s2".into(), "angle@mid".into()],
         initial: InitialState {
@@ -452,7 +450,7 @@ stiffness = 5.0e4
         },
         ..SimulationSpec::new(0.021, 3e-6)
     };
-    let r = transient::simulate(&m, &s, &spec).unwrap();
+    let r = transient::simulate(&s, &spec).unwrap();
     assert!((values(&r, "angle", "mid")[0] - 0.5e-3).abs() < 1e-15);
     let z = upward_crossings(&r.time, values(&r, "twist", "s1"));
     let period = (z[z.len() - 1] - z[0]) / (z.len() - 1) as f64;
@@ -485,7 +483,7 @@ name = "ca"
 between = ["c", "a"]
 stiffness = 3.0e4
 "#;
-    let (m, s) = model(text);
+    let (_m, s) = model(text);
     let modes = holzer::modal::modes(&s, &Default::default()).unwrap();
     let mode = modes.modes.iter().find(|m| !m.rigid_body).unwrap();
     let w = 2.0 * PI * mode.frequency_hz;
@@ -501,7 +499,7 @@ stiffness = 3.0e4
         initial: InitialState { speed: 0.0, nodes },
         ..SimulationSpec::new(20.0 * 2.0 * PI / w, h)
     };
-    let r = transient::simulate(&m, &s, &spec).unwrap();
+    let r = transient::simulate(&s, &spec).unwrap();
     assert!(r.notes.iter().any(|n| n.contains("loop")), "{:?}", r.notes);
     let z = upward_crossings(&r.time, values(&r, "angle", "a"));
     let period = (z[z.len() - 1] - z[0]) / (z.len() - 1) as f64;
@@ -521,12 +519,12 @@ inertia = 0.09
 between = ["pinion", "wheel"]
 ratio = 3.0
 "#;
-    let (m, s) = model(text);
+    let (_m, s) = model(text);
     let spec = SimulationSpec {
         torques: vec![NodeTorque { node: "wheel".into(), law: TorqueLaw::Constant { torque: 3.0 } }],
         ..SimulationSpec::new(1.0, 1e-3)
     };
-    let r = transient::simulate(&m, &s, &spec).unwrap();
+    let r = transient::simulate(&s, &spec).unwrap();
     let n = r.time.len() - 1;
     // Pinion: J_red = 0.01 + 0.09 / 9 = 0.02; generalised torque 3 / 3 = 1: speed 50 rad/s after 1 s.
     assert!((values(&r, "speed", "pinion")[n] - 50.0).abs() < 1e-10);
@@ -540,7 +538,7 @@ fn adaptive_step_follows_its_tolerance() {
     // h ~ tol^(1/3), so the global (phase) error, the sum of the local ones, scales as tol^(2/3): tightening
     // the tolerance 8 times doubles the steps and divides the error by 4 (3..5 allowed), and the error stays
     // within a few times steps x tolerance (measured 2.4; allowed 5).
-    let (m, s) = model(&two_mass(0.0));
+    let (_m, s) = model(&two_mass(0.0));
     let w = (2.5e4f64 * 0.003 / 2e-6).sqrt();
     let theta0 = 1e-3;
     let run = |tol: f64| {
@@ -553,7 +551,7 @@ fn adaptive_step_follows_its_tolerance() {
             adaptive: Some(AdaptiveStep { tolerance: tol, min_step: 1e-9, max_step: 1e-4 }),
             ..SimulationSpec::new(50.0 * 2.0 * PI / w, 1e-6)
         };
-        let r = transient::simulate(&m, &s, &spec).unwrap();
+        let r = transient::simulate(&s, &spec).unwrap();
         let x = values(&r, "twist", "coupling");
         let err = r.time.iter().zip(x).map(|(t, x)| (x - theta0 * (w * t).cos()).abs()).fold(0.0, f64::max);
         assert!(err < 5.0 * r.steps as f64 * tol, "max error {err:e} with {} steps", r.steps);
@@ -567,9 +565,9 @@ fn adaptive_step_follows_its_tolerance() {
 
 #[test]
 fn progress_is_reported() {
-    let (m, s) = model(&two_mass(0.0));
+    let (_m, s) = model(&two_mass(0.0));
     let mut seen = Vec::new();
-    transient::simulate_with_progress(&m, &s, &SimulationSpec::new(1e-3, 1e-6), &mut |f| seen.push(f)).unwrap();
+    transient::simulate_with_progress(&s, &SimulationSpec::new(1e-3, 1e-6), &mut |f| seen.push(f)).unwrap();
     assert_eq!(seen.first(), Some(&0.0));
     assert_eq!(seen.last(), Some(&1.0));
     assert!(seen.windows(2).all(|w| w[1] >= w[0]));
@@ -578,8 +576,8 @@ fn progress_is_reported() {
 
 #[test]
 fn bad_input_is_rejected() {
-    let (m, s) = model(&two_mass(0.0));
-    let input = |spec: SimulationSpec| match transient::simulate(&m, &s, &spec) {
+    let (_m, s) = model(&two_mass(0.0));
+    let input = |spec: SimulationSpec| match transient::simulate(&s, &spec) {
         Err(Error::Input(msg)) => msg,
         other => panic!("expected an input error, got {other:?}"),
     };
@@ -638,7 +636,7 @@ fn cold_test_run_up_with_motored_engine() {
         engine: Some(Default::default()),
         ..SimulationSpec::new(0.6, 2e-5)
     };
-    let r = transient::simulate(&model, &system, &spec).unwrap();
+    let r = transient::simulate(&system, &spec).unwrap();
     let reaction = values(&r, "reaction", "motor");
     let (i0, i1) = (r.time.iter().position(|&t| t >= 0.2).unwrap(), r.time.iter().position(|&t| t >= 0.45).unwrap());
     let mean = reaction[i0..i1].iter().sum::<f64>() / (i1 - i0) as f64;
@@ -670,7 +668,7 @@ fn periodic_start_is_periodic_from_the_first_cycle() {
         spec.compare.clear();
         spec.compare_from = 0.0;
         spec.periodic_start = periodic;
-        transient::simulate(&model, &system, &spec).unwrap()
+        transient::simulate(&system, &spec).unwrap()
     };
     let mismatch = |r: &Traces| {
         let (tw, sp) = (values(r, "twist", "coupling"), values(r, "speed", "engine"));
@@ -750,11 +748,11 @@ fn periodic_start_equals_the_settled_run() {
         spec.step = period / 2000.0;
         spec.periodic_start = true;
         spec.duration = 2.0 * period;
-        let periodic = transient::simulate(&m, &s, &spec).unwrap();
+        let periodic = transient::simulate(&s, &spec).unwrap();
         let mut settled_spec = spec.clone();
         settled_spec.periodic_start = false;
         settled_spec.duration = 62.0 * period;
-        let settled = transient::simulate(&m, &s, &settled_spec).unwrap();
+        let settled = transient::simulate(&s, &settled_spec).unwrap();
         let shift = settled.time.iter().position(|&t| t >= 60.0 * period - 1e-9).unwrap();
         for q in [("twist", "shaft"), ("speed", "mass"), ("speed", "motor")] {
             let (a, b) = (values(&periodic, q.0, q.1), values(&settled, q.0, q.1));

@@ -7,9 +7,7 @@ use crate::render::table::{sig, Table};
 
 use crate::{load, render, CampbellArgs, Failure, Format};
 
-/// Default speed range when neither the command line nor the model gives one, rpm.
-const DEFAULT_SPEED_RPM: (f64, f64) = (0.0, 3000.0);
-const RAD_S_TO_RPM: f64 = 60.0 / (2.0 * std::f64::consts::PI);
+use holzer::units::RAD_S_TO_RPM;
 
 /// rad/s to rpm, rounded to 1e-9 rpm so that a model's "3000 rpm" prints as 3000 again.
 fn to_rpm(w: f64) -> f64 {
@@ -40,27 +38,23 @@ fn speed_range(text: &str) -> Result<(f64, f64), Failure> {
 
 /// Runs the command.
 pub fn run(a: &CampbellArgs) -> Result<(), Failure> {
-    let (model, system) = load::model_and_system(&a.model)?;
+    let study = load::study(&a.model)?;
+    let (model, system) = (study.model(), study.system());
     let options = load::modal_options(&a.select)?;
     let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
-    let orders = match &a.orders {
-        Some(text) => campbell::parse_orders(text).map_err(|e| Failure::Input(format!("error: --orders: {e}")))?,
-        // Without orders given: the engine's own (whole orders for a two-stroke), else four-stroke half orders.
-        None => model.analysis.orders.clone().unwrap_or_else(|| match &model.engine {
-            Some(e) if e.order_step() > 0.75 => (1..=12).map(f64::from).collect(),
-            _ => campbell::default_orders(),
-        }),
-    };
-    let speed = match &a.speed {
-        Some(text) => speed_range(text)?,
-        None => model.analysis.speed_range.map(|(lo, hi)| (to_rpm(lo), to_rpm(hi))).unwrap_or(DEFAULT_SPEED_RPM),
-    };
-    let modes = holzer::modal::modes(&system, &options)?;
-    let diagram = campbell::campbell(&modes, &orders, speed)?;
+    let mut options = holzer::campbell::CampbellOptions::default().modal(options);
+    if let Some(text) = &a.orders {
+        options.orders =
+            Some(campbell::parse_orders(text).map_err(|e| Failure::Input(format!("error: --orders: {e}")))?);
+    }
+    if let Some(text) = &a.speed {
+        options.speed_rpm = Some(speed_range(text)?);
+    }
+    let diagram = study.campbell(&options)?;
     match a.model.format {
         Format::Table => {
             let file = a.model.model.as_path();
-            crate::out!("{}", super::modes::header(&model, &system, file));
+            crate::out!("{}", super::modes::header(model, system, file));
             crate::out!("{}", table(&diagram));
         }
         Format::Json => {
@@ -69,7 +63,7 @@ pub fn run(a: &CampbellArgs) -> Result<(), Failure> {
         Format::Csv => crate::out!("{}", csv(&diagram)),
     }
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
-        render::plot::campbell(&model, &diagram, path, kind)?;
+        render::plot::campbell(model, &diagram, path, kind)?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())

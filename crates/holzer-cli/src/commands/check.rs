@@ -7,7 +7,8 @@ use crate::{load, CheckArgs, Failure, Format};
 
 /// Runs the command.
 pub fn run(a: &CheckArgs) -> Result<(), Failure> {
-    let (model, system) = load::model_and_system(&a.model)?;
+    let study = load::study(&a.model)?;
+    let (model, system) = (study.model(), study.system());
     let rigid = system.topology.grounded.iter().filter(|g| !**g).count();
     if a.model.format == Format::Csv {
         return Err(Failure::Input("error: check prints a table or JSON (--format table|json)".into()));

@@ -1,8 +1,7 @@
 //! `holzer excitation MODEL --speed 2000`: the engine's torques over a cycle, their orders, vector sums.
 
 use clap::Args;
-use holzer::excitation::{self, Engine, ExcitationOptions};
-use serde::Serialize;
+use holzer::excitation::{Engine, ExcitationOptions, ExcitationReport};
 
 use crate::render::table::{order_label, sig, Table};
 use crate::{load, render, Failure, Format, ModelArgs, SelectArgs};
@@ -28,137 +27,32 @@ pub struct ExcitationArgs {
     pub plot: Option<std::path::PathBuf>,
 }
 
-/// One order of the excitation table.
-#[derive(Serialize)]
-pub struct OrderRow {
-    /// Order per crankshaft revolution.
-    pub order: f64,
-    /// Single amplitude of one firing cylinder's total (gas + inertia) torque, N m.
-    pub amplitude_nm: f64,
-    /// Phase of that cosine, deg (from the cylinder's firing TDC).
-    pub phase_deg: f64,
-    /// Gas torque part, N m.
-    pub gas_amplitude_nm: f64,
-    /// Inertia torque part, N m.
-    pub inertia_amplitude_nm: f64,
-    /// Amplitude of the sum over all cylinders (rigid crankshaft), N m.
-    pub engine_amplitude_nm: f64,
-    /// Major order: every cylinder in phase (unit vector sum = number of cylinders).
-    pub major: bool,
-}
-
-/// Torque curves over one cycle.
-#[derive(Serialize)]
-pub struct Curves {
-    /// Crank angle from cylinder 1's firing TDC, deg.
-    pub crank_angle_deg: Vec<f64>,
-    /// Torque of each cylinder, N m (outer index: cylinder).
-    pub cylinders: Vec<Vec<f64>>,
-    /// Sum over the cylinders, N m.
-    pub total: Vec<f64>,
-}
-
-/// The JSON document.
-#[derive(Serialize)]
-pub struct Report {
-    /// Engine speed, rpm.
-    pub speed_rpm: f64,
-    /// Mean torque of the engine (all cylinders), N m.
-    pub mean_torque_nm: f64,
-    /// Mean (indicated, less the inertia torque's zero mean) power, W.
-    pub mean_power_w: f64,
-    /// The order table.
-    pub orders: Vec<OrderRow>,
-    /// Vector sums per elastic mode and order.
-    pub vector_sums: Vec<excitation::VectorSum>,
-    /// T(theta) over one cycle.
-    pub curves: Curves,
-}
-
-const RPM: f64 = 2.0 * std::f64::consts::PI / 60.0;
-
 /// Runs the command.
 pub fn run(a: &ExcitationArgs) -> Result<(), Failure> {
-    let (model, system) = load::model_and_system(&a.model)?;
+    let study = load::study(&a.model)?;
+    let (model, system) = (study.model(), study.system());
     let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
-    let engine: &Engine = model
-        .engine
-        .as_ref()
-        .ok_or_else(|| Failure::Input(format!("error: {}: the model has no [engine]", a.model.model.display())))?;
-    if !(a.speed.is_finite() && a.speed > 0.0) {
-        return Err(Failure::Input(format!("error: --speed must be a positive number of rpm, got {}", a.speed)));
-    }
     let opts = ExcitationOptions { misfire: a.misfire, cut_out: a.cut_out };
-    if a.misfire.is_some() && a.misfire == a.cut_out {
-        return Err(Failure::Input(format!(
-            "error: cylinder {} cannot both misfire and be cut out",
-            a.misfire.unwrap_or(0)
-        )));
-    }
-    let w = a.speed * RPM;
-    let eo = engine.orders(w, &opts)?;
-    let classes = excitation::order_classes(engine, &eo.orders);
-    let orders: Vec<OrderRow> = eo
-        .orders
-        .iter()
-        .enumerate()
-        .map(|(k, &q)| OrderRow {
-            order: q,
-            amplitude_nm: eo.single_cylinder.harmonics[k].amplitude,
-            phase_deg: eo.single_cylinder.harmonics[k].phase_deg,
-            gas_amplitude_nm: eo.single_cylinder_gas.harmonics[k].amplitude,
-            inertia_amplitude_nm: eo.single_cylinder_inertia.harmonics[k].amplitude,
-            engine_amplitude_nm: eo.total.harmonics[k].amplitude,
-            major: classes[k].major,
-        })
-        .collect();
-    let modes = holzer::modal::modes(&system, &load::modal_options(&a.select)?)?;
-    let shapes: Vec<(usize, &[f64])> =
-        modes.modes.iter().filter(|m| !m.rigid_body).map(|m| (m.index, m.shape.as_slice())).collect();
-    let vector_sums = excitation::vector_sums(engine, &shapes, &eo.orders);
-    let curves = curves(engine, w, &opts)?;
-    let report = Report {
-        speed_rpm: a.speed,
-        mean_torque_nm: eo.total.mean,
-        mean_power_w: eo.total.mean * w,
-        orders,
-        vector_sums,
-        curves,
-    };
+    let report = study.excitation_with(a.speed, &opts, &load::modal_options(&a.select)?)?;
+    let engine: &Engine = model.engine.as_ref().ok_or_else(|| Failure::Run("error: no [engine]".into()))?;
     match a.model.format {
         Format::Json => {
             crate::outln!("{}", serde_json::to_string_pretty(&report).map_err(|e| Failure::Run(e.to_string()))?)
         }
         Format::Csv => crate::out!("{}", csv(&report)),
         Format::Table => {
-            crate::out!("{}", super::modes::header(&model, &system, &a.model.model));
+            crate::out!("{}", super::modes::header(model, system, &a.model.model));
             crate::out!("{}", table(engine, &report));
         }
     }
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
-        render::plot::torque_curves(&model, &report.curves, a.speed, path, kind)?;
+        render::plot::torque_curves(model, &report.curves, a.speed, path, kind)?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())
 }
 
-fn curves(engine: &Engine, w: f64, opts: &ExcitationOptions) -> Result<Curves, Failure> {
-    let cycle = engine.cycle_angle();
-    let points = 721;
-    let angles: Vec<f64> = (0..points).map(|i| cycle * i as f64 / (points - 1) as f64).collect();
-    let mut cylinders = vec![Vec::with_capacity(points); engine.cylinder_count()];
-    let mut total = vec![0.0; points];
-    for (j, cyl) in cylinders.iter_mut().enumerate() {
-        for (p, &phi) in angles.iter().enumerate() {
-            let t = engine.cylinder_torque(j, phi, w, opts)?.total();
-            cyl.push(t);
-            total[p] += t;
-        }
-    }
-    Ok(Curves { crank_angle_deg: angles.iter().map(|a| a.to_degrees()).collect(), cylinders, total })
-}
-
-fn table(engine: &Engine, r: &Report) -> String {
+fn table(engine: &Engine, r: &ExcitationReport) -> String {
     let mut out = format!(
         "\nEngine at {} rpm: {} cylinders, mean torque {} N m, mean power {} kW\n\nOrders of one cylinder's torque (gas + inertia; phase of the cosine from its firing TDC) and of the engine (rigid crankshaft):\n",
         r.speed_rpm,
@@ -208,7 +102,7 @@ fn table(engine: &Engine, r: &Report) -> String {
     out
 }
 
-fn csv(r: &Report) -> String {
+fn csv(r: &ExcitationReport) -> String {
     let mut out =
         String::from("order,amplitude_nm,phase_deg,gas_amplitude_nm,inertia_amplitude_nm,engine_amplitude_nm,major\n");
     for o in &r.orders {

@@ -39,27 +39,16 @@ pub struct ForcedArgs {
     pub plot_at: Option<String>,
 }
 
-const RPM: f64 = 60.0 / (2.0 * std::f64::consts::PI);
-
 /// Runs the command.
 pub fn run(a: &ForcedArgs) -> Result<(), Failure> {
-    let (model, system) = load::model_and_system(&a.model)?;
+    let study = load::study(&a.model)?;
+    let (model, system) = (study.model(), study.system());
     let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
-    let speeds = match &a.speed {
-        Some(text) => forced::parse_speeds(text).map_err(|e| Failure::Input(format!("error: --speed: {e}")))?,
-        None => match model.analysis.speed_range {
-            Some((lo, hi)) => {
-                let (lo, hi) = ((lo * RPM * 1e6).round() / 1e6, (hi * RPM * 1e6).round() / 1e6);
-                (0..=200).map(|i| lo + (hi - lo) * i as f64 / 200.0).collect()
-            }
-            None => {
-                return Err(Failure::Input(
-                    "error: give --speed START:STOP:STEP (rpm) or [analysis] speed_range".into(),
-                ))
-            }
-        },
-    };
-    let orders = a
+    let mut options = ForcedOptions::default();
+    if let Some(text) = &a.speed {
+        options.speeds_rpm = forced::parse_speeds(text).map_err(|e| Failure::Input(format!("error: --speed: {e}")))?;
+    }
+    options.orders = a
         .orders
         .as_deref()
         .map(holzer::campbell::parse_orders)
@@ -72,41 +61,20 @@ pub fn run(a: &ForcedArgs) -> Result<(), Failure> {
         };
         twists.push((p.trim().to_string(), q.trim().to_string()));
     }
-    if model.excitations.is_empty() && model.engine.is_none() {
-        return Err(Failure::Input(format!(
-            "error: {}: nothing excites the model; add an [engine] or [[excitation]] entries (see docs/model-format.md)",
-            a.model.model.display()
-        )));
-    }
-    if (a.misfire.is_some() || a.cut_out.is_some()) && model.engine.is_none() {
-        return Err(Failure::Input("error: --misfire and --cut-out need an [engine] in the model".into()));
-    }
-    let options = ForcedOptions { speeds_rpm: speeds, orders, twists: twists.clone() };
-    let sources = forced::TorqueSources(&model.excitations);
-    let engine = model
-        .engine
-        .as_ref()
-        .map(|e| {
-            let opts = holzer::excitation::ExcitationOptions { misfire: a.misfire, cut_out: a.cut_out };
-            forced::engine::EngineExcitation::new(e, opts)
-        })
-        .transpose()?;
-    let mut parts: Vec<&dyn forced::Excitation> = vec![&sources];
-    if let Some(e) = &engine {
-        parts.push(e);
-    }
-    let response = forced::forced_response(&model, &system, &forced::engine::Combined(parts), &options)?;
+    options.twists = twists.clone();
+    options.engine = holzer::excitation::ExcitationOptions { misfire: a.misfire, cut_out: a.cut_out };
+    let response = study.forced(&options)?;
     match a.model.format {
         Format::Table => {
-            crate::out!("{}", super::modes::header(&model, &system, &a.model.model));
+            crate::out!("{}", super::modes::header(model, system, &a.model.model));
             crate::out!("{}", summary(&response));
         }
         Format::Json => crate::outln!("{}", serde_json::to_string(&response).map_err(|e| Failure::Run(e.to_string()))?),
         Format::Csv => crate::out!("{}", csv(&response)),
     }
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
-        let (quantity, at) = plot_choice(a, &model, &twists, &response)?;
-        render::plot::order_response(&model, &response, &quantity, &at, path, kind)?;
+        let (quantity, at) = plot_choice(a, model, &twists, &response)?;
+        render::plot::order_response(model, &response, &quantity, &at, path, kind)?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())

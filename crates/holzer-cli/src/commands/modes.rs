@@ -8,19 +8,20 @@ use crate::{load, render, Failure, Format, ModesArgs};
 
 /// Runs the command.
 pub fn run(a: &ModesArgs) -> Result<(), Failure> {
-    let (model, system) = load::model_and_system(&a.model)?;
+    let study = load::study(&a.model)?;
+    let (model, system) = (study.model(), study.system());
     let options = load::modal_options(&a.select)?;
     let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
-    let modes = holzer::modal::modes(&system, &options)?;
+    let modes = study.modes(&options)?;
     match a.model.format {
-        Format::Table => crate::out!("{}", table(&model, &system, &modes)),
+        Format::Table => crate::out!("{}", table(model, system, &modes)),
         Format::Json => {
             crate::outln!("{}", serde_json::to_string_pretty(&modes).map_err(|e| Failure::Run(e.to_string()))?)
         }
         Format::Csv => crate::out!("{}", csv(&modes)),
     }
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
-        render::plot::modes(&model, &system, &modes, path, kind)?;
+        render::plot::modes(model, system, &modes, path, kind)?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())

@@ -80,7 +80,8 @@ pub struct ReconstructArgs {
 
 /// Runs the command.
 pub fn run(a: &ReconstructArgs) -> Result<(), Failure> {
-    let (model, system) = load::model_and_system(&a.model)?;
+    let study = load::study(&a.model)?;
+    let (model, system) = (study.model(), study.system());
     let plot_kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
     let output_json = match &a.output {
         None => false,
@@ -95,7 +96,7 @@ pub fn run(a: &ReconstructArgs) -> Result<(), Failure> {
             }
         },
     };
-    let side = signal::engine_side(&model, &system, &a.shaft, a.engine.as_deref())?;
+    let side = signal::engine_side(system, &a.shaft, a.engine.as_deref())?;
     let mut names: Vec<&str> = vec![&a.torque, &a.engine_speed];
     if let Some(w) = &a.receiver_speed {
         names.push(w);

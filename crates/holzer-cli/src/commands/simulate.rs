@@ -3,7 +3,7 @@
 use std::io::IsTerminal;
 
 use clap::Args;
-use holzer::transient::{self, SimulationSpec, Traces};
+use holzer::transient::{self, SimulateOptions, Traces};
 use holzer::units::{parse_quantity, Quantity};
 
 use crate::render::table::{sig, Table};
@@ -64,51 +64,25 @@ fn time_arg(text: &str, what: &str) -> Result<f64, Failure> {
 
 /// Runs the command.
 pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
-    let (model, system) = load::model_and_system(&a.model)?;
+    let study = load::study(&a.model)?;
+    let (model, system) = (study.model(), study.system());
     let plot_kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
-    let mut spec: SimulationSpec = match (&model.simulation, &a.duration, &a.step) {
-        (Some(s), _, _) => s.clone(),
-        (None, Some(_), Some(_)) => SimulationSpec::new(1.0, 1.0),
-        (None, _, _) => {
-            return Err(Failure::Input(format!(
-                "error: {}: no [simulation] table; add one (see docs/model-format.md) or give --duration and --step",
-                a.model.model.display()
-            )))
-        }
-    };
-    if model.simulation.is_none() {
-        spec.engine = model.engine.as_ref().map(|_| Default::default());
-        spec.excitations = true;
-    }
-    if let Some(d) = &a.duration {
-        spec.duration = time_arg(d, "duration")?;
-    }
-    if let Some(h) = &a.step {
-        spec.step = time_arg(h, "step")?;
-    }
-    if let Some(ad) = spec.adaptive.as_mut() {
-        // The limits follow the step and the duration as in the model file (docs/model-format.md).
-        ad.min_step = spec.step * 1e-3;
-        ad.max_step = spec.duration / 10.0;
-        ad.max_step = ad.max_step.max(spec.step);
-    }
-    if !a.record.is_empty() {
-        spec.record = a.record.clone();
-    }
-    if !a.compare.is_empty() {
-        spec.compare = a
-            .compare
-            .iter()
-            .map(|c| match c.split_once(',') {
-                Some((x, y)) => Ok((x.trim().to_string(), y.trim().to_string())),
-                None => Err(Failure::Input(format!(
-                    "error: --compare '{c}': expected REFERENCE,OTHER, e.g. applied@engine,torque@coupling"
-                ))),
-            })
-            .collect::<Result<_, _>>()?;
-    }
+    let mut options = SimulateOptions::default();
+    options.duration = a.duration.as_deref().map(|d| time_arg(d, "duration")).transpose()?;
+    options.step = a.step.as_deref().map(|h| time_arg(h, "step")).transpose()?;
+    options.record = a.record.clone();
+    options.compare = a
+        .compare
+        .iter()
+        .map(|c| match c.split_once(',') {
+            Some((x, y)) => Ok((x.trim().to_string(), y.trim().to_string())),
+            None => Err(Failure::Input(format!(
+                "error: --compare '{c}': expected REFERENCE,OTHER, e.g. applied@engine,torque@coupling"
+            ))),
+        })
+        .collect::<Result<_, _>>()?;
     if let Some(f) = &a.compare_from {
-        spec.compare_from = if f.trim() == "0" { 0.0 } else { time_arg(f, "compare-from")? };
+        options.compare_from = Some(if f.trim() == "0" { 0.0 } else { time_arg(f, "compare-from")? });
     }
     let angle_name = a.crank_angle.as_ref().map(|n| format!("angle@{n}"));
     if let Some(name) = &angle_name {
@@ -118,25 +92,17 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
                 a.crank_angle.as_deref().unwrap_or_default()
             )));
         }
-        if !spec.record.is_empty() && !spec.record.contains(name) {
-            spec.record.push(name.clone());
+        // Record the crank angle too when only some traces are recorded.
+        let file_record = model.simulation.as_ref().map(|s| s.record.clone()).unwrap_or_default();
+        let record = if options.record.is_empty() { file_record } else { options.record.clone() };
+        if !record.is_empty() && !record.contains(name) {
+            options.record = record;
+            options.record.push(name.clone());
         }
     }
-    if a.misfire.is_some() || a.cut_out.is_some() {
-        let Some(opts) = spec.engine.as_mut() else {
-            return Err(Failure::Input(
-                "error: --misfire and --cut-out need an [engine] that fires in the simulation".into(),
-            ));
-        };
-        opts.misfire = a.misfire;
-        opts.cut_out = a.cut_out;
-    }
-    if spec.step > spec.duration {
-        return Err(Failure::Input(format!(
-            "error: the step ({} s) is larger than the duration ({} s)",
-            spec.step, spec.duration
-        )));
-    }
+    options.misfire = a.misfire;
+    options.cut_out = a.cut_out;
+    let spec = options.resolve(model)?;
     let show = std::io::stderr().is_terminal() && spec.duration / spec.step > 2e4;
     let mut last = -1.0;
     let mut progress = |f: f64| {
@@ -148,7 +114,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
             }
         }
     };
-    let traces = transient::simulate_with_progress(&model, &system, &spec, &mut progress)?;
+    let traces = transient::simulate_with_progress(system, &spec, &mut progress)?;
     let comparisons = spec
         .compare
         .iter()
@@ -160,7 +126,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     });
     match a.model.format {
         Format::Table => {
-            crate::out!("{}", super::modes::header(&model, &system, &a.model.model));
+            crate::out!("{}", super::modes::header(model, system, &a.model.model));
             crate::out!("{}", summary(&traces));
             crate::out!("{}", comparison_table(&comparisons));
         }

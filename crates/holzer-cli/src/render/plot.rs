@@ -338,7 +338,7 @@ pub(super) fn axis_number(y: f64, top: f64) -> String {
 /// Draws the torque of every cylinder and the engine's total over one cycle.
 pub fn torque_curves(
     model: &Model,
-    c: &crate::commands::excitation::Curves,
+    c: &holzer::excitation::TorqueCurves,
     speed_rpm: f64,
     path: &Path,
     kind: PlotKind,
@@ -355,7 +355,7 @@ pub fn torque_curves(
 fn torque_chart<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
-    c: &crate::commands::excitation::Curves,
+    c: &holzer::excitation::TorqueCurves,
     speed_rpm: f64,
 ) -> DrawResult
 where

@@ -29,7 +29,8 @@ use serde::ser::SerializeStruct;
 use serde::{Serialize, Serializer};
 
 use crate::error::Error;
-use crate::model::{Model, TorqueSource};
+use crate::model::TorqueSource;
+use crate::places::{Place, Places, Quantity, Read, GROUND};
 use crate::system::System;
 use kernel::DynamicStiffness;
 use synthesis::Synthesizer;
@@ -68,15 +69,64 @@ impl Excitation for TorqueSources<'_> {
     }
 }
 
-/// What to compute.
+/// What to compute. [`forced_response`] needs the speeds; [`crate::Study::forced`] takes the model file's
+/// `[analysis] speed_range` (201 speeds) when none are given and puts its `[analysis] twists` first.
+///
+/// ```
+/// let options = holzer::forced::ForcedOptions::default().speeds_rpm(1100.0, 2400.0, 10.0).orders(&[2.0, 4.0]);
+/// assert_eq!(options.speeds_rpm.len(), 131);
+/// ```
 #[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub struct ForcedOptions {
     /// Speeds of the reference node, rpm.
     pub speeds_rpm: Vec<f64>,
     /// Keep only these orders (per revolution of the reference); all when `None`.
     pub orders: Option<Vec<f64>>,
-    /// Extra pairs of nodes whose relative twist is reported (added to the model's `[analysis] twists`).
+    /// Pairs of nodes whose relative twist is reported.
     pub twists: Vec<(String, String)>,
+    /// Misfiring or cut-out cylinder of the engine.
+    pub engine: crate::model::engine::ExcitationOptions,
+}
+
+impl ForcedOptions {
+    /// Speeds `start..=stop` in steps of `step`, rpm (as [`parse_speeds`] makes them: the last speed is
+    /// `stop` even when the step does not divide the range). An invalid range gives no speeds, which
+    /// [`forced_response`] rejects.
+    pub fn speeds_rpm(mut self, start: f64, stop: f64, step: f64) -> Self {
+        self.speeds_rpm = parse_speeds(&format!("{start}:{stop}:{step}")).unwrap_or_default();
+        self
+    }
+
+    /// These speeds, rpm.
+    pub fn speed_list_rpm(mut self, speeds: &[f64]) -> Self {
+        self.speeds_rpm = speeds.to_vec();
+        self
+    }
+
+    /// Keep only these orders (per revolution of the reference node).
+    pub fn orders(mut self, orders: &[f64]) -> Self {
+        self.orders = Some(orders.to_vec());
+        self
+    }
+
+    /// Also report the twist of node `a` against node `b` (place `<a>-<b>`).
+    pub fn twist(mut self, a: &str, b: &str) -> Self {
+        self.twists.push((a.to_string(), b.to_string()));
+        self
+    }
+
+    /// Cylinder `n` (from 1) misfires.
+    pub fn misfire(mut self, n: usize) -> Self {
+        self.engine.misfire = Some(n);
+        self
+    }
+
+    /// Cylinder `n` (from 1) is cut out.
+    pub fn cut_out(mut self, n: usize) -> Self {
+        self.engine.cut_out = Some(n);
+        self
+    }
 }
 
 /// The order of a series: one order, or the synthesis of all.
@@ -148,7 +198,7 @@ impl ForcedResponse {
 enum Probe {
     /// n x[dof].
     Angle { dof: usize, ratio: f64 },
-    /// own-frame twist r (x[a] - x[b]); the ground is `usize::MAX`.
+    /// own-frame twist r (x[a] - x[b]); the ground is [`GROUND`].
     Twist { a: usize, b: usize, r: f64 },
     /// Element torque, own frame: (k (1 + i eta) + i w c) r (x[a] - x[b]), scaled by `stress` for stress.
     Torque { a: usize, b: usize, r: f64, k: f64, c: f64, eta: f64, scale: f64 },
@@ -159,7 +209,7 @@ enum Probe {
 impl Probe {
     fn read(&self, x: &[c64], w: f64) -> c64 {
         let at = |d: usize| {
-            if d == usize::MAX {
+            if d == GROUND {
                 c64::new(0.0, 0.0)
             } else {
                 x[d]
@@ -184,99 +234,18 @@ struct Output {
     probe: Probe,
 }
 
-fn outputs(model: &Model, system: &System, twists: &[(String, String)]) -> Result<Vec<Output>, Error> {
-    const G: usize = usize::MAX;
-    let mut out = Vec::new();
-    for n in &system.nodes {
-        out.push(Output {
-            quantity: "angle",
-            at: n.name.clone(),
-            unit: "rad",
-            probe: Probe::Angle { dof: n.dof, ratio: n.ratio },
-        });
-    }
-    let dof = |node: Option<usize>| node.map_or(G, |i| system.nodes[i].dof);
-    let nshafts = model.shafts.len();
-    for (si, shaft) in model.shafts.iter().enumerate() {
-        let elems: Vec<_> = system.springs.iter().filter(|s| s.shaft == si).collect();
-        let Some(first) = elems.first() else { continue };
-        let last = elems.last().unwrap_or(first);
-        let r = first.ratio;
-        out.push(Output {
-            quantity: "twist",
-            at: shaft.name.clone(),
-            unit: "rad",
-            probe: Probe::Twist { a: dof(first.nodes[0]), b: dof(last.nodes[1]), r },
-        });
-        let n = elems.len();
-        for s in &elems {
-            let place = if n == 1 { shaft.name.clone() } else { format!("{}/{}", shaft.name, s.segment + 1) };
-            let (a, b) = (dof(s.nodes[0]), dof(s.nodes[1]));
-            let (k, c) = (s.stiffness / (r * r), s.damping / (r * r));
-            let eta = s.loss_factor;
-            out.push(Output {
-                quantity: "torque",
-                at: place.clone(),
-                unit: "N m",
-                probe: Probe::Torque { a, b, r, k, c, eta, scale: 1.0 },
-            });
-            if let Some(g) = &shaft.geometry {
-                let l = g.length();
-                let (x0, x1) = (l * s.segment as f64 / n as f64, l * (s.segment + 1) as f64 / n as f64);
-                let mut start = 0.0;
-                let mut factor: f64 = 0.0;
-                for sec in &g.sections {
-                    let end = start + sec.length;
-                    if end.min(x1) - start.max(x0) > 0.0 {
-                        let d4 = sec.outer_diameter.powi(4) - sec.inner_diameter.powi(4);
-                        factor = factor.max(16.0 * sec.outer_diameter / (std::f64::consts::PI * d4));
-                    }
-                    start = end;
-                }
-                out.push(Output {
-                    quantity: "stress",
-                    at: place,
-                    unit: "Pa",
-                    probe: Probe::Torque { a, b, r, k, c, eta, scale: factor },
-                });
-            }
-        }
-    }
-    for (di, d) in model.dampers.iter().enumerate() {
-        if let Some(s) = system.springs.iter().find(|s| s.shaft == nshafts + di) {
-            let (a, b, r) = (dof(s.nodes[0]), dof(s.nodes[1]), s.ratio);
-            let (k, c, eta) = (s.stiffness / (r * r), s.damping / (r * r), s.loss_factor);
-            out.push(Output { quantity: "twist", at: d.name.clone(), unit: "rad", probe: Probe::Twist { a, b, r } });
-            out.push(Output {
-                quantity: "torque",
-                at: d.name.clone(),
-                unit: "N m",
-                probe: Probe::Torque { a, b, r, k, c, eta, scale: 1.0 },
-            });
-            out.push(Output {
-                quantity: "damper_power",
-                at: d.name.clone(),
-                unit: "W",
-                probe: Probe::Power { a, b, r, k, c, eta },
-            });
-        }
-    }
-    // Couplings: twist and torque of their linearisation.
-    for s in &system.springs {
-        let Some(ci) = s.coupling else { continue };
-        let (a, b, r) = (dof(s.nodes[0]), dof(s.nodes[1]), s.ratio);
-        let (k, c, eta) = (s.stiffness / (r * r), s.damping / (r * r), s.loss_factor);
-        let name = &model.couplings[ci].name;
-        out.push(Output { quantity: "twist", at: name.clone(), unit: "rad", probe: Probe::Twist { a, b, r } });
-        out.push(Output {
-            quantity: "torque",
-            at: name.clone(),
-            unit: "N m",
-            probe: Probe::Torque { a, b, r, k, c, eta, scale: 1.0 },
-        });
-    }
+/// The quantities of the forced response, in the order of their series.
+const QUANTITIES: [Quantity; 5] =
+    [Quantity::Angle, Quantity::Twist, Quantity::Torque, Quantity::Stress, Quantity::DamperPower];
+
+/// The outputs: the catalogue's places of [`QUANTITIES`], then the twist of each node pair.
+fn outputs(system: &System, places: &Places, twists: &[(String, String)]) -> Result<Vec<Output>, Error> {
+    let mut out: Vec<Output> = places
+        .of(&QUANTITIES)
+        .map(|p| Output { quantity: p.quantity.name(), at: p.at.clone(), unit: p.quantity.unit(), probe: probe(system, p) })
+        .collect();
     let mut pairs: Vec<&(String, String)> = Vec::new();
-    for pair in model.analysis.twists.iter().chain(twists) {
+    for pair in twists {
         if !pairs.contains(&pair) {
             pairs.push(pair);
         }
@@ -294,13 +263,32 @@ fn outputs(model: &Model, system: &System, twists: &[(String, String)]) -> Resul
             )));
         }
         out.push(Output {
-            quantity: "twist",
+            quantity: Quantity::Twist.name(),
             at: format!("{p}-{q}"),
-            unit: "rad",
+            unit: Quantity::Twist.unit(),
             probe: Probe::Twist { a: na.dof, b: nb.dof, r: na.ratio },
         });
     }
     Ok(out)
+}
+
+/// The read-out of a catalogue place from the complex DOF amplitudes.
+fn probe(system: &System, p: &Place) -> Probe {
+    match p.read {
+        Read::Node { dof, ratio, .. } => Probe::Angle { dof, ratio },
+        Read::Span { a, b, ratio } => Probe::Twist { a, b, r: ratio },
+        Read::Spring { spring, scale } => {
+            let s = &system.springs[spring];
+            let dof = |node: Option<usize>| node.map_or(GROUND, |i| system.nodes[i].dof);
+            let (a, b, r) = (dof(s.nodes[0]), dof(s.nodes[1]), s.ratio);
+            let (k, c, eta) = (s.stiffness / (r * r), s.damping / (r * r), s.loss_factor);
+            if p.quantity == Quantity::DamperPower {
+                Probe::Power { a, b, r, k, c, eta }
+            } else {
+                Probe::Torque { a, b, r, k, c, eta, scale }
+            }
+        }
+    }
 }
 
 /// Most speeds in one sweep (results are held in memory: speeds x orders x outputs values).
@@ -309,13 +297,12 @@ pub const MAX_SPEEDS: usize = 20_000;
 /// Relative tolerance for two orders to be the same.
 const ORDER_TOLERANCE: f64 = 1e-9;
 
-/// The steady-state response of `system` (assembled from `model`) to `excitation` at every speed.
+/// The steady-state response of `system` to `excitation` at every speed.
 ///
 /// # Errors
 /// [`Error::Input`] for an empty speed list, unknown twist nodes or twist across speed frames;
 /// [`Error::Analysis`] when an undamped system is driven exactly at a natural frequency.
 pub fn forced_response(
-    model: &Model,
     system: &System,
     excitation: &dyn Excitation,
     options: &ForcedOptions,
@@ -323,9 +310,9 @@ pub fn forced_response(
     if options.speeds_rpm.is_empty() {
         return Err(Error::Input("no speeds to compute".into()));
     }
-    let ds = DynamicStiffness::new(system, model.modal_damping)?;
-    let outs = outputs(model, system, &options.twists)?;
-    let rpm_to_rad = 2.0 * std::f64::consts::PI / 60.0;
+    let ds = DynamicStiffness::new(system, system.modal_damping)?;
+    let outs = outputs(system, &Places::new(system), &options.twists)?;
+    let rpm_to_rad = crate::units::RPM_TO_RAD_S;
 
     // Loads per speed; the set of orders is the union over speeds.
     let mut per_speed: Vec<Vec<Load>> = Vec::with_capacity(options.speeds_rpm.len());

@@ -41,8 +41,14 @@ pub enum Method {
     Bisection,
 }
 
-/// What to compute.
+/// What to compute: every mode with the automatic solver by default.
+///
+/// ```
+/// let options = holzer::modal::ModalOptions::default().modes(6).max_frequency_hz(500.0);
+/// assert_eq!(options.max_modes, Some(6));
+/// ```
 #[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub struct ModalOptions {
     /// Keep at most this many modes (the lowest, rigid-body modes included).
     pub max_modes: Option<usize>,
@@ -52,6 +58,32 @@ pub struct ModalOptions {
     pub method: Method,
     /// Skip the damped (state-space, O(N^3)) frequencies even when the system has damping.
     pub skip_damped: bool,
+}
+
+impl ModalOptions {
+    /// Keep at most the lowest `n` modes (rigid-body modes included).
+    pub fn modes(mut self, n: usize) -> Self {
+        self.max_modes = Some(n);
+        self
+    }
+
+    /// Keep only modes at or below `hz` (Hz).
+    pub fn max_frequency_hz(mut self, hz: f64) -> Self {
+        self.max_frequency_hz = Some(hz);
+        self
+    }
+
+    /// Use this eigen solver.
+    pub fn method(mut self, method: Method) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// Skip (`true`) or compute the damped frequencies.
+    pub fn skip_damped(mut self, skip: bool) -> Self {
+        self.skip_damped = skip;
+        self
+    }
 }
 
 /// One natural mode.
@@ -243,7 +275,7 @@ impl Layout {
             springs: system
                 .springs
                 .iter()
-                .map(|s| (s.dofs[0].unwrap_or(GROUND), s.dofs[1].unwrap_or(GROUND), s.stiffness, s.shaft))
+                .map(|s| (s.dofs[0].unwrap_or(GROUND), s.dofs[1].unwrap_or(GROUND), s.stiffness, s.element))
                 .collect(),
             shafts: system.shaft_names.len(),
         }

@@ -3,7 +3,8 @@
 //! Read one from a TOML model file with [`Model::from_toml`] (format: `docs/model-format.md`), or build one in
 //! Rust and check it with [`Model::check`]. Either way a [`Model`] that exists has finite values of the right
 //! sign; structural rules (connected, consistent gear ratios, not singular) are checked when it is assembled
-//! into a [`crate::System`], which `from_toml` does once so that a file with such a fault is rejected at once.
+//! into a [`crate::System`], and what only the assembled system can tell (record places, drives) when a
+//! [`crate::Study`] is made: `Study::from_file` does all three.
 
 pub mod coupling;
 pub mod engine;
@@ -332,24 +333,7 @@ impl Model {
     /// # Errors
     /// [`ModelError`] listing every problem found, each with element, field and location.
     pub fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelError> {
-        let model = validate::from_toml(text, source_name)?;
-        // Structural rules live in the assembly; run it once so a bad file fails here.
-        let system = crate::System::new(&model, None).map_err(|e| match e {
-            crate::Error::Model(m) => m,
-            other => model.error(vec![Diagnostic::new("", "", other.to_string())]),
-        })?;
-        // What only the assembled system can tell about [simulation] (record places, drives on one DOF):
-        // one step of the run finds it now rather than when `holzer simulate` starts.
-        if let Some(sim) = &model.simulation {
-            let mut probe = sim.clone();
-            probe.duration = probe.step;
-            probe.adaptive = None;
-            probe.compare_from = 0.0;
-            if let Err(crate::Error::Input(msg)) = crate::transient::simulate(&model, &system, &probe) {
-                return Err(model.error(vec![Diagnostic::new("[simulation]", "", msg)]));
-            }
-        }
-        Ok(model)
+        validate::from_toml(text, source_name)
     }
 
     /// Index of the inertia called `name`.

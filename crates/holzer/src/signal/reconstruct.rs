@@ -46,7 +46,8 @@ use super::orders::{order_analysis, OrderOptions, Spectrum};
 use super::resample::{interpolate, Interpolation};
 use super::{check_finite, check_increasing, check_same_length, integrate_speed};
 use crate::error::Error;
-use crate::model::Model;
+use crate::places::split_segment;
+use crate::system::ElementKind;
 use crate::system::System;
 
 /// What the torque meter on the shaft reads.
@@ -97,57 +98,8 @@ pub struct EngineSide {
 /// ground, an unknown engine node or one on neither side, an engine side that is connected to the receiver
 /// side other than through this element (a loop), or one that is tied to the ground by a spring (no rigid
 /// body).
-pub fn engine_side(model: &Model, system: &System, shaft: &str, engine: Option<&str>) -> Result<EngineSide, Error> {
-    let is_coupling =
-        |n: &str| system.shaft_names.iter().skip(model.shafts.len() + model.dampers.len()).any(|s| s == n);
-    let known = |n: &str| system.shaft_names.iter().take(model.shafts.len()).any(|s| s == n) || is_coupling(n);
-    let (name, segment) = match shaft.rsplit_once('/') {
-        Some((n, k)) if model.shafts.iter().any(|s| s.name == n) => {
-            let k: usize = k.trim().parse().map_err(|_| {
-                Error::Input(format!("shaft element '{shaft}': expected <shaft>/k with k a whole number from 1"))
-            })?;
-            (n, Some(k))
-        }
-        _ => (shaft, None),
-    };
-    if !known(name) {
-        let list: Vec<&str> = system
-            .shaft_names
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| *i < model.shafts.len() || *i >= model.shafts.len() + model.dampers.len())
-            .map(|(_, n)| n.as_str())
-            .collect();
-        return Err(Error::Input(format!(
-            "unknown shaft '{name}'; the model's shafts and couplings: {}",
-            list.join(", ")
-        )));
-    }
-    let si = system.shaft_names.iter().position(|s| s == name).unwrap_or(usize::MAX);
-    let elements: Vec<usize> = (0..system.springs.len()).filter(|&i| system.springs[i].shaft == si).collect();
-    if elements.is_empty() {
-        return Err(Error::Input(format!("shaft '{name}' carries no torque: both its ends turn with one gear group")));
-    }
-    let split = si < model.shafts.len() && model.shafts[si].segments > 1;
-    let spring = match (segment, split) {
-        (None, false) => elements[0],
-        (None, true) => {
-            return Err(Error::Input(format!(
-                "shaft '{name}' is split into {} elements; name the one the torque meter is on as {name}/k, k = 1..{}",
-                elements.len(),
-                elements.len()
-            )))
-        }
-        (Some(k), _) => match elements.iter().find(|&&i| system.springs[i].segment + 1 == k) {
-            Some(&i) => i,
-            None => {
-                return Err(Error::Input(format!(
-                    "shaft '{name}' has no element {k}; its elements are {name}/1 .. {name}/{}",
-                    elements.len()
-                )))
-            }
-        },
-    };
+pub fn engine_side(system: &System, shaft: &str, engine: Option<&str>) -> Result<EngineSide, Error> {
+    let (name, spring, split) = measured_spring(system, shaft)?;
     let s = &system.springs[spring];
     let (Some(na), Some(nb)) = (s.nodes[0], s.nodes[1]) else {
         return Err(Error::Input(format!(
@@ -197,7 +149,7 @@ pub fn engine_side(model: &Model, system: &System, shaft: &str, engine: Option<&
     }
     let engine_node = match engine {
         Some(e) => Some(system.node_index(e).ok_or_else(|| Error::Input(format!("unknown engine node '{e}'")))?),
-        None => model.engine.as_ref().and_then(|e| e.cylinder_nodes().first().copied()),
+        None => system.engine.as_ref().and_then(|e| e.cylinder_nodes().first().copied()),
     };
     let engine_is_first = match engine_node {
         None => true,
@@ -220,7 +172,7 @@ pub fn engine_side(model: &Model, system: &System, shaft: &str, engine: Option<&
     if let Some(g) = (0..ndof).filter(|&d| side[d]).find_map(|d| grounded[d]) {
         return Err(Error::Input(format!(
             "the engine side of shaft '{name}' is tied to the ground by '{}': it is not a free rigid body",
-            system.shaft_names[system.springs[g].shaft]
+            system.elements[system.springs[g].element].name
         )));
     }
     let n_e = system.nodes[ne].ratio;
@@ -447,4 +399,52 @@ pub fn reconstruct(
         shaft_orders,
         notes,
     })
+}
+
+/// The spring a torque meter on `shaft` measures: a shaft's or coupling's name, or `<shaft>/k` for the k-th
+/// element of a split shaft. Returns the element's name, the spring's index and whether the shaft is split.
+fn measured_spring<'a>(system: &System, shaft: &'a str) -> Result<(&'a str, usize, bool), Error> {
+    let measurable = |e: &crate::system::Element| matches!(e.kind, ElementKind::Shaft(_) | ElementKind::Coupling(_));
+    let is_shaft = |n: &str| system.elements.iter().any(|e| e.shaft().is_some() && e.name == n);
+    let (name, segment) = match split_segment(shaft) {
+        Some((n, k)) if is_shaft(n) => {
+            let k: usize = k.trim().parse().map_err(|_| {
+                Error::Input(format!("shaft element '{shaft}': expected <shaft>/k with k a whole number from 1"))
+            })?;
+            (n, Some(k))
+        }
+        _ => (shaft, None),
+    };
+    let Some(element) = system.elements.iter().find(|e| measurable(e) && e.name == name) else {
+        let list: Vec<&str> = system.elements.iter().filter(|e| measurable(e)).map(|e| e.name.as_str()).collect();
+        return Err(Error::Input(format!(
+            "unknown shaft '{name}'; the model's shafts and couplings: {}",
+            list.join(", ")
+        )));
+    };
+    let springs = element.springs.clone();
+    if springs.is_empty() {
+        return Err(Error::Input(format!("shaft '{name}' carries no torque: both its ends turn with one gear group")));
+    }
+    let split = element.shaft().is_some_and(|s| s.segments > 1);
+    let spring = match (segment, split) {
+        (None, false) => springs.start,
+        (None, true) => {
+            return Err(Error::Input(format!(
+                "shaft '{name}' is split into {} elements; name the one the torque meter is on as {name}/k, k = 1..{}",
+                springs.len(),
+                springs.len()
+            )))
+        }
+        (Some(k), _) => match springs.clone().find(|&i| system.springs[i].segment + 1 == k) {
+            Some(i) => i,
+            None => {
+                return Err(Error::Input(format!(
+                    "shaft '{name}' has no element {k}; its elements are {name}/1 .. {name}/{}",
+                    springs.len()
+                )))
+            }
+        },
+    };
+    Ok((name, spring, split))
 }

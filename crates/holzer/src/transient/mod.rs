@@ -81,16 +81,18 @@ mod compare;
 mod forces;
 mod kernel;
 mod nonlinear;
+mod options;
 mod periodic;
 mod record;
 mod spec;
 mod stepper;
 
 use crate::error::Error;
-use crate::model::Model;
+use crate::places::Places;
 use crate::system::System;
 
 pub use compare::{compare, TraceComparison};
+pub use options::SimulateOptions;
 use forces::{Cylinders, Forces, Harmonic, NodeLoad};
 use kernel::{Element, Structure, GROUND};
 use nonlinear::{Controller, Link, LinkLaw, Nonlinear};
@@ -103,15 +105,34 @@ pub use crate::model::simulation::{
 pub use spec::{Trace, Traces};
 use stepper::{rebase, residual, Stepper};
 
+/// Checks `spec` against `system` without running it: unknown record places, nodes or drives, drives on
+/// one DOF, tables, an engine the model lacks, a comparison of traces that are not recorded. It sets the run
+/// up (and, for a periodic start, solves the steady state) and takes one step, which costs about one
+/// step of the run, so that every error the run would meet at its start is met here.
+///
+/// # Errors
+/// The [`Error::Input`] that [`simulate`] would return; analysis failures of the probe step are not errors
+/// here (the run itself reports them).
+pub fn check(system: &System, spec: &SimulationSpec) -> Result<(), Error> {
+    let mut probe = spec.clone();
+    probe.duration = probe.step;
+    probe.adaptive = None;
+    probe.compare_from = 0.0;
+    match simulate(system, &probe) {
+        Err(e @ Error::Input(_)) => Err(e),
+        _ => Ok(()),
+    }
+}
+
 /// Runs the simulation without progress reports. See [`simulate_with_progress`].
 ///
 /// # Errors
 /// As [`simulate_with_progress`].
-pub fn simulate(model: &Model, system: &System, spec: &SimulationSpec) -> Result<Traces, Error> {
-    simulate_with_progress(model, system, spec, &mut |_| {})
+pub fn simulate(system: &System, spec: &SimulationSpec) -> Result<Traces, Error> {
+    simulate_with_progress(system, spec, &mut |_| {})
 }
 
-/// Simulates `system` (assembled from `model`) as `spec` says; `progress` is called with the fraction of the
+/// Simulates `system` as `spec` says; `progress` is called with the fraction of the
 /// duration done (0..1) about every 1 % and with 1.0 at the end.
 ///
 /// # Errors
@@ -120,7 +141,6 @@ pub fn simulate(model: &Model, system: &System, spec: &SimulationSpec) -> Result
 /// [`Error::Analysis`] when the fixed-point iteration does not converge or the adaptive step falls below its
 /// minimum.
 pub fn simulate_with_progress(
-    model: &Model,
     system: &System,
     spec: &SimulationSpec,
     progress: &mut dyn FnMut(f64),
@@ -148,7 +168,7 @@ pub fn simulate_with_progress(
             w_shaft.iter_mut().for_each(|x| *x = Some(w));
         }
     }
-    let mut lossy: Vec<usize> = system.springs.iter().filter(|s| s.loss_factor > 0.0).map(|s| s.shaft).collect();
+    let mut lossy: Vec<usize> = system.springs.iter().filter(|s| s.loss_factor > 0.0).map(|s| s.element).collect();
     lossy.dedup();
     let hysteresis_frequencies: Vec<(String, f64)> =
         lossy.iter().filter_map(|&i| w_shaft[i].map(|w| (system.shaft_names[i].clone(), w))).collect();
@@ -166,8 +186,8 @@ pub fn simulate_with_progress(
             ));
         }
     }
-    let w_ref_of = |s: &crate::system::Spring| w_shaft[s.shaft];
-    if model.modal_damping > 0.0 {
+    let w_ref_of = |s: &crate::system::Spring| w_shaft[s.element];
+    if system.modal_damping > 0.0 {
         notes.push("modal damping ([damping] modal_ratio) is not applied in the time domain".into());
     }
     let dof_of = |x: Option<usize>| x.map_or(GROUND, |i| system.nodes[i].dof);
@@ -179,8 +199,8 @@ pub fn simulate_with_progress(
         .iter()
         .map(|s| {
             let (a, b) = (dof_of(s.nodes[0]), dof_of(s.nodes[1]));
-            if let Some(ci) = s.coupling {
-                nl.links.push(link(&model.couplings[ci], a, b, s.ratio, w_ref_of(s)));
+            if let Some(coupling) = system.elements[s.element].coupling() {
+                nl.links.push(link(coupling, a, b, s.ratio, w_ref_of(s)));
                 return Element { a, b, k: 0.0, c: 0.0 };
             }
             Element {
@@ -249,15 +269,15 @@ pub fn simulate_with_progress(
         });
     }
     let harmonics = if spec.excitations {
-        model
-            .excitations
+        system
+            .sources()
             .iter()
             .map(|s| Harmonic { dof: system.nodes[s.at].dof, ratio: system.nodes[s.at].ratio, source: s.clone() })
             .collect()
     } else {
         Vec::new()
     };
-    let cylinders = match (&spec.engine, &model.engine) {
+    let cylinders = match (&spec.engine, &system.engine) {
         (None, _) => None,
         (Some(_), None) => return Err(Error::Input("engine torque asked for, but the model has no [engine]".into())),
         (Some(opts), Some(engine)) => {
@@ -270,7 +290,7 @@ pub fn simulate_with_progress(
     let iterate = forces.state_dependent() || !nl.is_empty();
 
     // Outputs.
-    let outputs = record::select(record::all_outputs(model, system, &elements, &drive_nodes), &spec.record)?;
+    let outputs = record::select(record::all_outputs(system, &Places::new(system), &elements, &drive_nodes), &spec.record)?;
     let want_reaction = outputs.iter().any(|o| o.quantity == "reaction");
     for name in spec.compare.iter().flat_map(|(a, b)| [a, b]) {
         let recorded = name
@@ -331,7 +351,6 @@ pub fn simulate_with_progress(
             ));
         }
         let (du, dv, note) = periodic::deviations(
-            model,
             system,
             spec,
             &elements,

@@ -25,7 +25,7 @@ use super::nonlinear::Controller;
 use super::{SimulationSpec, TorqueLaw};
 use crate::error::Error;
 use crate::forced::{Excitation, TorqueSources};
-use crate::model::{CouplingLaw, Model};
+use crate::model::CouplingLaw;
 use crate::system::System;
 
 /// The deviations (DOF angles, rad, and speeds, rad/s, reference frame) of the periodic steady state at
@@ -36,7 +36,6 @@ use crate::system::System;
 /// `system.shaft_names`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn deviations(
-    model: &Model,
     system: &System,
     spec: &SimulationSpec,
     elements: &[Element],
@@ -55,7 +54,7 @@ pub(crate) fn deviations(
     let mut springs: Vec<(usize, usize, f64, f64)> = Vec::with_capacity(elements.len());
     for (e, s) in elements.iter().zip(&system.springs) {
         if s.coupling.is_some() {
-            let c = s.damping + w_ref[s.shaft].map_or(0.0, |w| s.loss_factor * s.stiffness / w);
+            let c = s.damping + w_ref[s.element].map_or(0.0, |w| s.loss_factor * s.stiffness / w);
             springs.push((e.a, e.b, s.stiffness, c));
         } else {
             springs.push((e.a, e.b, e.k, e.c));
@@ -130,7 +129,7 @@ pub(crate) fn deviations(
     // Mean torques: the engine's, the loads' at the start speed, the absolute dampers' (c Omega on every
     // DOF of the rigid rotation).
     let mut mean: Vec<f64> = system.damping.iter().map(|c| -c * omega).collect();
-    let engine = match (&spec.engine, &model.engine) {
+    let engine = match (&spec.engine, &system.engine) {
         (Some(opts), Some(engine)) => {
             let crank = &system.nodes[engine.cylinder_nodes()[0]];
             let eo = engine.analyzer().orders(omega * crank.ratio.abs(), opts)?;
@@ -180,8 +179,8 @@ pub(crate) fn deviations(
     // offset theta0: order q of it carries the phase factor e^{i q theta0}.
     let mut orders = 0;
     if spec.excitations {
-        let loads = TorqueSources(&model.excitations).loads(system, omega)?;
-        for (source, mut load) in model.excitations.iter().zip(loads) {
+        let loads = TorqueSources(system.sources()).loads(system, omega)?;
+        for (source, mut load) in system.sources().iter().zip(loads) {
             let node = &system.nodes[source.at];
             let shift = c64::from_polar(1.0, source.order * node.ratio * offset[node.dof]);
             load.torque.iter_mut().for_each(|t| *t *= shift);
@@ -204,7 +203,7 @@ pub(crate) fn deviations(
         }
     }
     // Couplings that the linearisation takes as engaged although they may not be at the start.
-    for c in &model.couplings {
+    for c in system.elements.iter().filter_map(|e| e.coupling()) {
         match c.law {
             CouplingLaw::Backlash { backlash, .. } if backlash > 0.0 => {
                 note.push_str(&format!("; backlash '{}' taken in contact", c.name))

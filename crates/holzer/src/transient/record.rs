@@ -1,7 +1,7 @@
 //! What a time-domain run can record, named `quantity@place`, and the read-out of each from the state.
 
 use crate::error::Error;
-use crate::model::Model;
+use crate::places::{Places, Quantity, Read};
 use crate::system::System;
 
 use super::kernel::{Element, GROUND};
@@ -54,73 +54,44 @@ impl Output {
     }
 }
 
-/// Every output of the system: angle and speed of every node, twist of every shaft (end to end) and damper,
-/// torque of every shaft element (`<shaft>/k` for split shafts) and damper coupling, reaction of every drive
-/// (`drives`: node index per drive). `elements` align with `system.springs` (their damping includes any
-/// equivalent viscous damping of a loss factor).
-pub(crate) fn all_outputs(model: &Model, system: &System, elements: &[Element], drives: &[usize]) -> Vec<Output> {
-    let mut out = Vec::new();
-    for n in &system.nodes {
-        out.push(Output {
-            quantity: "angle",
-            at: n.name.clone(),
-            unit: "rad",
-            probe: Probe::Angle { dof: n.dof, ratio: n.ratio },
-        });
-        out.push(Output {
-            quantity: "speed",
-            at: n.name.clone(),
-            unit: "rad/s",
-            probe: Probe::Speed { dof: n.dof, ratio: n.ratio },
-        });
+/// Every output of the system: the catalogue's places of the quantities a run records (angle and speed of
+/// every node, twist and torque of every shaft, damper and coupling, `<shaft>/k` for split shafts, the
+/// applied torque at every model inertia), then the reaction of every drive (`drives`: node index per
+/// drive). `elements` align with `system.springs` (their damping includes any equivalent viscous damping of
+/// a loss factor).
+pub(crate) fn all_outputs(system: &System, places: &Places, elements: &[Element], drives: &[usize]) -> Vec<Output> {
+    const RECORDED: [Quantity; 5] =
+        [Quantity::Angle, Quantity::Speed, Quantity::Twist, Quantity::Torque, Quantity::Applied];
+    // Links (the couplings' true torques) are numbered in the order of the springs that are couplings.
+    let mut link_index = vec![usize::MAX; system.springs.len()];
+    for (k, i) in (0..system.springs.len()).filter(|&i| system.springs[i].coupling.is_some()).enumerate() {
+        link_index[i] = k;
     }
-    let dof = |node: Option<usize>| node.map_or(GROUND, |i| system.nodes[i].dof);
-    let nshafts = model.shafts.len();
-    for (si, name) in system.shaft_names.iter().enumerate() {
-        let elems: Vec<usize> = (0..system.springs.len()).filter(|&i| system.springs[i].shaft == si).collect();
-        let Some(&first) = elems.first() else { continue };
-        let last = *elems.last().unwrap_or(&first);
-        let (fs, ls) = (&system.springs[first], &system.springs[last]);
-        let r = fs.ratio;
-        out.push(Output {
-            quantity: "twist",
-            at: name.clone(),
-            unit: "rad",
-            probe: Probe::Twist { a: dof(fs.nodes[0]), b: dof(ls.nodes[1]), r },
-        });
-        let split = si < nshafts && elems.len() > 1;
-        for &i in &elems {
-            let s = &system.springs[i];
-            let at = if split { format!("{name}/{}", s.segment + 1) } else { name.clone() };
-            let probe = match s.coupling {
-                // Links are numbered in the order of the springs that are couplings.
-                Some(_) => Probe::Link { index: system.springs[..i].iter().filter(|s| s.coupling.is_some()).count() },
-                None => Probe::Torque {
-                    a: dof(s.nodes[0]),
-                    b: dof(s.nodes[1]),
-                    r: s.ratio,
-                    k: elements[i].k,
-                    c: elements[i].c,
-                },
+    let mut out: Vec<Output> = places
+        .of(&RECORDED)
+        .map(|p| {
+            let probe = match (p.quantity, p.read) {
+                (Quantity::Angle, Read::Node { dof, ratio, .. }) => Probe::Angle { dof, ratio },
+                (Quantity::Speed, Read::Node { dof, ratio, .. }) => Probe::Speed { dof, ratio },
+                (_, Read::Node { dof, ratio, .. }) => Probe::Applied { dof, ratio },
+                (_, Read::Span { a, b, ratio }) => Probe::Twist { a, b, r: ratio },
+                (_, Read::Spring { spring: i, .. }) if system.springs[i].coupling.is_some() => {
+                    Probe::Link { index: link_index[i] }
+                }
+                (_, Read::Spring { spring: i, .. }) => {
+                    let s = &system.springs[i];
+                    let dof = |node: Option<usize>| node.map_or(GROUND, |n| system.nodes[n].dof);
+                    Probe::Torque { a: dof(s.nodes[0]), b: dof(s.nodes[1]), r: s.ratio, k: elements[i].k, c: elements[i].c }
+                }
             };
-            out.push(Output { quantity: "torque", at, unit: "N m", probe });
-        }
-    }
-    // The external torque on each model inertia (on a DOF shared through gears: the DOF's total, in this
-    // node's frame): the engine torque on a throw, a source, a load.
-    for n in system.nodes.iter().filter(|n| n.inertia_index.is_some()) {
-        out.push(Output {
-            quantity: "applied",
-            at: n.name.clone(),
-            unit: "N m",
-            probe: Probe::Applied { dof: n.dof, ratio: n.ratio },
-        });
-    }
+            Output { quantity: p.quantity.name(), at: p.at.clone(), unit: p.quantity.unit(), probe }
+        })
+        .collect();
     for (index, &node) in drives.iter().enumerate() {
         out.push(Output {
-            quantity: "reaction",
+            quantity: Quantity::Reaction.name(),
             at: system.nodes[node].name.clone(),
-            unit: "N m",
+            unit: Quantity::Reaction.unit(),
             probe: Probe::Reaction { index },
         });
     }

@@ -12,10 +12,14 @@
 //!
 //! Cost: O(N) in the number of nodes and elements (plus a hash map of node names).
 
+mod elements;
+
 use std::collections::{HashMap, VecDeque};
 
 use crate::error::{Diagnostic, Error};
-use crate::model::{End, Model};
+use crate::model::engine::Engine;
+use crate::model::{End, Model, TorqueSource};
+pub use elements::{Element, ElementKind};
 
 /// Relative tolerance for two speed ratios of a loop to agree.
 const RATIO_TOLERANCE: f64 = 1e-9;
@@ -52,9 +56,8 @@ pub struct Spring {
     pub ratio: f64,
     /// Hysteretic loss factor (forced response: stiffness k (1 + i eta)).
     pub loss_factor: f64,
-    /// Index of the element it belongs to in [`System::shaft_names`]: model shafts first, then the
-    /// dampers' ring couplings, then the `[[coupling]]`s.
-    pub shaft: usize,
+    /// Index of the element it belongs to in [`System::elements`] (and [`System::shaft_names`]).
+    pub element: usize,
     /// Index of the piece along a split shaft (0 for the first or only one).
     pub segment: usize,
     /// Index into [`Model::couplings`] when this is a coupling's linearisation.
@@ -93,8 +96,18 @@ pub struct System {
     pub damping: Vec<f64>,
     /// Spring-damper elements.
     pub springs: Vec<Spring>,
-    /// Names of the model shafts, then of the dampers, then of the couplings, indexed by [`Spring::shaft`].
+    /// Names of the elements that carry springs (model shafts, then dampers, then couplings), indexed by
+    /// [`Spring::element`]: the first entries of [`System::elements`].
     pub shaft_names: Vec<String>,
+    /// Every element: shafts, dampers, couplings (in this order, so that [`Spring::element`] indexes both
+    /// this table and [`System::shaft_names`]), then gears, engine throws and torque sources.
+    pub elements: Vec<Element>,
+    /// The reciprocating engine, whose cylinders act on the throw nodes (indices into [`System::nodes`]).
+    pub engine: Option<Engine>,
+    /// Harmonic torque sources (`[[excitation]]`).
+    pub(crate) sources: Vec<TorqueSource>,
+    /// Modal damping ratio of every elastic mode in the forced response (`[damping] modal_ratio`).
+    pub modal_damping: f64,
     /// The node whose speed the system is reduced to.
     pub reference: usize,
     /// Graph structure.
@@ -384,7 +397,7 @@ impl System {
                     damping: e.c * r * r,
                     ratio: r,
                     loss_factor: e.eta,
-                    shaft: e.shaft,
+                    element: e.shaft,
                     segment: e.segment,
                     coupling: e.shaft.checked_sub(first_coupling),
                 })
@@ -409,18 +422,17 @@ impl System {
             }
         }
         let display_order = display_order(&nodes, &adj, reference);
+        let elements = element_table(model, &nodes, &springs);
         Ok(System {
             nodes,
             inertia,
             damping,
             springs,
-            shaft_names: model
-                .shafts
-                .iter()
-                .map(|s| s.name.clone())
-                .chain(model.dampers.iter().map(|d| d.name.clone()))
-                .chain(model.couplings.iter().map(|c| c.name.clone()))
-                .collect(),
+            shaft_names: elements.iter().filter(|e| e.is_spring()).map(|e| e.name.clone()).collect(),
+            elements,
+            engine: model.engine.clone(),
+            sources: model.excitations.clone(),
+            modal_damping: model.modal_damping,
             reference,
             topology,
             display_order,
@@ -489,6 +501,39 @@ impl System {
     pub fn node_values(&self, phi: &[f64]) -> Vec<f64> {
         self.nodes.iter().map(|n| n.ratio * phi[n.dof]).collect()
     }
+}
+
+/// The element table: spring-carrying elements first, in the order of [`Spring::element`].
+fn element_table(model: &Model, nodes: &[Node], springs: &[Spring]) -> Vec<Element> {
+    let spring_range = |e: usize| {
+        let start = springs.partition_point(|s| s.element < e);
+        start..springs.partition_point(|s| s.element <= e)
+    };
+    let mut kinds: Vec<(String, ElementKind)> = Vec::new();
+    kinds.extend(model.shafts.iter().map(|s| (s.name.clone(), ElementKind::Shaft(s.clone()))));
+    kinds.extend(model.dampers.iter().map(|d| (d.name.clone(), ElementKind::Damper(d.clone()))));
+    kinds.extend(model.couplings.iter().map(|c| (c.name.clone(), ElementKind::Coupling(c.clone()))));
+    let mut table: Vec<Element> =
+        kinds.into_iter().enumerate().map(|(i, (name, kind))| Element { name, kind, springs: spring_range(i) }).collect();
+    let none = springs.len()..springs.len();
+    table.extend(model.gears.iter().map(|g| Element {
+        name: g.name.clone(),
+        kind: ElementKind::Gear(g.clone()),
+        springs: none.clone(),
+    }));
+    if let Some(engine) = &model.engine {
+        table.extend(engine.cylinder_nodes().iter().enumerate().map(|(cylinder, &node)| Element {
+            name: format!("cylinder {} on '{}'", cylinder + 1, nodes[node].name),
+            kind: ElementKind::Throw { cylinder, node },
+            springs: none.clone(),
+        }));
+    }
+    table.extend(model.excitations.iter().enumerate().map(|(i, x)| Element {
+        name: x.name.clone(),
+        kind: ElementKind::Source(i),
+        springs: none.clone(),
+    }));
+    table
 }
 
 fn quote_list(names: &[&str]) -> String {

@@ -1,0 +1,239 @@
+//! [`Study`]: the library's front door. Parse and validate a model file, assemble it once, then run any
+//! analysis on it; every result is plain data that serialises to the JSON the `holzer` command prints.
+//!
+//! ```
+//! let study = holzer::Study::from_toml(r#"
+//!     [[inertia]]
+//!     name = "engine"
+//!     inertia = 0.001
+//!     [[inertia]]
+//!     name = "receiver"
+//!     inertia = 0.002
+//!     [[shaft]]
+//!     name = "coupling"
+//!     between = ["engine", "receiver"]
+//!     compliance = "4e-5 rad/(N m)"
+//! "#, "two-mass")?;
+//! let modes = study.modes(&holzer::modal::ModalOptions::default())?;
+//! assert!((modes.modes[1].frequency_hz - 974.62).abs() < 0.01);
+//! let json = serde_json::to_string(&modes).unwrap();
+//! assert!(json.contains(r#""frequency_hz":0.0,"rigid_body":true"#));
+//! # Ok::<(), holzer::Error>(())
+//! ```
+
+use std::path::Path;
+
+use crate::campbell::{self, Campbell, CampbellOptions};
+use crate::error::{Diagnostic, Error};
+use crate::excitation::{ExcitationOptions, ExcitationReport};
+use crate::forced::engine::{Combined, EngineExcitation};
+use crate::forced::{self, Excitation, ForcedOptions, ForcedResponse, TorqueSources};
+use crate::modal::{self, ModalOptions, Modes};
+use crate::model::Model;
+use crate::places::Places;
+use crate::system::System;
+use crate::transient::{self, SimulateOptions, Traces};
+use crate::units::RAD_S_TO_RPM;
+
+/// Speeds of a Campbell diagram when neither the options nor the model give any, rpm.
+pub const DEFAULT_SPEED_RPM: (f64, f64) = (0.0, 3000.0);
+
+/// Speeds of [`Study::forced`] over the model's `[analysis] speed_range` when the options give none.
+pub const DEFAULT_SPEED_STEPS: usize = 200;
+
+/// A validated model, assembled once, ready for every analysis.
+#[derive(Clone, Debug)]
+pub struct Study {
+    model: Model,
+    system: System,
+    places: Places,
+}
+
+impl Study {
+    /// Reads, validates and assembles the model file at `path` (relative paths inside it, such as pressure
+    /// curves, are read relative to its folder).
+    ///
+    /// # Errors
+    /// [`Error::Input`] when the file cannot be read; [`Error::Model`] with every problem of the file, each
+    /// with its line and column; see [`Study::new`].
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Study, Error> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::Input(format!("cannot read model file '{}': {e}", path.display())))?;
+        Study::from_toml(&text, &path.display().to_string())
+    }
+
+    /// As [`Study::from_file`] from the text of a model; `name` labels errors (usually the file path).
+    ///
+    /// # Errors
+    /// As [`Study::from_file`].
+    pub fn from_toml(text: &str, name: &str) -> Result<Study, Error> {
+        Study::new(Model::from_toml(text, name)?, None)
+    }
+
+    /// Assembles `model` reduced to the speed of `reference` (default: `[analysis] reference`, else the first
+    /// inertia) and checks what only the assembled system can tell: connected, consistent gear ratios, not
+    /// singular, and the `[simulation]`'s record places, nodes and drives.
+    ///
+    /// # Errors
+    /// [`Error::Model`] for a structural fault or a `[simulation]` that cannot run (located in the file);
+    /// [`Error::Input`] for an unknown reference node.
+    pub fn new(model: Model, reference: Option<&str>) -> Result<Study, Error> {
+        let system = System::new(&model, reference)?;
+        if let Some(spec) = &model.simulation {
+            if let Err(Error::Input(msg)) = transient::check(&system, spec) {
+                return Err(Error::Model(model.error(vec![Diagnostic::new("[simulation]", "", msg)])));
+            }
+        }
+        let places = Places::new(&system);
+        Ok(Study { model, system, places })
+    }
+
+    /// The same model reduced to the speed of another node.
+    ///
+    /// # Errors
+    /// [`Error::Input`] for an unknown node.
+    pub fn with_reference(&self, reference: &str) -> Result<Study, Error> {
+        let system = System::new(&self.model, Some(reference))?;
+        let places = Places::new(&system);
+        Ok(Study { model: self.model.clone(), system, places })
+    }
+
+    /// The validated model (SI units).
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The assembled system.
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+
+    /// Every place a quantity can be read at.
+    pub fn places(&self) -> &Places {
+        &self.places
+    }
+
+    /// Natural frequencies, mode shapes and energy shares ([`modal::modes`]).
+    ///
+    /// # Errors
+    /// As [`modal::modes`].
+    pub fn modes(&self, options: &ModalOptions) -> Result<Modes, Error> {
+        modal::modes(&self.system, options)
+    }
+
+    /// The Campbell diagram and its critical speeds, with the orders and speed range of `options` or the
+    /// model's defaults (see [`CampbellOptions`]).
+    ///
+    /// # Errors
+    /// As [`modal::modes`] and [`campbell::campbell`].
+    pub fn campbell(&self, options: &CampbellOptions) -> Result<Campbell, Error> {
+        let orders = match &options.orders {
+            Some(list) => list.clone(),
+            None => self.model.analysis.orders.clone().unwrap_or_else(|| match &self.model.engine {
+                Some(e) if e.order_step() > 0.75 => (1..=12).map(f64::from).collect(),
+                _ => campbell::default_orders(),
+            }),
+        };
+        let rpm = |w: f64| (w * RAD_S_TO_RPM * 1e9).round() / 1e9;
+        let speed = options
+            .speed_rpm
+            .or(self.model.analysis.speed_range.map(|(lo, hi)| (rpm(lo), rpm(hi))))
+            .unwrap_or(DEFAULT_SPEED_RPM);
+        let modes = self.modes(&options.modal)?;
+        campbell::campbell(&modes, &orders, speed)
+    }
+
+    /// The engine's excitation at `speed_rpm` (rpm): orders, vector sums of all elastic modes, torque over
+    /// the cycle, every cylinder firing.
+    ///
+    /// # Errors
+    /// As [`Study::excitation_with`].
+    pub fn excitation(&self, speed_rpm: f64) -> Result<ExcitationReport, Error> {
+        self.excitation_with(speed_rpm, &ExcitationOptions::default(), &ModalOptions::default())
+    }
+
+    /// As [`Study::excitation`] with a misfire or cut-out and the modes of `modal` for the vector sums.
+    ///
+    /// # Errors
+    /// [`Error::Input`] when the model has no `[engine]`, the speed is not positive, or the options do not
+    /// fit the engine; modal failures as [`modal::modes`].
+    pub fn excitation_with(
+        &self,
+        speed_rpm: f64,
+        options: &ExcitationOptions,
+        modal: &ModalOptions,
+    ) -> Result<ExcitationReport, Error> {
+        let engine = self.model.engine.as_ref().ok_or_else(|| {
+            Error::Input(format!("{}: the model has no [engine]", self.source_name()))
+        })?;
+        if !(speed_rpm.is_finite() && speed_rpm > 0.0) {
+            return Err(Error::Input(format!("--speed must be a positive number of rpm, got {speed_rpm}")));
+        }
+        let modes = self.modes(modal)?;
+        ExcitationReport::new(engine, &modes, speed_rpm, options)
+    }
+
+    /// The steady-state forced response to the engine and the `[[excitation]]` sources. Without speeds in
+    /// `options`, the model's `[analysis] speed_range` in [`DEFAULT_SPEED_STEPS`] steps; the model's
+    /// `[analysis] twists` come before those of `options`.
+    ///
+    /// # Errors
+    /// [`Error::Input`] when nothing excites the model, misfire or cut-out is asked for without an engine,
+    /// or there are no speeds; otherwise as [`forced::forced_response`].
+    pub fn forced(&self, options: &ForcedOptions) -> Result<ForcedResponse, Error> {
+        let model = &self.model;
+        let mut options = options.clone();
+        if options.speeds_rpm.is_empty() {
+            let Some((lo, hi)) = model.analysis.speed_range else {
+                return Err(Error::Input("give --speed START:STOP:STEP (rpm) or [analysis] speed_range".into()));
+            };
+            let (lo, hi) = ((lo * RAD_S_TO_RPM * 1e6).round() / 1e6, (hi * RAD_S_TO_RPM * 1e6).round() / 1e6);
+            let n = DEFAULT_SPEED_STEPS;
+            options.speeds_rpm = (0..=n).map(|i| lo + (hi - lo) * i as f64 / n as f64).collect();
+        }
+        if model.excitations.is_empty() && model.engine.is_none() {
+            return Err(Error::Input(format!(
+                "{}: nothing excites the model; add an [engine] or [[excitation]] entries (see docs/model-format.md)",
+                self.source_name()
+            )));
+        }
+        let misfire = options.engine.misfire.is_some() || options.engine.cut_out.is_some();
+        if misfire && model.engine.is_none() {
+            return Err(Error::Input("--misfire and --cut-out need an [engine] in the model".into()));
+        }
+        options.twists = model.analysis.twists.iter().chain(&options.twists).cloned().collect();
+        let sources = TorqueSources(self.system.sources());
+        let engine = model.engine.as_ref().map(|e| EngineExcitation::new(e, options.engine)).transpose()?;
+        let mut parts: Vec<&dyn Excitation> = vec![&sources];
+        if let Some(e) = &engine {
+            parts.push(e);
+        }
+        forced::forced_response(&self.system, &Combined(parts), &options)
+    }
+
+    /// A time-domain run of the model's `[simulation]` with the changes of `options`.
+    ///
+    /// # Errors
+    /// As [`SimulateOptions::resolve`] and [`transient::simulate`].
+    pub fn simulate(&self, options: &SimulateOptions) -> Result<Traces, Error> {
+        transient::simulate(&self.system, &options.resolve(&self.model)?)
+    }
+
+    /// As [`Study::simulate`], calling `progress` with the fraction done (0..1) about every 1 %.
+    ///
+    /// # Errors
+    /// As [`Study::simulate`].
+    pub fn simulate_with_progress(
+        &self,
+        options: &SimulateOptions,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<Traces, Error> {
+        transient::simulate_with_progress(&self.system, &options.resolve(&self.model)?, progress)
+    }
+
+    /// The name the model was read under (its file path), or `model`.
+    pub fn source_name(&self) -> &str {
+        self.model.source.as_ref().map_or("model", |s| s.name.as_str())
+    }
+}

@@ -11,8 +11,7 @@ use serde::{Serialize, Serializer};
 
 use crate::system::{ElementKind, System};
 
-/// The ground end of a [`Read::Span`].
-pub const GROUND: usize = usize::MAX;
+pub use crate::tree::GROUND;
 
 /// A physical quantity an analysis reports.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -8,6 +8,9 @@
 
 use crate::system::System;
 
+/// The fixed frame as the end of an element or the parent of a root: the one ground sentinel of the crate.
+pub const GROUND: usize = usize::MAX;
+
 /// Pivot used in place of an exact zero, relative to the diagonal's scale. A zero pivot means `s` is exactly
 /// an eigenvalue of a subtree; nudging it changes the count only at that measure-zero point.
 const ZERO_PIVOT: f64 = 1e-300;

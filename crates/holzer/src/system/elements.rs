@@ -4,7 +4,7 @@
 use std::ops::Range;
 
 use super::System;
-use crate::model::{Coupling, Damper, Gear, Shaft, TorqueSource};
+use crate::model::{Coupling, Damper, End, Gear, Model, Shaft, TorqueSource};
 
 /// What an element is, with its model data (SI units).
 #[derive(Clone, Debug, PartialEq)]
@@ -41,6 +41,71 @@ impl ElementKind {
             ElementKind::Source(_) => "excitation",
         }
     }
+}
+
+/// Where an end of a spring element is.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum LayoutEnd {
+    /// The fixed frame.
+    Ground,
+    /// A model inertia, index into [`Model::inertias`].
+    Node(usize),
+    /// A node of the element's own, `<name>#<suffix>`, with this inertia (kg m^2): a damper's ring.
+    Own { suffix: &'static str, inertia: f64 },
+}
+
+impl From<End> for LayoutEnd {
+    fn from(e: End) -> Self {
+        match e {
+            End::Ground => LayoutEnd::Ground,
+            End::Node(i) => LayoutEnd::Node(i),
+        }
+    }
+}
+
+/// How a spring element joins its ends: springs in series (internal nodes `<name>#1` .. between them),
+/// each (stiffness N m/rad, viscous damping N m s/rad, own inertia kg m^2 lumped half on each end), with
+/// one hysteretic loss factor.
+pub(crate) struct Layout {
+    pub ends: [LayoutEnd; 2],
+    pub pieces: Vec<(f64, f64, f64)>,
+    pub loss_factor: f64,
+}
+
+impl ElementKind {
+    /// The springs of a spring element; `None` for gears, throws and sources. A new spring element type
+    /// adds its arm here and nothing in the assembly.
+    pub(crate) fn layout(&self) -> Option<Layout> {
+        match self {
+            ElementKind::Shaft(s) => Some(Layout {
+                ends: [s.ends[0].into(), s.ends[1].into()],
+                pieces: s.elements(),
+                loss_factor: s.loss_factor,
+            }),
+            ElementKind::Damper(d) => Some(Layout {
+                ends: [LayoutEnd::Node(d.at), LayoutEnd::Own { suffix: "ring", inertia: d.ring_inertia }],
+                pieces: vec![(d.stiffness, d.damping, 0.0)],
+                loss_factor: d.loss_factor,
+            }),
+            // The linearisation (see `Coupling::linear_stiffness`); the time domain uses the true law.
+            ElementKind::Coupling(c) => Some(Layout {
+                ends: [c.ends[0].into(), c.ends[1].into()],
+                pieces: vec![(c.linear_stiffness(), c.linear_damping(), 0.0)],
+                loss_factor: c.loss_factor,
+            }),
+            ElementKind::Gear(_) | ElementKind::Throw { .. } | ElementKind::Source(_) => None,
+        }
+    }
+}
+
+/// The spring elements of `model` with their names, in the order of [`super::Spring::element`]: shafts,
+/// dampers, couplings.
+pub(crate) fn spring_kinds(model: &Model) -> Vec<(String, ElementKind)> {
+    let mut kinds: Vec<(String, ElementKind)> = Vec::new();
+    kinds.extend(model.shafts.iter().map(|s| (s.name.clone(), ElementKind::Shaft(s.clone()))));
+    kinds.extend(model.dampers.iter().map(|d| (d.name.clone(), ElementKind::Damper(d.clone()))));
+    kinds.extend(model.couplings.iter().map(|c| (c.name.clone(), ElementKind::Coupling(c.clone()))));
+    kinds
 }
 
 /// One element of the system.

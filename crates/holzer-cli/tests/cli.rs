@@ -1,21 +1,10 @@
 //! The command-line contract: commands, flags, JSON and CSV fields, exit codes, plots.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn holzer(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_holzer")).args(args).current_dir(root()).output().expect("run holzer")
-}
+mod common;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = holzer(args);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).expect("valid JSON")
-}
+use common::{holzer, json, root};
 
 #[test]
 fn modes_json_contract() {

@@ -3,21 +3,10 @@
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn holzer(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_holzer")).args(args).current_dir(root()).output().expect("run holzer")
-}
+mod common;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = holzer(args);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).expect("valid JSON")
-}
+use common::{holzer, json, root};
 
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("holzer-signal-cli-{name}-{}", std::process::id()));

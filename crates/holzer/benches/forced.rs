@@ -1,13 +1,17 @@
 //! Forced-response benchmarks: `cargo bench -p holzer --bench forced`.
 
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use faer::c64;
 use holzer::forced::kernel::DynamicStiffness;
 use holzer::forced::{self, ForcedOptions, TorqueSources};
 use holzer::model::{End, Inertia, Model, Scaling, Shaft, TorqueSource};
 use holzer::System;
+
+mod common;
+
+use common::Harness;
 
 fn chain(n: usize, sources: Vec<TorqueSource>) -> Model {
     let inertias = (0..n)
@@ -24,25 +28,18 @@ fn chain(n: usize, sources: Vec<TorqueSource>) -> Model {
     Model { inertias, shafts, excitations: sources, ..Default::default() }
 }
 
-fn time(name: &str, mut f: impl FnMut()) {
-    f();
-    let mut runs = Vec::new();
-    let start = Instant::now();
-    while runs.len() < 5 || (start.elapsed() < Duration::from_secs(2) && runs.len() < 10_000) {
-        let t = Instant::now();
-        f();
-        runs.push(t.elapsed());
-    }
-    runs.sort();
-    let med = runs[runs.len() / 2].as_secs_f64();
-    let shown = if med < 1e-3 { format!("{:.1} us", med * 1e6) } else { format!("{:.2} ms", med * 1e3) };
-    println!("{name:<56} {shown:>12}   ({} runs)", runs.len());
-}
+const HARNESS: Harness = Harness {
+    width: 56,
+    min_runs: 5,
+    max_runs: 10_000,
+    budget: Duration::from_secs(2),
+    ms_decimals: 2,
+    seconds: false,
+};
 
 fn main() {
-    let filter: Option<String> = std::env::args().skip(1).find(|a| !a.starts_with('-'));
-    let run = |name: &str| filter.as_deref().is_none_or(|f| name.contains(f));
-    println!("{:<56} {:>12}", "case", "median");
+    let run = common::selection();
+    HARNESS.header();
     for n in [19, 100] {
         let name = format!("forced/1000-frequencies/chain-{n} (one solve each)");
         if run(&name) {
@@ -51,7 +48,7 @@ fn main() {
             let ds = DynamicStiffness::new(&system, 0.0).unwrap();
             let mut x = vec![c64::new(0.0, 0.0); n];
             let mut scratch = x.clone();
-            time(&name, || {
+            HARNESS.time(&name, || {
                 for k in 0..1000 {
                     x.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
                     x[0] = c64::new(1.0, 0.0);
@@ -69,7 +66,7 @@ fn main() {
             let ds = DynamicStiffness::new(&system, 0.0).unwrap();
             let ws: Vec<f64> = (0..1000).map(|k| 1.0 + k as f64).collect();
             let mut rhs = vec![vec![c64::new(0.0, 0.0); n]; 1000];
-            time(&name, || {
+            HARNESS.time(&name, || {
                 for r in rhs.iter_mut() {
                     r.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
                     r[0] = c64::new(1.0, 0.0);
@@ -99,7 +96,7 @@ fn main() {
         let system = System::new(&model, None).unwrap();
         let opts =
             ForcedOptions { speeds_rpm: (0..1000).map(|i| 500.0 + 2.0 * i as f64).collect(), ..Default::default() };
-        time(name, || {
+        HARNESS.time(name, || {
             black_box(forced::forced_response(&model, &system, &TorqueSources(&model.excitations), &opts).unwrap());
         });
     }

@@ -10,6 +10,10 @@ use holzer::modal::{self, ModalOptions};
 use holzer::model::{End, Inertia, Model, Shaft};
 use holzer::System;
 
+mod common;
+
+use common::Harness;
+
 fn shaft(a: usize, b: usize, k: f64) -> Shaft {
     Shaft {
         name: format!("s{a}-{b}"),
@@ -64,50 +68,31 @@ fn cold_test() -> System {
     System::new(&Model::from_toml(&text, path).expect("valid"), None).expect("assembles")
 }
 
-/// Median wall time of `f` over repeated runs (about `budget` in total, at least 5 runs).
-fn time(name: &str, budget: Duration, mut f: impl FnMut()) {
-    f();
-    let mut runs = Vec::new();
-    let start = Instant::now();
-    while runs.len() < 5 || (start.elapsed() < budget && runs.len() < 10_000) {
-        let t = Instant::now();
-        f();
-        runs.push(t.elapsed());
-    }
-    runs.sort();
-    let med = runs[runs.len() / 2];
-    println!("{name:<48} {:>12}   ({} runs)", format_duration(med), runs.len());
-}
-
 /// One timed run, no warm-up: for the cases that take seconds and gigabytes (all modes of 10,000 DOF).
 fn once(name: &str, f: impl FnOnce()) {
     let t = Instant::now();
     f();
-    println!("{name:<48} {:>12}   (1 run, no warm-up)", format_duration(t.elapsed()));
+    println!("{name:<48} {:>12}   (1 run, no warm-up)", HARNESS.shown(t.elapsed()));
 }
 
-fn format_duration(d: Duration) -> String {
-    let s = d.as_secs_f64();
-    if s < 1e-3 {
-        format!("{:.1} us", s * 1e6)
-    } else if s < 1.0 {
-        format!("{:.2} ms", s * 1e3)
-    } else {
-        format!("{:.3} s", s)
-    }
-}
+const HARNESS: Harness = Harness {
+    width: 48,
+    min_runs: 5,
+    max_runs: 10_000,
+    budget: Duration::from_secs(2),
+    ms_decimals: 2,
+    seconds: true,
+};
 
 fn main() {
-    let filter: Option<String> = std::env::args().skip(1).find(|a| !a.starts_with('-'));
-    let run = |name: &str| filter.as_deref().is_none_or(|f| name.contains(f));
+    let run = common::selection();
     let all = ModalOptions::default();
     let lowest20 = ModalOptions { max_modes: Some(20), ..Default::default() };
-    let short = Duration::from_secs(2);
-    println!("{:<48} {:>12}", "case", "median");
+    HARNESS.header();
 
     if run("modes/all/cold-test-19") {
         let s = cold_test();
-        time("modes/all/cold-test-19 (chain, tridiagonal)", short, || {
+        HARNESS.time("modes/all/cold-test-19 (chain, tridiagonal)", || {
             black_box(modal::modes(&s, &all).unwrap());
         });
     }
@@ -115,14 +100,14 @@ fn main() {
         let name = format!("modes/all/chain-{n}");
         if run(&name) {
             let s = chain(n);
-            time(&name, short, || {
+            HARNESS.time(&name, || {
                 black_box(modal::modes(&s, &all).unwrap());
             });
         }
         let name = format!("modes/all/tree-{n}");
         if run(&name) {
             let s = tree(n);
-            time(&name, short, || {
+            HARNESS.time(&name, || {
                 black_box(modal::modes(&s, &all).unwrap());
             });
         }
@@ -157,7 +142,7 @@ fn main() {
             let name = format!("modes/lowest-20/{kind}-{n}");
             if run(&name) {
                 let s = build(n);
-                time(&name, short, || {
+                HARNESS.time(&name, || {
                     black_box(modal::modes(&s, &lowest20).unwrap());
                 });
             }
@@ -168,7 +153,7 @@ fn main() {
         let inertia = inertias(100_000, &mut seed);
         let shafts = (1..100_000).map(|i| shaft(i - 1, i, 1e5)).collect();
         let model = Model { inertias: inertia, shafts, ..Default::default() };
-        time("assemble/chain-100000", short, || {
+        HARNESS.time("assemble/chain-100000", || {
             black_box(System::new(&model, None).unwrap());
         });
     }

@@ -4,24 +4,13 @@
 
 use std::f64::consts::PI;
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use holzer::signal::{self, Interpolation, OrderOptions};
 
-fn time(name: &str, mut f: impl FnMut()) {
-    f();
-    let mut runs = Vec::new();
-    let start = Instant::now();
-    while runs.len() < 3 || (start.elapsed() < Duration::from_secs(5) && runs.len() < 1000) {
-        let t = Instant::now();
-        f();
-        runs.push(t.elapsed());
-    }
-    runs.sort();
-    let med = runs[runs.len() / 2].as_secs_f64();
-    let shown = if med < 1e-3 { format!("{:.1} us", med * 1e6) } else { format!("{:.1} ms", med * 1e3) };
-    println!("{name:<72} {shown:>12}   ({} runs)", runs.len());
-}
+mod common;
+
+use common::Harness;
 
 /// `n` samples every `dt` of a multi-order signal on a crank angle whose speed follows `speed(t)` (angle by
 /// the trapezoidal rule on a fine grid is not needed: the laws are integrated in closed form).
@@ -37,10 +26,18 @@ fn record(n: usize, dt: f64, angle: impl Fn(f64) -> f64) -> (Vec<f64>, Vec<f64>,
     (t, th, x)
 }
 
+const HARNESS: Harness = Harness {
+    width: 72,
+    min_runs: 3,
+    max_runs: 1_000,
+    budget: Duration::from_secs(5),
+    ms_decimals: 1,
+    seconds: false,
+};
+
 fn main() {
-    let filter: Option<String> = std::env::args().skip(1).find(|a| !a.starts_with('-'));
-    let run = |name: &str| filter.as_deref().is_none_or(|f| name.contains(f));
-    println!("{:<72} {:>12}", "case", "median");
+    let run = common::selection();
+    HARNESS.header();
     let n = 10_000_000;
 
     // Steady running with a +-5 % speed fluctuation at 11 Hz: 3000 rpm sampled at 100 kHz for 100 s,
@@ -60,7 +57,7 @@ fn main() {
                 let name = format!("signal/order analysis/1e7 samples/{label}, {hname}, {oname}");
                 if run(&name) {
                     let opts = OrderOptions { interpolation: how, max_order, ..Default::default() };
-                    time(&name, || {
+                    HARNESS.time(&name, || {
                         black_box(signal::order_analysis(t, th, x, &opts).unwrap());
                     });
                 }
@@ -69,7 +66,7 @@ fn main() {
         let name = format!("signal/order analysis/1e7 samples/{label}, cubic, tracking + map (orders <= 24)");
         if run(&name) {
             let opts = OrderOptions { max_order: Some(24.0), ..Default::default() };
-            time(&name, || {
+            HARNESS.time(&name, || {
                 let a = signal::order_analysis(t, th, x, &opts).unwrap();
                 black_box(a.tracking(&[2.0, 4.5, 8.0]).unwrap());
                 black_box(a.speed_order_map(25.0).unwrap());
@@ -79,20 +76,20 @@ fn main() {
     let (t, th, x) = &steady;
     let name = "signal/resample to angle only/1e7 samples/steady, cubic, 4374 per cycle";
     if run(name) {
-        time(name, || {
+        HARNESS.time(name, || {
             black_box(signal::resample_to_angle(t, th, x, 2.0, 4374, Interpolation::Cubic).unwrap());
         });
     }
     let name = "signal/angle from speed (trapezoidal)/1e7 samples";
     if run(name) {
         let w: Vec<f64> = t.iter().map(|&t| w0 * (1.0 + 0.05 * (22.0 * PI * t).sin())).collect();
-        time(name, || {
+        HARNESS.time(name, || {
             black_box(signal::integrate_speed(t, &w, 0.0).unwrap());
         });
     }
     let name = "signal/zero-phase low-pass (4th-order Butterworth, forward-backward)/1e7 samples";
     if run(name) {
-        time(name, || {
+        HARNESS.time(name, || {
             black_box(signal::zero_phase_lowpass(x, 1e5, 5e3).unwrap());
         });
     }

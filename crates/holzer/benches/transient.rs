@@ -1,11 +1,15 @@
 //! Time-domain benchmarks: `cargo bench -p holzer --bench transient`.
 
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use holzer::model::{End, Inertia, Model, Shaft};
 use holzer::transient::{self, Drive, InitialState, NodeState, NodeTorque, SimulationSpec, SpeedLaw, TorqueLaw};
 use holzer::System;
+
+mod common;
+
+use common::Harness;
 
 /// A 19-DOF chain like the forced-response bench's: inertias 0.05..0.11 kg m^2, 2e5.. N m/rad, damped.
 fn chain(n: usize) -> Model {
@@ -45,25 +49,18 @@ fn chain_with_couplings(n: usize) -> Model {
     Model::from_toml(&text, "chain-with-couplings").expect("valid model")
 }
 
-fn time(name: &str, mut f: impl FnMut()) {
-    f();
-    let mut runs = Vec::new();
-    let start = Instant::now();
-    while runs.len() < 5 || (start.elapsed() < Duration::from_secs(3) && runs.len() < 1000) {
-        let t = Instant::now();
-        f();
-        runs.push(t.elapsed());
-    }
-    runs.sort();
-    let med = runs[runs.len() / 2].as_secs_f64();
-    let shown = if med < 1e-3 { format!("{:.1} us", med * 1e6) } else { format!("{:.2} ms", med * 1e3) };
-    println!("{name:<64} {shown:>12}   ({} runs)", runs.len());
-}
+const HARNESS: Harness = Harness {
+    width: 64,
+    min_runs: 5,
+    max_runs: 1_000,
+    budget: Duration::from_secs(3),
+    ms_decimals: 2,
+    seconds: false,
+};
 
 fn main() {
-    let filter: Option<String> = std::env::args().skip(1).find(|a| !a.starts_with('-'));
-    let run = |name: &str| filter.as_deref().is_none_or(|f| name.contains(f));
-    println!("{:<64} {:>12}", "case", "median");
+    let run = common::selection();
+    HARNESS.header();
     let model = chain(19);
     let system = System::new(&model, None).unwrap();
     let h = 1e-5;
@@ -85,7 +82,7 @@ fn main() {
         let name = format!("transient/1e5 steps/chain-19 linear, every 10th step, {label}");
         if run(&name) {
             let spec = SimulationSpec { record, ..linear.clone() };
-            time(&name, || {
+            HARNESS.time(&name, || {
                 black_box(transient::simulate(&model, &system, &spec).unwrap());
             });
         }
@@ -98,7 +95,7 @@ fn main() {
             drives: vec![Drive::ideal("n0", SpeedLaw::Ramp { start_speed: 100.0, rate: 50.0, end_speed: None })],
             ..linear.clone()
         };
-        time(name, || {
+        HARNESS.time(name, || {
             black_box(transient::simulate(&model, &system, &spec).unwrap());
         });
     }
@@ -107,7 +104,7 @@ fn main() {
         let nonlinear = chain_with_couplings(19);
         let system = System::new(&nonlinear, None).unwrap();
         let spec = SimulationSpec { record: vec!["torque@s9".into(), "speed@n18".into()], ..linear.clone() };
-        time(name, || {
+        HARNESS.time(name, || {
             black_box(transient::simulate(&nonlinear, &system, &spec).unwrap());
         });
     }
@@ -118,7 +115,7 @@ fn main() {
             torques: vec![NodeTorque { node: "n18".into(), law: TorqueLaw::Quadratic { coefficient: 0.01 } }],
             ..linear.clone()
         };
-        time(name, || {
+        HARNESS.time(name, || {
             black_box(transient::simulate(&model, &system, &spec).unwrap());
         });
     }

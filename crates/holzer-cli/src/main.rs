@@ -42,6 +42,7 @@ macro_rules! outln {
 mod commands;
 mod load;
 mod render;
+mod units;
 
 use std::path::PathBuf;
 use std::process::ExitCode;

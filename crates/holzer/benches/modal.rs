@@ -75,14 +75,8 @@ fn once(name: &str, f: impl FnOnce()) {
     println!("{name:<48} {:>12}   (1 run, no warm-up)", HARNESS.shown(t.elapsed()));
 }
 
-const HARNESS: Harness = Harness {
-    width: 48,
-    min_runs: 5,
-    max_runs: 10_000,
-    budget: Duration::from_secs(2),
-    ms_decimals: 2,
-    seconds: true,
-};
+const HARNESS: Harness =
+    Harness { width: 48, min_runs: 5, max_runs: 10_000, budget: Duration::from_secs(2), ms_decimals: 2, seconds: true };
 
 fn main() {
     let run = common::selection();

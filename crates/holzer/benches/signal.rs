@@ -26,14 +26,8 @@ fn record(n: usize, dt: f64, angle: impl Fn(f64) -> f64) -> (Vec<f64>, Vec<f64>,
     (t, th, x)
 }
 
-const HARNESS: Harness = Harness {
-    width: 72,
-    min_runs: 3,
-    max_runs: 1_000,
-    budget: Duration::from_secs(5),
-    ms_decimals: 1,
-    seconds: false,
-};
+const HARNESS: Harness =
+    Harness { width: 72, min_runs: 3, max_runs: 1_000, budget: Duration::from_secs(5), ms_decimals: 1, seconds: false };
 
 fn main() {
     let run = common::selection();

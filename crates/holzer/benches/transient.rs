@@ -49,14 +49,8 @@ fn chain_with_couplings(n: usize) -> Model {
     Model::from_toml(&text, "chain-with-couplings").expect("valid model")
 }
 
-const HARNESS: Harness = Harness {
-    width: 64,
-    min_runs: 5,
-    max_runs: 1_000,
-    budget: Duration::from_secs(3),
-    ms_decimals: 2,
-    seconds: false,
-};
+const HARNESS: Harness =
+    Harness { width: 64, min_runs: 5, max_runs: 1_000, budget: Duration::from_secs(3), ms_decimals: 2, seconds: false };
 
 fn main() {
     let run = common::selection();

@@ -5,11 +5,11 @@ use holzer::units::{parse_quantity, Quantity};
 
 use crate::render::table::{sig, Table};
 
+use crate::units::RAD_S_TO_RPM;
 use crate::{load, render, CampbellArgs, Failure, Format};
 
 /// Default speed range when neither the command line nor the model gives one, rpm.
 const DEFAULT_SPEED_RPM: (f64, f64) = (0.0, 3000.0);
-const RAD_S_TO_RPM: f64 = 60.0 / (2.0 * std::f64::consts::PI);
 
 /// rad/s to rpm, rounded to 1e-9 rpm so that a model's "3000 rpm" prints as 3000 again.
 fn to_rpm(w: f64) -> f64 {

@@ -5,6 +5,7 @@ use holzer::excitation::{self, Engine, ExcitationOptions};
 use serde::Serialize;
 
 use crate::render::table::{order_label, sig, Table};
+use crate::units::RPM_TO_RAD_S;
 use crate::{load, render, Failure, Format, ModelArgs, SelectArgs};
 
 /// Options of `holzer excitation`.
@@ -75,8 +76,6 @@ pub struct Report {
     pub curves: Curves,
 }
 
-const RPM: f64 = 2.0 * std::f64::consts::PI / 60.0;
-
 /// Runs the command.
 pub fn run(a: &ExcitationArgs) -> Result<(), Failure> {
     let (model, system) = load::model_and_system(&a.model)?;
@@ -95,7 +94,7 @@ pub fn run(a: &ExcitationArgs) -> Result<(), Failure> {
             a.misfire.unwrap_or(0)
         )));
     }
-    let w = a.speed * RPM;
+    let w = a.speed * RPM_TO_RAD_S;
     let eo = engine.orders(w, &opts)?;
     let classes = excitation::order_classes(engine, &eo.orders);
     let orders: Vec<OrderRow> = eo

@@ -4,6 +4,7 @@ use clap::Args;
 use holzer::forced::{self, ForcedOptions, ForcedResponse, OrderKey, Series};
 
 use crate::render::table::{sig, Table};
+use crate::units::RAD_S_TO_RPM;
 use crate::{load, render, Failure, Format, ModelArgs};
 
 /// Options of `holzer forced`.
@@ -39,8 +40,6 @@ pub struct ForcedArgs {
     pub plot_at: Option<String>,
 }
 
-const RPM: f64 = 60.0 / (2.0 * std::f64::consts::PI);
-
 /// Runs the command.
 pub fn run(a: &ForcedArgs) -> Result<(), Failure> {
     let (model, system) = load::model_and_system(&a.model)?;
@@ -49,7 +48,7 @@ pub fn run(a: &ForcedArgs) -> Result<(), Failure> {
         Some(text) => forced::parse_speeds(text).map_err(|e| Failure::Input(format!("error: --speed: {e}")))?,
         None => match model.analysis.speed_range {
             Some((lo, hi)) => {
-                let (lo, hi) = ((lo * RPM * 1e6).round() / 1e6, (hi * RPM * 1e6).round() / 1e6);
+                let (lo, hi) = ((lo * RAD_S_TO_RPM * 1e6).round() / 1e6, (hi * RAD_S_TO_RPM * 1e6).round() / 1e6);
                 (0..=200).map(|i| lo + (hi - lo) * i as f64 / 200.0).collect()
             }
             None => {

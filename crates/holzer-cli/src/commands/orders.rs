@@ -5,13 +5,12 @@ use std::f64::consts::PI;
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
-use holzer::signal::{
-    self, Interpolation, OrderAnalysis, OrderOptions, OrderTracking, Spectrum, SpeedOrderMap, RPM_PER_RAD_S,
-};
+use holzer::signal::{self, Interpolation, OrderAnalysis, OrderOptions, OrderTracking, Spectrum, SpeedOrderMap};
 use serde::Serialize;
 
 use super::measured::{self, locate_error, Columns};
 use crate::render::table::{order_label, sig, Table};
+use crate::units::RPM_TO_RAD_S;
 use crate::{render, Failure, Format};
 
 /// Unit of an angle column.
@@ -24,7 +23,8 @@ pub enum AngleUnit {
 }
 
 impl AngleUnit {
-    fn to_rad(self) -> f64 {
+    /// A value in this unit times this factor is in rad.
+    pub fn to_rad(self) -> f64 {
         match self {
             AngleUnit::Rad => 1.0,
             AngleUnit::Deg => PI / 180.0,
@@ -40,6 +40,16 @@ pub enum SpeedUnit {
     RadPerS,
     /// Revolutions per minute.
     Rpm,
+}
+
+impl SpeedUnit {
+    /// A value in this unit times this factor is in rad/s.
+    pub fn to_rad_s(self) -> f64 {
+        match self {
+            SpeedUnit::RadPerS => 1.0,
+            SpeedUnit::Rpm => RPM_TO_RAD_S,
+        }
+    }
 }
 
 /// Interpolation over the crank angle.
@@ -194,10 +204,7 @@ pub fn read_with_angle(
         return Ok((columns, CrankAngle { angle, from: col.clone() }));
     }
     if let Some(col) = &a.speed {
-        let scale = match a.speed_unit {
-            SpeedUnit::RadPerS => 1.0,
-            SpeedUnit::Rpm => 1.0 / RPM_PER_RAD_S,
-        };
+        let scale = a.speed_unit.to_rad_s();
         let w: Vec<f64> = columns.values[0].iter().map(|v| v * scale).collect();
         let angle = signal::integrate_speed(&columns.time, &w, 0.0).map_err(|e| locate_error(e, &columns))?;
         columns.values.remove(0);

@@ -104,15 +104,12 @@ pub fn run(a: &ReconstructArgs) -> Result<(), Failure> {
         names.push(c);
     }
     let columns = measured::read(&a.measured, &a.time, &names)?;
-    let w_scale = match a.speed_unit {
-        SpeedUnit::RadPerS => 1.0,
-        SpeedUnit::Rpm => 1.0 / signal::RPM_PER_RAD_S,
-    };
+    let w_scale = a.speed_unit.to_rad_s();
     let speed = |k: usize| -> Vec<f64> { columns.values[k].iter().map(|v| v * w_scale).collect() };
     let engine_speed = speed(1);
     let receiver_speed = a.receiver_speed.as_ref().map(|_| speed(2));
     let angle = a.angle.as_ref().map(|_| {
-        let s = a.angle_unit_scale();
+        let s = a.angle_unit.to_rad();
         columns.values[names.len() - 1].iter().map(|v| v * s).collect::<Vec<f64>>()
     });
     let n = columns.time.len();
@@ -181,15 +178,6 @@ pub fn run(a: &ReconstructArgs) -> Result<(), Failure> {
         eprintln!("wrote {}", path.display());
     }
     Ok(())
-}
-
-impl ReconstructArgs {
-    fn angle_unit_scale(&self) -> f64 {
-        match self.angle_unit {
-            AngleUnit::Rad => 1.0,
-            AngleUnit::Deg => std::f64::consts::PI / 180.0,
-        }
-    }
 }
 
 /// `time_s,engine_torque,shaft_torque,inertia_torque,damping_torque` (N m).

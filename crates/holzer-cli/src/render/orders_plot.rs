@@ -7,13 +7,13 @@ use holzer::signal::{OrderTracking, Reconstruction, Spectrum, SpeedOrderMap};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::chart::{axes, axis_number, legend, line, palette, render, DrawResult, Figure, Frame, FONT};
 use super::output::PlotKind;
-use super::plot::{axis_number, render, DrawResult, COLOURS, FONT};
 use crate::render::table::order_label;
 use crate::Failure;
 
 /// A perceptually ordered colour scale (viridis anchors), t in [0, 1].
-fn colour(t: f64) -> RGBColor {
+fn viridis(t: f64) -> RGBColor {
     const ANCHORS: [(u8, u8, u8); 6] =
         [(68, 1, 84), (65, 68, 135), (42, 120, 142), (34, 168, 132), (122, 209, 81), (253, 231, 37)];
     let t = t.clamp(0.0, 1.0) * (ANCHORS.len() - 1) as f64;
@@ -24,52 +24,60 @@ fn colour(t: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
-/// The speed-order colour map: amplitude of every order (vertical) in every speed bin (horizontal).
-pub fn speed_order_map(map: &SpeedOrderMap, signal: &str, path: &Path, kind: PlotKind) -> Result<(), Failure> {
-    render(path, kind, |root| map_chart(&root, map, signal), |root| map_chart(&root, map, signal))
+struct MapFigure<'a> {
+    map: &'a SpeedOrderMap,
+    signal: &'a str,
 }
 
-fn map_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, map: &SpeedOrderMap, signal: &str) -> DrawResult
+/// The speed-order colour map: amplitude of every order (vertical) in every speed bin (horizontal).
+pub fn speed_order_map(map: &SpeedOrderMap, signal: &str, path: &Path, kind: PlotKind) -> Result<(), Failure> {
+    render(path, kind, &MapFigure { map, signal })
+}
+
+impl Figure for MapFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let map = self.map;
+        let (w, _) = root.dim_in_pixel();
+        let (left, right) = root.split_horizontally(w.saturating_sub(150));
+        let top = map.amplitude.iter().flatten().flatten().copied().fold(0.0_f64, f64::max);
+        let scale = if top > 0.0 { top } else { 1.0 };
+        let res = if map.orders.len() > 1 {
+            map.orders[1] - map.orders[0]
+        } else {
+            map.orders.first().copied().unwrap_or(1.0)
+        };
+        let half = 0.5 * map.bin_width_rpm;
+        let x0 = map.speed_rpm.first().copied().unwrap_or(0.0) - half;
+        let x1 = map.speed_rpm.last().copied().unwrap_or(1.0) + half;
+        let qmax = map.orders.last().copied().unwrap_or(1.0) + 0.5 * res;
+        let caption = format!("Speed-order map of {}", self.signal);
+        let mut chart = Frame::titled(caption, 70).build(&left, x0..x1, (0.5 * res)..qmax)?;
+        axes(&mut chart, "speed (mean of the window), rpm", "order (per revolution)")
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| order_label(*y))
+            .disable_mesh()
+            .draw()?;
+        let cells = map.speed_rpm.iter().zip(&map.amplitude).flat_map(|(&n, row)| {
+            map.orders.iter().zip(row).filter_map(move |(&q, a)| {
+                a.map(|a| {
+                    Rectangle::new([(n - half, q - 0.5 * res), (n + half, q + 0.5 * res)], viridis(a / scale).filled())
+                })
+            })
+        });
+        chart.draw_series(cells)?;
+        colour_bar(&right, scale)
+    }
+}
+
+/// The map's colour scale, beside it.
+fn colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, scale: f64) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE)?;
-    let (w, _) = root.dim_in_pixel();
-    let (left, right) = root.split_horizontally(w.saturating_sub(150));
-    let top = map.amplitude.iter().flatten().flatten().copied().fold(0.0_f64, f64::max);
-    let scale = if top > 0.0 { top } else { 1.0 };
-    let res =
-        if map.orders.len() > 1 { map.orders[1] - map.orders[0] } else { map.orders.first().copied().unwrap_or(1.0) };
-    let half = 0.5 * map.bin_width_rpm;
-    let x0 = map.speed_rpm.first().copied().unwrap_or(0.0) - half;
-    let x1 = map.speed_rpm.last().copied().unwrap_or(1.0) + half;
-    let qmax = map.orders.last().copied().unwrap_or(1.0) + 0.5 * res;
-    let mut chart = ChartBuilder::on(&left)
-        .caption(format!("Speed-order map of {signal}"), (FONT, 24))
-        .margin(16)
-        .x_label_area_size(55)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1, (0.5 * res)..qmax)?;
-    chart
-        .configure_mesh()
-        .x_desc("speed (mean of the window), rpm")
-        .y_desc("order (per revolution)")
-        .x_label_formatter(&|x| format!("{x:.0}"))
-        .y_label_formatter(&|y| order_label(*y))
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 17))
-        .disable_mesh()
-        .draw()?;
-    let cells = map.speed_rpm.iter().zip(&map.amplitude).flat_map(|(&n, row)| {
-        map.orders.iter().zip(row).filter_map(move |(&q, a)| {
-            a.map(|a| {
-                Rectangle::new([(n - half, q - 0.5 * res), (n + half, q + 0.5 * res)], colour(a / scale).filled())
-            })
-        })
-    });
-    chart.draw_series(cells)?;
-    // Colour bar.
-    let mut bar = ChartBuilder::on(&right)
+    let mut bar = ChartBuilder::on(area)
         .margin_top(60)
         .margin_bottom(70)
         .margin_right(16)
@@ -86,156 +94,112 @@ where
     let steps = 100;
     bar.draw_series((0..steps).map(|i| {
         let (a, b) = (scale * i as f64 / steps as f64, scale * (i + 1) as f64 / steps as f64);
-        Rectangle::new([(0.0, a), (1.0, b)], colour((i as f64 + 0.5) / steps as f64).filled())
+        Rectangle::new([(0.0, a), (1.0, b)], viridis((i as f64 + 0.5) / steps as f64).filled())
     }))?;
-    root.present()?;
     Ok(())
+}
+
+struct TrackingFigure<'a> {
+    t: &'a OrderTracking,
+    signal: &'a str,
 }
 
 /// The tracked orders' amplitude against the windows' speed.
 pub fn tracking(t: &OrderTracking, signal: &str, path: &Path, kind: PlotKind) -> Result<(), Failure> {
-    render(path, kind, |root| tracking_chart(&root, t, signal), |root| tracking_chart(&root, t, signal))
+    render(path, kind, &TrackingFigure { t, signal })
 }
 
-fn tracking_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, t: &OrderTracking, signal: &str) -> DrawResult
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE)?;
-    let (lo, hi) = t.speed_rpm.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-    let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 1.0, lo + 1.0) };
-    let top = t.tracks.iter().flat_map(|k| k.amplitude.iter()).copied().fold(0.0_f64, f64::max);
-    let ymax = if top > 0.0 { 1.1 * top } else { 1.0 };
-    let mut chart = ChartBuilder::on(root)
-        .caption(format!("Order tracking of {signal}"), (FONT, 24))
-        .margin(16)
-        .x_label_area_size(55)
-        .y_label_area_size(90)
-        .build_cartesian_2d(lo..hi, 0f64..ymax)?;
-    chart
-        .configure_mesh()
-        .x_desc("speed (mean of the window), rpm")
-        .y_desc("amplitude")
-        .x_label_formatter(&|x| format!("{x:.0}"))
-        .y_label_formatter(&|y| axis_number(*y, ymax))
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 17))
-        .light_line_style(BLACK.mix(0.05))
-        .draw()?;
-    for (k, track) in t.tracks.iter().enumerate() {
-        let c = COLOURS[k % COLOURS.len()];
-        let pts: Vec<(f64, f64)> = t.speed_rpm.iter().copied().zip(track.amplitude.iter().copied()).collect();
-        chart
-            .draw_series(LineSeries::new(pts, c.stroke_width(2)))?
-            .label(format!("order {}", order_label(track.order)))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)));
+impl Figure for TrackingFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let t = self.t;
+        let (lo, hi) = t.speed_rpm.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+        let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 1.0, lo + 1.0) };
+        let top = t.tracks.iter().flat_map(|k| k.amplitude.iter()).copied().fold(0.0_f64, f64::max);
+        let ymax = if top > 0.0 { 1.1 * top } else { 1.0 };
+        let caption = format!("Order tracking of {}", self.signal);
+        let mut chart = Frame::titled(caption, 90).build(root, lo..hi, 0f64..ymax)?;
+        axes(&mut chart, "speed (mean of the window), rpm", "amplitude")
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| axis_number(*y, ymax))
+            .draw()?;
+        for (k, track) in t.tracks.iter().enumerate() {
+            let pts = t.speed_rpm.iter().copied().zip(track.amplitude.iter().copied());
+            line(&mut chart, pts, palette(k), format!("order {}", order_label(track.order)))?;
+        }
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK.mix(0.5))
-        .label_font((FONT, 15))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()?;
-    root.present()?;
-    Ok(())
+}
+
+struct SpectrumFigure<'a> {
+    s: &'a Spectrum,
+    signal: &'a str,
 }
 
 /// The order spectrum: one bar per order.
 pub fn spectrum(s: &Spectrum, signal: &str, path: &Path, kind: PlotKind) -> Result<(), Failure> {
-    render(path, kind, |root| spectrum_chart(&root, s, signal), |root| spectrum_chart(&root, s, signal))
+    render(path, kind, &SpectrumFigure { s, signal })
 }
 
-fn spectrum_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &Spectrum, signal: &str) -> DrawResult
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE)?;
-    let top = s.amplitude.iter().copied().fold(0.0_f64, f64::max);
-    let ymax = if top > 0.0 { 1.1 * top } else { 1.0 };
-    let res = if s.orders.len() > 1 { s.orders[1] - s.orders[0] } else { 1.0 };
-    let qmax = s.orders.last().copied().unwrap_or(1.0) + res;
-    let mut chart = ChartBuilder::on(root)
-        .caption(
-            format!("Order spectrum of {signal} (mean {})", axis_number(s.mean, s.mean.abs().max(1e-300))),
-            (FONT, 24),
-        )
-        .margin(16)
-        .x_label_area_size(55)
-        .y_label_area_size(90)
-        .build_cartesian_2d(0f64..qmax, 0f64..ymax)?;
-    chart
-        .configure_mesh()
-        .x_desc("order (per revolution)")
-        .y_desc("amplitude (coherent average over the windows)")
-        .x_label_formatter(&|x| order_label(*x))
-        .y_label_formatter(&|y| axis_number(*y, ymax))
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 17))
-        .light_line_style(BLACK.mix(0.05))
-        .draw()?;
-    let c = COLOURS[0];
-    chart.draw_series(
-        s.orders
-            .iter()
-            .zip(&s.amplitude)
-            .map(|(&q, &a)| Rectangle::new([(q - 0.3 * res, 0.0), (q + 0.3 * res, a)], c.filled())),
-    )?;
-    root.present()?;
-    Ok(())
+impl Figure for SpectrumFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let s = self.s;
+        let top = s.amplitude.iter().copied().fold(0.0_f64, f64::max);
+        let ymax = if top > 0.0 { 1.1 * top } else { 1.0 };
+        let res = if s.orders.len() > 1 { s.orders[1] - s.orders[0] } else { 1.0 };
+        let qmax = s.orders.last().copied().unwrap_or(1.0) + res;
+        let caption =
+            format!("Order spectrum of {} (mean {})", self.signal, axis_number(s.mean, s.mean.abs().max(1e-300)));
+        let mut chart = Frame::titled(caption, 90).build(root, 0f64..qmax, 0f64..ymax)?;
+        axes(&mut chart, "order (per revolution)", "amplitude (coherent average over the windows)")
+            .x_label_formatter(&|x| order_label(*x))
+            .y_label_formatter(&|y| axis_number(*y, ymax))
+            .draw()?;
+        let c = palette(0);
+        chart.draw_series(
+            s.orders
+                .iter()
+                .zip(&s.amplitude)
+                .map(|(&q, &a)| Rectangle::new([(q - 0.3 * res, 0.0), (q + 0.3 * res, a)], c.filled())),
+        )?;
+        Ok(())
+    }
 }
+
+struct ReconstructionFigure<'a>(&'a Reconstruction);
 
 /// The reconstructed engine torque and the measured shaft torque against time.
 pub fn reconstruction(r: &Reconstruction, path: &Path, kind: PlotKind) -> Result<(), Failure> {
-    render(path, kind, |root| reconstruction_chart(&root, r), |root| reconstruction_chart(&root, r))
+    render(path, kind, &ReconstructionFigure(r))
 }
 
-fn reconstruction_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, r: &Reconstruction) -> DrawResult
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE)?;
-    let (lo, hi) = r
-        .engine_torque
-        .iter()
-        .chain(&r.shaft_torque)
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-    let pad = 0.05 * (hi - lo).max(1e-9);
-    let (t0, t1) = (r.time[0] * 1e3, r.time[r.time.len() - 1] * 1e3);
-    let mut chart = ChartBuilder::on(root)
-        .caption(format!("Engine torque reconstructed from shaft '{}'", r.side.element), (FONT, 24))
-        .margin(16)
-        .x_label_area_size(55)
-        .y_label_area_size(90)
-        .build_cartesian_2d(t0..t1.max(t0 + 1e-9), (lo - pad)..(hi + pad))?;
-    chart
-        .configure_mesh()
-        .x_desc("time, ms")
-        .y_desc("torque, N m")
-        .y_label_formatter(&|y| axis_number(*y, hi - lo))
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 17))
-        .light_line_style(BLACK.mix(0.05))
-        .draw()?;
-    let ms: Vec<f64> = r.time.iter().map(|t| t * 1e3).collect();
-    for (k, (label, values)) in
-        [("shaft torque (measured)", &r.shaft_torque), ("engine torque (reconstructed)", &r.engine_torque)]
-            .into_iter()
-            .enumerate()
+impl Figure for ReconstructionFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
     {
-        let c = COLOURS[k % COLOURS.len()];
-        chart
-            .draw_series(LineSeries::new(ms.iter().copied().zip(values.iter().copied()), c.stroke_width(2)))?
-            .label(label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)));
+        let r = self.0;
+        let (lo, hi) = r
+            .engine_torque
+            .iter()
+            .chain(&r.shaft_torque)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+        let pad = 0.05 * (hi - lo).max(1e-9);
+        let (t0, t1) = (r.time[0] * 1e3, r.time[r.time.len() - 1] * 1e3);
+        let caption = format!("Engine torque reconstructed from shaft '{}'", r.side.element);
+        let mut chart = Frame::titled(caption, 90).build(root, t0..t1.max(t0 + 1e-9), (lo - pad)..(hi + pad))?;
+        axes(&mut chart, "time, ms", "torque, N m").y_label_formatter(&|y| axis_number(*y, hi - lo)).draw()?;
+        let ms: Vec<f64> = r.time.iter().map(|t| t * 1e3).collect();
+        let curves =
+            [("shaft torque (measured)", &r.shaft_torque), ("engine torque (reconstructed)", &r.engine_torque)];
+        for (k, (label, values)) in curves.into_iter().enumerate() {
+            line(&mut chart, ms.iter().copied().zip(values.iter().copied()), palette(k), label)?;
+        }
+        legend(&mut chart, SeriesLabelPosition::UpperRight)
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK.mix(0.5))
-        .label_font((FONT, 15))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()?;
-    root.present()?;
-    Ok(())
 }

@@ -164,6 +164,7 @@ pub struct CheckArgs {
 }
 
 /// An error and the exit code it maps to.
+#[derive(Debug)]
 pub enum Failure {
     /// Bad input: exit 2.
     Input(String),

@@ -3,10 +3,12 @@
 use holzer::campbell::{self, Campbell};
 use holzer::units::{parse_quantity, Quantity};
 
-use crate::render::table::{sig, Table};
+use serde::Serialize;
 
+use crate::render::report::{columns, Report, Rows};
+use crate::render::table::{sig, Table};
 use crate::units::RAD_S_TO_RPM;
-use crate::{load, render, CampbellArgs, Failure, Format};
+use crate::{load, render, CampbellArgs, Failure};
 
 /// Default speed range when neither the command line nor the model gives one, rpm.
 const DEFAULT_SPEED_RPM: (f64, f64) = (0.0, 3000.0);
@@ -57,17 +59,8 @@ pub fn run(a: &CampbellArgs) -> Result<(), Failure> {
     };
     let modes = holzer::modal::modes(&system, &options)?;
     let diagram = campbell::campbell(&modes, &orders, speed)?;
-    match a.model.format {
-        Format::Table => {
-            let file = a.model.model.as_path();
-            crate::out!("{}", super::modes::header(&model, &system, file));
-            crate::out!("{}", table(&diagram));
-        }
-        Format::Json => {
-            crate::outln!("{}", serde_json::to_string_pretty(&diagram).map_err(|e| Failure::Run(e.to_string()))?)
-        }
-        Format::Csv => crate::out!("{}", csv(&diagram)),
-    }
+    let heading = render::table::header(&model, &system, a.model.model.as_path());
+    render::report::emit(a.model.format, &CampbellReport { diagram: &diagram, heading })?;
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
         render::plot::campbell(&model, &diagram, path, kind)?;
         eprintln!("wrote {}", path.display());
@@ -84,6 +77,32 @@ fn orders_text(orders: &[f64]) -> String {
         }
     }
     orders.iter().map(|q| q.to_string()).collect::<Vec<_>>().join(", ")
+}
+
+/// The diagram, and for the table the heading naming the model.
+#[derive(Serialize)]
+#[serde(transparent)]
+struct CampbellReport<'a> {
+    diagram: &'a Campbell,
+    #[serde(skip)]
+    heading: String,
+}
+
+impl Report for CampbellReport<'_> {
+    fn table(&self) -> String {
+        self.heading.clone() + &table(self.diagram)
+    }
+
+    fn csv_header(&self) -> Vec<String> {
+        columns(&["mode", "order", "speed_rpm", "frequency_hz"])
+    }
+
+    /// One row per critical speed.
+    fn csv_rows(&self) -> Rows<'_> {
+        Box::new(self.diagram.critical_speeds.iter().map(|k| {
+            vec![k.mode.to_string(), k.order.to_string(), k.speed_rpm.to_string(), k.frequency_hz.to_string()]
+        }))
+    }
 }
 
 fn table(c: &Campbell) -> String {
@@ -109,13 +128,5 @@ fn table(c: &Campbell) -> String {
         t.row([format!("{:.1}", k.speed_rpm), k.order.to_string(), k.mode.to_string(), sig(k.frequency_hz, 6)]);
     }
     out.push_str(&t.render());
-    out
-}
-
-fn csv(c: &Campbell) -> String {
-    let mut out = String::from("mode,order,speed_rpm,frequency_hz\n");
-    for k in &c.critical_speeds {
-        out.push_str(&format!("{},{},{},{}\n", k.mode, k.order, k.speed_rpm, k.frequency_hz));
-    }
     out
 }

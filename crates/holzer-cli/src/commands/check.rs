@@ -1,81 +1,109 @@
 //! `holzer check MODEL`: validates the model and shows what was assembled from it.
 
-use holzer::model::{CouplingLaw, End};
+use std::path::Path;
 
+use holzer::model::{CouplingLaw, End};
+use holzer::{Model, System};
+use serde::Serialize;
+
+use crate::render::report::Report;
 use crate::render::table::{sig, Table};
-use crate::{load, CheckArgs, Failure, Format};
+use crate::{load, render, CheckArgs, Failure, Format};
 
 /// Runs the command.
 pub fn run(a: &CheckArgs) -> Result<(), Failure> {
     let (model, system) = load::model_and_system(&a.model)?;
-    let rigid = system.topology.grounded.iter().filter(|g| !**g).count();
     if a.model.format == Format::Csv {
         return Err(Failure::Input("error: check prints a table or JSON (--format table|json)".into()));
     }
-    if a.model.format == Format::Json {
-        let nodes: Vec<_> = system
-            .nodes
-            .iter()
-            .map(|n| serde_json::json!({"name": n.name, "inertia": n.inertia, "speed_ratio": n.ratio, "dof": n.dof}))
-            .collect();
-        let shafts: Vec<_> = model
-            .shafts
-            .iter()
-            .map(|s| {
-                serde_json::json!({"name": s.name, "between": [model.end_name(s.ends[0]), model.end_name(s.ends[1])],
-                "stiffness": s.stiffness, "damping": s.damping, "own_inertia": s.own_inertia, "segments": s.segments})
-            })
-            .collect();
-        let couplings: Vec<_> = model
-            .couplings
-            .iter()
-            .map(|c| {
-                serde_json::json!({"name": c.name, "type": kind(&c.law),
-                "between": [model.end_name(c.ends[0]), model.end_name(c.ends[1])],
-                "linear_stiffness": c.linear_stiffness(), "linear_damping": c.linear_damping(), "law": law(&c.law)})
-            })
-            .collect();
-        let doc = serde_json::json!({"valid": true, "dofs": system.dofs(), "rigid_body_modes": rigid,
-            "reference": system.nodes[system.reference].name, "nodes": nodes, "shafts": shafts,
-            "couplings": couplings});
-        crate::outln!("{}", serde_json::to_string_pretty(&doc).map_err(|e| Failure::Run(e.to_string()))?);
-        return Ok(());
-    }
-    crate::out!("{}", super::modes::header(&model, &system, &a.model.model));
-    crate::outln!("valid; {rigid} rigid-body mode(s)\n");
-    let mut t = Table::new(["node", "inertia [kg m^2]", "speed ratio", "dof"]);
-    for &i in &system.display_order {
-        let n = &system.nodes[i];
-        t.row([n.name.clone(), sig(n.inertia, 5), sig(n.ratio, 6), n.dof.to_string()]);
-    }
-    crate::out!("{}", t.render());
-    crate::outln!();
-    let mut t = Table::new(["shaft", "between", "stiffness [N m/rad]", "own inertia [kg m^2]", "segments"]);
-    for s in &model.shafts {
-        let between = format!("{} - {}", model.end_name(s.ends[0]), model.end_name(s.ends[1]));
-        t.row([s.name.clone(), between, sig(s.stiffness, 5), sig(s.own_inertia, 4), s.segments.to_string()]);
-    }
-    crate::out!("{}", t.render());
-    if !model.couplings.is_empty() {
-        crate::outln!();
-        let mut t = Table::new(["coupling", "type", "between", "linearised [N m/rad]", "law"]);
-        for c in &model.couplings {
-            let between = format!("{} - {}", model.end_name(c.ends[0]), model.end_name(c.ends[1]));
-            t.row([c.name.clone(), kind(&c.law).into(), between, sig(c.linear_stiffness(), 5), law(&c.law)]);
+    let report = CheckReport { doc: document(&model, &system), model: &model, system: &system, file: &a.model.model };
+    render::report::emit(a.model.format, &report)
+}
+
+/// The assembled model; the JSON document is built from the same parts as the table.
+#[derive(Serialize)]
+#[serde(transparent)]
+struct CheckReport<'a> {
+    doc: serde_json::Value,
+    #[serde(skip)]
+    model: &'a Model,
+    #[serde(skip)]
+    system: &'a System,
+    #[serde(skip)]
+    file: &'a Path,
+}
+
+fn rigid_body_modes(system: &System) -> usize {
+    system.topology.grounded.iter().filter(|g| !**g).count()
+}
+
+fn document(model: &Model, system: &System) -> serde_json::Value {
+    let nodes: Vec<_> = system
+        .nodes
+        .iter()
+        .map(|n| serde_json::json!({"name": n.name, "inertia": n.inertia, "speed_ratio": n.ratio, "dof": n.dof}))
+        .collect();
+    let shafts: Vec<_> = model
+        .shafts
+        .iter()
+        .map(|s| {
+            serde_json::json!({"name": s.name, "between": [model.end_name(s.ends[0]), model.end_name(s.ends[1])],
+            "stiffness": s.stiffness, "damping": s.damping, "own_inertia": s.own_inertia, "segments": s.segments})
+        })
+        .collect();
+    let couplings: Vec<_> = model
+        .couplings
+        .iter()
+        .map(|c| {
+            serde_json::json!({"name": c.name, "type": kind(&c.law),
+            "between": [model.end_name(c.ends[0]), model.end_name(c.ends[1])],
+            "linear_stiffness": c.linear_stiffness(), "linear_damping": c.linear_damping(), "law": law(&c.law)})
+        })
+        .collect();
+    serde_json::json!({"valid": true, "dofs": system.dofs(), "rigid_body_modes": rigid_body_modes(system),
+        "reference": system.nodes[system.reference].name, "nodes": nodes, "shafts": shafts,
+        "couplings": couplings})
+}
+
+impl Report for CheckReport<'_> {
+    fn table(&self) -> String {
+        let (model, system) = (self.model, self.system);
+        let mut out = render::table::header(model, system, self.file);
+        out.push_str(&format!("valid; {} rigid-body mode(s)\n\n", rigid_body_modes(system)));
+        let mut t = Table::new(["node", "inertia [kg m^2]", "speed ratio", "dof"]);
+        for &i in &system.display_order {
+            let n = &system.nodes[i];
+            t.row([n.name.clone(), sig(n.inertia, 5), sig(n.ratio, 6), n.dof.to_string()]);
         }
-        crate::out!("{}", t.render());
-    }
-    if !model.gears.is_empty() {
-        crate::outln!();
-        let mut t = Table::new(["gear", "between", "ratio"]);
-        for g in &model.gears {
-            let between =
-                format!("{} - {}", model.end_name(End::Node(g.ends[0])), model.end_name(End::Node(g.ends[1])));
-            t.row([g.name.clone(), between, g.ratio.to_string()]);
+        out.push_str(&t.render());
+        out.push('\n');
+        let mut t = Table::new(["shaft", "between", "stiffness [N m/rad]", "own inertia [kg m^2]", "segments"]);
+        for s in &model.shafts {
+            let between = format!("{} - {}", model.end_name(s.ends[0]), model.end_name(s.ends[1]));
+            t.row([s.name.clone(), between, sig(s.stiffness, 5), sig(s.own_inertia, 4), s.segments.to_string()]);
         }
-        crate::out!("{}", t.render());
+        out.push_str(&t.render());
+        if !model.couplings.is_empty() {
+            let mut t = Table::new(["coupling", "type", "between", "linearised [N m/rad]", "law"]);
+            for c in &model.couplings {
+                let between = format!("{} - {}", model.end_name(c.ends[0]), model.end_name(c.ends[1]));
+                t.row([c.name.clone(), kind(&c.law).into(), between, sig(c.linear_stiffness(), 5), law(&c.law)]);
+            }
+            out.push('\n');
+            out.push_str(&t.render());
+        }
+        if !model.gears.is_empty() {
+            let mut t = Table::new(["gear", "between", "ratio"]);
+            for g in &model.gears {
+                let between =
+                    format!("{} - {}", model.end_name(End::Node(g.ends[0])), model.end_name(End::Node(g.ends[1])));
+                t.row([g.name.clone(), between, g.ratio.to_string()]);
+            }
+            out.push('\n');
+            out.push_str(&t.render());
+        }
+        out
     }
-    Ok(())
 }
 
 fn kind(law: &CouplingLaw) -> &'static str {

@@ -4,9 +4,10 @@ use clap::Args;
 use holzer::excitation::{self, Engine, ExcitationOptions};
 use serde::Serialize;
 
+use crate::render::report::{columns, Rows};
 use crate::render::table::{order_label, sig, Table};
 use crate::units::RPM_TO_RAD_S;
-use crate::{load, render, Failure, Format, ModelArgs, SelectArgs};
+use crate::{load, render, Failure, ModelArgs, SelectArgs};
 
 /// Options of `holzer excitation`.
 #[derive(Args)]
@@ -124,16 +125,8 @@ pub fn run(a: &ExcitationArgs) -> Result<(), Failure> {
         vector_sums,
         curves,
     };
-    match a.model.format {
-        Format::Json => {
-            crate::outln!("{}", serde_json::to_string_pretty(&report).map_err(|e| Failure::Run(e.to_string()))?)
-        }
-        Format::Csv => crate::out!("{}", csv(&report)),
-        Format::Table => {
-            crate::out!("{}", super::modes::header(&model, &system, &a.model.model));
-            crate::out!("{}", table(engine, &report));
-        }
-    }
+    let heading = render::table::header(&model, &system, &a.model.model);
+    render::report::emit(a.model.format, &ExcitationReport { report: &report, engine, heading })?;
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
         render::plot::torque_curves(&model, &report.curves, a.speed, path, kind)?;
         eprintln!("wrote {}", path.display());
@@ -207,20 +200,42 @@ fn table(engine: &Engine, r: &Report) -> String {
     out
 }
 
-fn csv(r: &Report) -> String {
-    let mut out =
-        String::from("order,amplitude_nm,phase_deg,gas_amplitude_nm,inertia_amplitude_nm,engine_amplitude_nm,major\n");
-    for o in &r.orders {
-        out.push_str(&format!(
-            "{},{},{},{},{},{},{}\n",
-            o.order,
-            o.amplitude_nm,
-            o.phase_deg,
-            o.gas_amplitude_nm,
-            o.inertia_amplitude_nm,
-            o.engine_amplitude_nm,
-            o.major
-        ));
+/// The report, and for the table the engine and the heading naming the model.
+#[derive(Serialize)]
+#[serde(transparent)]
+struct ExcitationReport<'a> {
+    report: &'a Report,
+    #[serde(skip)]
+    engine: &'a Engine,
+    #[serde(skip)]
+    heading: String,
+}
+
+impl render::report::Report for ExcitationReport<'_> {
+    fn table(&self) -> String {
+        self.heading.clone() + &table(self.engine, self.report)
     }
-    out
+
+    fn csv_header(&self) -> Vec<String> {
+        columns(&[
+            "order",
+            "amplitude_nm",
+            "phase_deg",
+            "gas_amplitude_nm",
+            "inertia_amplitude_nm",
+            "engine_amplitude_nm",
+            "major",
+        ])
+    }
+
+    /// One row per order.
+    fn csv_rows(&self) -> Rows<'_> {
+        Box::new(self.report.orders.iter().map(|o| {
+            [o.order, o.amplitude_nm, o.phase_deg, o.gas_amplitude_nm, o.inertia_amplitude_nm, o.engine_amplitude_nm]
+                .iter()
+                .map(f64::to_string)
+                .chain([o.major.to_string()])
+                .collect()
+        }))
+    }
 }

@@ -3,9 +3,12 @@
 use clap::Args;
 use holzer::forced::{self, ForcedOptions, ForcedResponse, OrderKey, Series};
 
+use serde::Serialize;
+
+use crate::render::report::{columns, JsonLayout, Report, Rows};
 use crate::render::table::{sig, Table};
 use crate::units::RAD_S_TO_RPM;
-use crate::{load, render, Failure, Format, ModelArgs};
+use crate::{load, render, Failure, ModelArgs};
 
 /// Options of `holzer forced`.
 #[derive(Args)]
@@ -95,14 +98,8 @@ pub fn run(a: &ForcedArgs) -> Result<(), Failure> {
         parts.push(e);
     }
     let response = forced::forced_response(&model, &system, &forced::engine::Combined(parts), &options)?;
-    match a.model.format {
-        Format::Table => {
-            crate::out!("{}", super::modes::header(&model, &system, &a.model.model));
-            crate::out!("{}", summary(&response));
-        }
-        Format::Json => crate::outln!("{}", serde_json::to_string(&response).map_err(|e| Failure::Run(e.to_string()))?),
-        Format::Csv => crate::out!("{}", csv(&response)),
-    }
+    let heading = render::table::header(&model, &system, &a.model.model);
+    render::report::emit(a.model.format, &ForcedReport { response: &response, heading })?;
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
         let (quantity, at) = plot_choice(a, &model, &twists, &response)?;
         render::plot::order_response(&model, &response, &quantity, &at, path, kind)?;
@@ -154,19 +151,46 @@ fn summary(r: &ForcedResponse) -> String {
     out
 }
 
-fn csv(r: &ForcedResponse) -> String {
-    let mut out = String::from("quantity,at,order,unit,speed_rpm,value\n");
-    for s in &r.series {
-        let order = match s.order {
-            OrderKey::Order(q) => q.to_string(),
-            OrderKey::Synthesis => "synthesis".into(),
-        };
-        let at = super::modes::csv_field(&s.at);
-        for (v, n) in s.values.iter().zip(&r.speeds_rpm) {
-            out.push_str(&format!("{},{at},{order},{},{n},{v}\n", s.quantity, s.unit));
-        }
+/// The response, and for the table the heading naming the model.
+#[derive(Serialize)]
+#[serde(transparent)]
+struct ForcedReport<'a> {
+    response: &'a ForcedResponse,
+    #[serde(skip)]
+    heading: String,
+}
+
+impl Report for ForcedReport<'_> {
+    const JSON: JsonLayout = JsonLayout::Compact;
+
+    fn table(&self) -> String {
+        self.heading.clone() + &summary(self.response)
     }
-    out
+
+    fn csv_header(&self) -> Vec<String> {
+        columns(&["quantity", "at", "order", "unit", "speed_rpm", "value"])
+    }
+
+    /// One row per series and speed.
+    fn csv_rows(&self) -> Rows<'_> {
+        let r = self.response;
+        Box::new(r.series.iter().flat_map(move |s| {
+            let order = match s.order {
+                OrderKey::Order(q) => q.to_string(),
+                OrderKey::Synthesis => "synthesis".into(),
+            };
+            s.values.iter().zip(&r.speeds_rpm).map(move |(v, n)| {
+                vec![
+                    s.quantity.to_string(),
+                    s.at.clone(),
+                    order.clone(),
+                    s.unit.to_string(),
+                    n.to_string(),
+                    v.to_string(),
+                ]
+            })
+        }))
+    }
 }
 
 fn plot_choice(

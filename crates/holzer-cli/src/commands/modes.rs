@@ -3,8 +3,11 @@
 use holzer::modal::{Mode, Modes};
 use holzer::{Model, System};
 
+use serde::Serialize;
+
+use crate::render::report::{columns, Report, Rows};
 use crate::render::table::{sig, Table};
-use crate::{load, render, Failure, Format, ModesArgs};
+use crate::{load, render, Failure, ModesArgs};
 
 /// Runs the command.
 pub fn run(a: &ModesArgs) -> Result<(), Failure> {
@@ -12,13 +15,7 @@ pub fn run(a: &ModesArgs) -> Result<(), Failure> {
     let options = load::modal_options(&a.select)?;
     let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
     let modes = holzer::modal::modes(&system, &options)?;
-    match a.model.format {
-        Format::Table => crate::out!("{}", table(&model, &system, &modes)),
-        Format::Json => {
-            crate::outln!("{}", serde_json::to_string_pretty(&modes).map_err(|e| Failure::Run(e.to_string()))?)
-        }
-        Format::Csv => crate::out!("{}", csv(&modes)),
-    }
+    render::report::emit(a.model.format, &ModesReport { modes: &modes, model: &model, system: &system })?;
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
         render::plot::modes(&model, &system, &modes, path, kind)?;
         eprintln!("wrote {}", path.display());
@@ -37,32 +34,72 @@ fn largest<'a>(names: &'a [String], shares: &[f64]) -> (&'a str, f64) {
     (names.get(best.0).map(String::as_str).unwrap_or(""), best.1)
 }
 
-/// A header line naming the model.
-pub fn header(model: &Model, system: &System, file: &std::path::Path) -> String {
-    let title = model.title.as_deref().unwrap_or("(untitled)");
-    let shape = if system.topology.chain.is_some() {
-        "chain"
-    } else if system.topology.is_tree {
-        "tree"
-    } else {
-        "with loops"
-    };
-    format!(
-        "{title}\n{}: {} nodes, {} DOF ({shape}), reference '{}'\n",
-        file.display(),
-        system.nodes.len(),
-        system.dofs(),
-        system.nodes[system.reference].name
-    )
-}
-
 fn pct(x: f64) -> String {
     format!("{:.1} %", 100.0 * x)
 }
 
+/// The modes, and for the table the model they belong to.
+#[derive(Serialize)]
+#[serde(transparent)]
+struct ModesReport<'a> {
+    modes: &'a Modes,
+    #[serde(skip)]
+    model: &'a Model,
+    #[serde(skip)]
+    system: &'a System,
+}
+
+impl Report for ModesReport<'_> {
+    fn table(&self) -> String {
+        table(self.model, self.system, self.modes)
+    }
+
+    fn csv_header(&self) -> Vec<String> {
+        columns(&[
+            "mode",
+            "frequency_hz",
+            "rigid_body",
+            "damped_frequency_hz",
+            "damping_ratio",
+            "quantity",
+            "place",
+            "value",
+        ])
+    }
+
+    /// One row per mode, quantity (shape, kinetic and strain energy) and place.
+    fn csv_rows(&self) -> Rows<'_> {
+        let modes = self.modes;
+        let opt = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
+        Box::new(modes.modes.iter().flat_map(move |m| {
+            let lead = vec![
+                m.index.to_string(),
+                m.frequency_hz.to_string(),
+                m.rigid_body.to_string(),
+                opt(m.damped_frequency_hz),
+                opt(m.damping_ratio),
+            ];
+            [
+                ("shape", &modes.nodes, &m.shape),
+                ("kinetic_energy", &modes.nodes, &m.kinetic_energy),
+                ("strain_energy", &modes.shafts, &m.strain_energy),
+            ]
+            .into_iter()
+            .flat_map(move |(quantity, names, values)| {
+                let lead = lead.clone();
+                names.iter().zip(values.iter()).map(move |(n, v)| {
+                    let mut row = lead.clone();
+                    row.extend([quantity.to_string(), n.clone(), v.to_string()]);
+                    row
+                })
+            })
+        }))
+    }
+}
+
 fn table(model: &Model, system: &System, modes: &Modes) -> String {
     let file = std::path::Path::new(model.source.as_ref().map(|s| s.name.as_str()).unwrap_or("model"));
-    let mut out = header(model, system, file);
+    let mut out = render::table::header(model, system, file);
     out.push_str(&format!("solver: {:?}\n\n", modes.method).to_lowercase());
     let damped = modes.modes.iter().any(|m| m.damping_ratio.is_some() || m.damped_frequency_hz.is_some());
     let mut head = vec!["mode", "frequency [Hz]"];
@@ -106,38 +143,4 @@ fn table(model: &Model, system: &System, modes: &Modes) -> String {
         out.push_str(&format!("\nnote: {n}\n"));
     }
     out
-}
-
-fn csv(modes: &Modes) -> String {
-    let mut out = String::from("mode,frequency_hz,rigid_body,damped_frequency_hz,damping_ratio,quantity,place,value\n");
-    let opt = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
-    for m in &modes.modes {
-        let lead = format!(
-            "{},{},{},{},{}",
-            m.index,
-            m.frequency_hz,
-            m.rigid_body,
-            opt(m.damped_frequency_hz),
-            opt(m.damping_ratio)
-        );
-        for (quantity, names, values) in [
-            ("shape", &modes.nodes, &m.shape),
-            ("kinetic_energy", &modes.nodes, &m.kinetic_energy),
-            ("strain_energy", &modes.shafts, &m.strain_energy),
-        ] {
-            for (n, v) in names.iter().zip(values.iter()) {
-                out.push_str(&format!("{lead},{quantity},{},{v}\n", csv_field(n)));
-            }
-        }
-    }
-    out
-}
-
-/// Quotes a CSV field when it needs it.
-pub fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
 }

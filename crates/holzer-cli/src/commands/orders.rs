@@ -9,6 +9,7 @@ use holzer::signal::{self, Interpolation, OrderAnalysis, OrderOptions, OrderTrac
 use serde::Serialize;
 
 use super::measured::{self, locate_error, Columns};
+use crate::render::report::{columns, JsonLayout, Rows};
 use crate::render::table::{order_label, sig, Table};
 use crate::units::RPM_TO_RAD_S;
 use crate::{render, Failure, Format};
@@ -255,6 +256,9 @@ struct Report {
     speed_rpm_min: f64,
     speed_rpm_max: f64,
     signals: Vec<SignalReport>,
+    /// The --orders: tracked, and the orders of the CSV rows.
+    #[serde(skip)]
+    track: Vec<f64>,
 }
 
 #[derive(Serialize)]
@@ -290,19 +294,9 @@ fn default_bin(a: &OrderAnalysis) -> f64 {
 /// Runs the command.
 pub fn run(a: &OrdersArgs) -> Result<(), Failure> {
     let plot_kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
-    let output_kind = match &a.output {
-        None => None,
-        Some(p) => match p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
-            Some("json") => Some(Format::Json),
-            Some("csv") => Some(Format::Csv),
-            _ => {
-                return Err(Failure::Input(format!(
-                    "error: --output '{}': the file name must end in .json or .csv",
-                    p.display()
-                )))
-            }
-        },
-    };
+    let output_kind = (a.output.as_deref())
+        .map(|p| render::output::by_extension(p, "--output", &[("json", Format::Json), ("csv", Format::Csv)]))
+        .transpose()?;
     let track_orders = a
         .orders
         .as_deref()
@@ -366,21 +360,12 @@ pub fn run(a: &OrdersArgs) -> Result<(), Failure> {
         speed_rpm_min: lo,
         speed_rpm_max: hi,
         signals: reports,
+        track: track_orders,
     };
-    match a.format {
-        Format::Table => crate::out!("{}", table(&report, &track_orders)),
-        Format::Json => crate::outln!("{}", serde_json::to_string(&report).map_err(|e| Failure::Run(e.to_string()))?),
-        Format::Csv => crate::out!("{}", csv(&report, &track_orders)),
-    }
+    render::report::emit(a.format, &report)?;
     if let (Some(path), Some(kind)) = (&a.output, output_kind) {
-        let text = match kind {
-            Format::Json => serde_json::to_string(&report).map_err(|e| Failure::Run(e.to_string()))? + "\n",
-            _ => csv(&report, &track_orders),
-        };
-        render::output::write_via_temporary(path, |tmp| {
-            std::fs::write(tmp, text.as_bytes()).map_err(|e| e.to_string())
-        })?;
-        eprintln!("wrote {}", path.display());
+        // The file holds what --format would print.
+        render::report::write_file(path, &render::report::text(kind, &report)?)?;
     }
     if let (Some(path), Some(kind)) = (&a.plot, plot_kind) {
         let s = &report.signals[0];
@@ -390,7 +375,7 @@ pub fn run(a: &OrdersArgs) -> Result<(), Failure> {
             PlotChoice::Map => render::orders_plot::speed_order_map(&s.map, &s.column, path, kind)?,
             PlotChoice::Spectrum => render::orders_plot::spectrum(&s.average, &s.column, path, kind)?,
             PlotChoice::Tracking => {
-                if track_orders.is_empty() {
+                if report.track.is_empty() {
                     return Err(Failure::Input("error: --plot-kind tracking needs --orders".into()));
                 }
                 render::orders_plot::tracking(&s.tracking, &s.column, path, kind)?
@@ -485,36 +470,49 @@ fn table(r: &Report, track: &[f64]) -> String {
     out
 }
 
-/// One row per signal, window and order (the --orders, else every kept order).
-fn csv(r: &Report, track: &[f64]) -> String {
-    let mut out = String::from(
-        "signal,window,first_cycle,start_time_s,end_time_s,speed_rad_s,speed_rpm,mean,peak_to_peak,order,amplitude,phase_deg\n",
-    );
-    for s in &r.signals {
-        let a = &s.analysis;
-        let idx: Vec<usize> = if track.is_empty() {
-            (0..a.orders.len()).collect()
-        } else {
-            track.iter().filter_map(|&q| a.order_index(q).ok()).collect()
-        };
-        let name = super::modes::csv_field(&s.column);
-        for (i, w) in a.windows.iter().enumerate() {
-            for &k in &idx {
-                out.push_str(&format!(
-                    "{name},{i},{},{},{},{},{},{},{},{},{},{}\n",
-                    w.first_cycle,
-                    w.start_time,
-                    w.end_time,
-                    w.speed,
-                    w.speed_rpm,
-                    w.mean,
-                    w.peak_to_peak,
-                    a.orders[k],
-                    w.amplitude[k],
-                    w.phase_deg[k]
-                ));
-            }
-        }
+impl render::report::Report for Report {
+    const JSON: JsonLayout = JsonLayout::Compact;
+
+    fn table(&self) -> String {
+        table(self, &self.track)
     }
-    out
+
+    fn csv_header(&self) -> Vec<String> {
+        columns(&[
+            "signal",
+            "window",
+            "first_cycle",
+            "start_time_s",
+            "end_time_s",
+            "speed_rad_s",
+            "speed_rpm",
+            "mean",
+            "peak_to_peak",
+            "order",
+            "amplitude",
+            "phase_deg",
+        ])
+    }
+
+    /// One row per signal, window and order (the --orders, else every kept order).
+    fn csv_rows(&self) -> Rows<'_> {
+        Box::new(self.signals.iter().flat_map(move |s| {
+            let a = &s.analysis;
+            let idx: Vec<usize> = if self.track.is_empty() {
+                (0..a.orders.len()).collect()
+            } else {
+                self.track.iter().filter_map(|&q| a.order_index(q).ok()).collect()
+            };
+            a.windows.iter().enumerate().flat_map(move |(i, w)| {
+                idx.clone().into_iter().map(move |k| {
+                    let mut row = vec![s.column.clone(), i.to_string(), w.first_cycle.to_string()];
+                    let (q, amplitude, phase) = (a.orders[k], w.amplitude[k], w.phase_deg[k]);
+                    let numbers =
+                        [w.start_time, w.end_time, w.speed, w.speed_rpm, w.mean, w.peak_to_peak, q, amplitude, phase];
+                    row.extend(numbers.map(|x| x.to_string()));
+                    row
+                })
+            })
+        }))
+    }
 }

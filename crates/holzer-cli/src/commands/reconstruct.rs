@@ -8,8 +8,11 @@ use holzer::signal::{self, Interpolation, OrderOptions, ReconstructOptions, Reco
 
 use super::measured::{self, locate_error};
 use super::orders::{AngleUnit, SpeedUnit};
+use serde::Serialize;
+
+use crate::render::report::{columns, JsonLayout, Report, Rows};
 use crate::render::table::{order_label, sig, Table};
-use crate::{load, render, Failure, Format, ModelArgs};
+use crate::{load, render, Failure, ModelArgs};
 
 /// What the torque meter reads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -82,19 +85,10 @@ pub struct ReconstructArgs {
 pub fn run(a: &ReconstructArgs) -> Result<(), Failure> {
     let (model, system) = load::model_and_system(&a.model)?;
     let plot_kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
-    let output_json = match &a.output {
-        None => false,
-        Some(p) => match p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
-            Some("csv") => false,
-            Some("json") => true,
-            _ => {
-                return Err(Failure::Input(format!(
-                    "error: --output '{}': the file name must end in .csv or .json",
-                    p.display()
-                )))
-            }
-        },
-    };
+    let output_json = (a.output.as_deref())
+        .map(|p| render::output::by_extension(p, "--output", &[("csv", false), ("json", true)]))
+        .transpose()?
+        .unwrap_or(false);
     let side = signal::engine_side(&model, &system, &a.shaft, a.engine.as_deref())?;
     let mut names: Vec<&str> = vec![&a.torque, &a.engine_speed];
     if let Some(w) = &a.receiver_speed {
@@ -157,21 +151,13 @@ pub fn run(a: &ReconstructArgs) -> Result<(), Failure> {
         holzer::Error::Input(m) if m.contains("cut-off") => Failure::Input(format!("error: --cutoff: {m}")),
         other => locate_error(other, &columns),
     })?;
-    match a.model.format {
-        Format::Table => {
-            crate::out!("{}", super::modes::header(&model, &system, &a.model.model));
-            crate::out!("{}", summary(&r, &columns.file));
-        }
-        Format::Json => crate::outln!("{}", serde_json::to_string(&r).map_err(|e| Failure::Run(e.to_string()))?),
-        Format::Csv => crate::out!("{}", csv(&r)),
-    }
+    let heading = render::table::header(&model, &system, &a.model.model);
+    let report = ReconstructReport { r: &r, heading, file: &columns.file };
+    render::report::emit(a.model.format, &report)?;
     if let Some(path) = &a.output {
-        let text =
-            if output_json { serde_json::to_string(&r).map_err(|e| Failure::Run(e.to_string()))? } else { csv(&r) };
-        render::output::write_via_temporary(path, |tmp| {
-            std::fs::write(tmp, text.as_bytes()).map_err(|e| e.to_string())
-        })?;
-        eprintln!("wrote {}", path.display());
+        // The file's JSON ends without a line break, unlike standard output's.
+        let text = if output_json { render::report::json(&report)? } else { render::report::csv(&report)? };
+        render::report::write_file(path, &text)?;
     }
     if let (Some(path), Some(kind)) = (&a.plot, plot_kind) {
         render::orders_plot::reconstruction(&r, path, kind)?;
@@ -180,20 +166,39 @@ pub fn run(a: &ReconstructArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// `time_s,engine_torque,shaft_torque,inertia_torque,damping_torque` (N m).
-pub fn csv(r: &Reconstruction) -> String {
-    let mut out = String::from("time_s,engine_torque,shaft_torque,inertia_torque,damping_torque\n");
-    for i in 0..r.time.len() {
-        out.push_str(&format!(
-            "{},{},{},{},{}\n",
-            (r.time[i] * 1e15).round() / 1e15,
-            r.engine_torque[i],
-            r.shaft_torque[i],
-            r.inertia_torque[i],
-            r.damping_torque[i]
-        ));
+/// The reconstruction, and for the table the heading naming the model and the measurement file.
+#[derive(Serialize)]
+#[serde(transparent)]
+struct ReconstructReport<'a> {
+    r: &'a Reconstruction,
+    #[serde(skip)]
+    heading: String,
+    #[serde(skip)]
+    file: &'a str,
+}
+
+impl Report for ReconstructReport<'_> {
+    const JSON: JsonLayout = JsonLayout::Compact;
+
+    fn table(&self) -> String {
+        self.heading.clone() + &summary(self.r, self.file)
     }
-    out
+
+    /// The series, N m.
+    fn csv_header(&self) -> Vec<String> {
+        columns(&["time_s", "engine_torque", "shaft_torque", "inertia_torque", "damping_torque"])
+    }
+
+    /// One row per sample.
+    fn csv_rows(&self) -> Rows<'_> {
+        let r = self.r;
+        Box::new((0..r.time.len()).map(move |i| {
+            let time = (r.time[i] * 1e15).round() / 1e15;
+            [time, r.engine_torque[i], r.shaft_torque[i], r.inertia_torque[i], r.damping_torque[i]]
+                .map(|x| x.to_string())
+                .to_vec()
+        }))
+    }
 }
 
 fn summary(r: &Reconstruction, file: &str) -> String {

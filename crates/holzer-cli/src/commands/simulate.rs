@@ -6,8 +6,12 @@ use clap::Args;
 use holzer::transient::{self, SimulationSpec, Traces};
 use holzer::units::{parse_quantity, Quantity};
 
+use serde::ser::Error as _;
+use serde::{Serialize, Serializer};
+
+use crate::render::report::{JsonLayout, Report, Rows};
 use crate::render::table::{sig, Table};
-use crate::{load, render, Failure, Format, ModelArgs};
+use crate::{load, render, Failure, ModelArgs};
 
 /// Options of `holzer simulate`.
 #[derive(Args)]
@@ -158,30 +162,11 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         let (q, at) = name.split_once('@').unwrap_or_default();
         traces.find(q, at).map(|s| s.values.iter().map(|x| x.to_degrees()).collect::<Vec<f64>>()).unwrap_or_default()
     });
-    match a.model.format {
-        Format::Table => {
-            crate::out!("{}", super::modes::header(&model, &system, &a.model.model));
-            crate::out!("{}", summary(&traces));
-            crate::out!("{}", comparison_table(&comparisons));
-        }
-        Format::Json => {
-            let mut v = serde_json::to_value(&traces).map_err(|e| Failure::Run(e.to_string()))?;
-            if let Some(obj) = v.as_object_mut() {
-                obj.insert(
-                    "comparisons".into(),
-                    serde_json::to_value(&comparisons).map_err(|e| Failure::Run(e.to_string()))?,
-                );
-            }
-            crate::outln!("{v}")
-        }
-        Format::Csv => crate::out!("{}", csv(&traces, crank.as_deref())),
-    }
+    let heading = render::table::header(&model, &system, &a.model.model);
+    let report = SimulationReport { traces: &traces, comparisons: &comparisons, crank: crank.as_deref(), heading };
+    render::report::emit(a.model.format, &report)?;
     if let Some(path) = &a.output {
-        let text = csv(&traces, crank.as_deref());
-        render::output::write_via_temporary(path, |tmp| {
-            std::fs::write(tmp, text.as_bytes()).map_err(|e| e.to_string())
-        })?;
-        eprintln!("wrote {}", path.display());
+        render::report::write_file(path, &render::report::csv(&report)?)?;
     }
     if let (Some(path), Some(kind)) = (&a.plot, plot_kind) {
         let index = |name: &str| {
@@ -196,29 +181,50 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// `time_s`, then one column per trace named `<quantity>@<place>`, then `crank_angle_deg` if given.
-pub fn csv(t: &Traces, crank: Option<&[f64]>) -> String {
-    let mut out = String::from("time_s");
-    for s in &t.series {
-        out.push(',');
-        out.push_str(&super::modes::csv_field(&format!("{}@{}", s.quantity, s.at)));
-    }
-    if crank.is_some() {
-        out.push_str(",crank_angle_deg");
-    }
-    out.push('\n');
-    for (i, time) in t.time.iter().enumerate() {
-        // k h carries rounding in its last bit (5 x 1e-6 = 4.9999999999999996e-6): print to the femtosecond.
-        out.push_str(&format!("{}", (time * 1e15).round() / 1e15));
-        for s in &t.series {
-            out.push_str(&format!(",{}", s.values[i]));
+/// The run: traces and comparisons, the crank angle for the CSV, the heading naming the model for the table.
+struct SimulationReport<'a> {
+    traces: &'a Traces,
+    comparisons: &'a [transient::TraceComparison],
+    crank: Option<&'a [f64]>,
+    heading: String,
+}
+
+impl Serialize for SimulationReport<'_> {
+    /// The traces' fields and `comparisons` in one object, through serde_json's map as the contract has it.
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut v = serde_json::to_value(self.traces).map_err(S::Error::custom)?;
+        if let Some(obj) = v.as_object_mut() {
+            obj.insert("comparisons".into(), serde_json::to_value(self.comparisons).map_err(S::Error::custom)?);
         }
-        if let Some(c) = crank {
-            out.push_str(&format!(",{}", c[i]));
-        }
-        out.push('\n');
+        v.serialize(serializer)
     }
-    out
+}
+
+impl Report for SimulationReport<'_> {
+    const JSON: JsonLayout = JsonLayout::Compact;
+
+    fn table(&self) -> String {
+        self.heading.clone() + &summary(self.traces) + &comparison_table(self.comparisons)
+    }
+
+    /// `time_s`, then one column per trace named `<quantity>@<place>`, then `crank_angle_deg` if asked for.
+    fn csv_header(&self) -> Vec<String> {
+        let traces = self.traces.series.iter().map(|s| format!("{}@{}", s.quantity, s.at));
+        let crank = self.crank.map(|_| "crank_angle_deg".to_string());
+        std::iter::once("time_s".to_string()).chain(traces).chain(crank).collect()
+    }
+
+    /// One row per recorded time.
+    fn csv_rows(&self) -> Rows<'_> {
+        let t = self.traces;
+        Box::new(t.time.iter().enumerate().map(move |(i, time)| {
+            // k h carries rounding in its last bit (5 x 1e-6 = 4.9999999999999996e-6): print to the femtosecond.
+            let time = ((time * 1e15).round() / 1e15).to_string();
+            let values = t.series.iter().map(|s| s.values[i].to_string());
+            let crank = self.crank.map(|c| c[i].to_string());
+            std::iter::once(time).chain(values).chain(crank).collect()
+        }))
+    }
 }
 
 fn comparison_table(c: &[transient::TraceComparison]) -> String {

@@ -4,4 +4,5 @@ pub mod chart;
 pub mod orders_plot;
 pub mod output;
 pub mod plot;
+pub mod report;
 pub mod table;

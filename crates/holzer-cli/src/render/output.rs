@@ -25,11 +25,18 @@ pub fn write_via_temporary(path: &Path, write: impl FnOnce(&Path) -> Result<(), 
 
 /// The plot format from a file name: svg or png, else a clear error.
 pub fn plot_kind(path: &Path) -> Result<PlotKind, Failure> {
-    match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
-        Some("svg") => Ok(PlotKind::Svg),
-        Some("png") => Ok(PlotKind::Png),
-        _ => Err(Failure::Input(format!("error: --plot '{}': the file name must end in .svg or .png", path.display()))),
+    by_extension(path, "--plot", &[("svg", PlotKind::Svg), ("png", PlotKind::Png)])
+}
+
+/// The choice that the file name's extension (any case) names among `choices`, else an input error for
+/// the option `flag` listing the extensions.
+pub fn by_extension<T: Copy>(path: &Path, flag: &str, choices: &[(&str, T)]) -> Result<T, Failure> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
+    if let Some(&(_, choice)) = choices.iter().find(|(e, _)| ext.as_deref() == Some(*e)) {
+        return Ok(choice);
     }
+    let names: Vec<String> = choices.iter().map(|(e, _)| format!(".{e}")).collect();
+    Err(Failure::Input(format!("error: {flag} '{}': the file name must end in {}", path.display(), names.join(" or "))))
 }
 
 /// Picture formats.

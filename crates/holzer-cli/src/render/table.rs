@@ -1,4 +1,6 @@
-//! Plain-text tables with aligned columns.
+//! Plain-text tables with aligned columns, and the heading that names the model.
+
+use holzer::{Model, System};
 
 /// A table: header and rows of cells; numbers right-aligned, text left-aligned.
 pub struct Table {
@@ -71,4 +73,23 @@ pub fn order_label(q: f64) -> String {
     let s = format!("{q:.6}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     s.to_string()
+}
+
+/// A header line naming the model.
+pub fn header(model: &Model, system: &System, file: &std::path::Path) -> String {
+    let title = model.title.as_deref().unwrap_or("(untitled)");
+    let shape = if system.topology.chain.is_some() {
+        "chain"
+    } else if system.topology.is_tree {
+        "tree"
+    } else {
+        "with loops"
+    };
+    format!(
+        "{title}\n{}: {} nodes, {} DOF ({shape}), reference '{}'\n",
+        file.display(),
+        system.nodes.len(),
+        system.dofs(),
+        system.nodes[system.reference].name
+    )
 }

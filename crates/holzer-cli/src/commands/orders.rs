@@ -291,6 +291,24 @@ fn default_bin(a: &OrderAnalysis) -> f64 {
     [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * p).find(|&b| b >= raw).unwrap_or(10.0 * p)
 }
 
+/// The columns to analyse: the --signal ones, else every column but the time and the angle source.
+fn signal_columns(a: &OrdersArgs, source: &[String]) -> Result<Vec<String>, Failure> {
+    if a.signal.is_empty() {
+        let header = measured::header(&a.traces)?;
+        let chosen: Vec<String> =
+            header.into_iter().filter(|h| *h != a.angle.time && !source.contains(h) && !h.is_empty()).collect();
+        if chosen.is_empty() {
+            return Err(Failure::Input(format!(
+                "error: {}: no column to analyse besides the time and the angle source; give --signal COLUMN",
+                a.traces.display()
+            )));
+        }
+        Ok(chosen)
+    } else {
+        Ok(a.signal.clone())
+    }
+}
+
 /// Runs the command.
 pub fn run(a: &OrdersArgs) -> Result<(), Failure> {
     let plot_kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
@@ -310,20 +328,7 @@ pub fn run(a: &OrdersArgs) -> Result<(), Failure> {
         }
     }
     let source = angle_columns(&a.angle);
-    let signals: Vec<String> = if a.signal.is_empty() {
-        let header = measured::header(&a.traces)?;
-        let chosen: Vec<String> =
-            header.into_iter().filter(|h| *h != a.angle.time && !source.contains(h) && !h.is_empty()).collect();
-        if chosen.is_empty() {
-            return Err(Failure::Input(format!(
-                "error: {}: no column to analyse besides the time and the angle source; give --signal COLUMN",
-                a.traces.display()
-            )));
-        }
-        chosen
-    } else {
-        a.signal.clone()
-    };
+    let signals = signal_columns(a, &source)?;
     let (columns, crank) = read_with_angle(&a.traces, &a.angle, &signals)?;
     let options = OrderOptions {
         cycle_revolutions: a.cycle,

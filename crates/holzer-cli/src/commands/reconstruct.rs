@@ -108,18 +108,7 @@ pub fn run(a: &ReconstructArgs) -> Result<(), Failure> {
     });
     let n = columns.time.len();
     let fs = (n - 1) as f64 / (columns.time[n - 1] - columns.time[0]);
-    let cutoff = match a.cutoff.as_deref().map(str::trim) {
-        None => Some(fs / 20.0),
-        Some("none") => None,
-        Some(text) => match text.parse::<f64>() {
-            Ok(v) if v.is_finite() && v > 0.0 => Some(v),
-            _ => {
-                return Err(Failure::Input(format!(
-                    "error: --cutoff '{text}': expected a positive frequency in Hz or 'none'"
-                )))
-            }
-        },
-    };
+    let cutoff = cutoff(a.cutoff.as_deref(), fs)?;
     let cycle = match (a.cycle, &model.engine) {
         (Some(c), _) => c,
         (None, Some(e)) => e.cycle_angle() / (2.0 * std::f64::consts::PI),
@@ -164,6 +153,22 @@ pub fn run(a: &ReconstructArgs) -> Result<(), Failure> {
         eprintln!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// The --cutoff: a frequency in Hz, "none", or by default a 20th of the sample rate `fs`.
+fn cutoff(text: Option<&str>, fs: f64) -> Result<Option<f64>, Failure> {
+    Ok(match text.map(str::trim) {
+        None => Some(fs / 20.0),
+        Some("none") => None,
+        Some(t) => match t.parse::<f64>() {
+            Ok(v) if v.is_finite() && v > 0.0 => Some(v),
+            _ => {
+                return Err(Failure::Input(format!(
+                    "error: --cutoff '{t}': expected a positive frequency in Hz or 'none'"
+                )))
+            }
+        },
+    })
 }
 
 /// The reconstruction, and for the table the heading naming the model and the measurement file.

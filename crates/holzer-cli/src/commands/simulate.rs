@@ -66,10 +66,13 @@ fn time_arg(text: &str, what: &str) -> Result<f64, Failure> {
     Ok(v)
 }
 
-/// Runs the command.
-pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
-    let (model, system) = load::model_and_system(&a.model)?;
-    let plot_kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
+/// The run as the model file's [simulation] gives it, changed by the command-line options; with the name
+/// of the crank-angle trace (`angle@NODE`) when --crank-angle asks for one.
+fn simulation_spec(
+    a: &SimulateArgs,
+    model: &holzer::Model,
+    system: &holzer::System,
+) -> Result<(SimulationSpec, Option<String>), Failure> {
     let mut spec: SimulationSpec = match (&model.simulation, &a.duration, &a.step) {
         (Some(s), _, _) => s.clone(),
         (None, Some(_), Some(_)) => SimulationSpec::new(1.0, 1.0),
@@ -141,6 +144,14 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
             spec.step, spec.duration
         )));
     }
+    Ok((spec, angle_name))
+}
+
+/// Runs the command.
+pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
+    let (model, system) = load::model_and_system(&a.model)?;
+    let plot_kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
+    let (spec, angle_name) = simulation_spec(a, &model, &system)?;
     let show = std::io::stderr().is_terminal() && spec.duration / spec.step > 2e4;
     let mut last = -1.0;
     let mut progress = |f: f64| {

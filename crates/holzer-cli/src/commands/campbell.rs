@@ -63,7 +63,6 @@ pub fn run(a: &CampbellArgs) -> Result<(), Failure> {
     render::report::emit(a.model.format, &CampbellReport { diagram: &diagram, heading })?;
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
         render::plot::campbell(&model, &diagram, path, kind)?;
-        eprintln!("wrote {}", path.display());
     }
     Ok(())
 }

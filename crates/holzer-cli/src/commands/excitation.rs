@@ -129,7 +129,6 @@ pub fn run(a: &ExcitationArgs) -> Result<(), Failure> {
     render::report::emit(a.model.format, &ExcitationReport { report: &report, engine, heading })?;
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
         render::plot::torque_curves(&model, &report.curves, a.speed, path, kind)?;
-        eprintln!("wrote {}", path.display());
     }
     Ok(())
 }

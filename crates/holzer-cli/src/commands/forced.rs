@@ -103,7 +103,6 @@ pub fn run(a: &ForcedArgs) -> Result<(), Failure> {
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
         let (quantity, at) = plot_choice(a, &model, &twists, &response)?;
         render::plot::order_response(&model, &response, &quantity, &at, path, kind)?;
-        eprintln!("wrote {}", path.display());
     }
     Ok(())
 }

@@ -18,7 +18,6 @@ pub fn run(a: &ModesArgs) -> Result<(), Failure> {
     render::report::emit(a.model.format, &ModesReport { modes: &modes, model: &model, system: &system })?;
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
         render::plot::modes(&model, &system, &modes, path, kind)?;
-        eprintln!("wrote {}", path.display());
     }
     Ok(())
 }

@@ -386,7 +386,6 @@ pub fn run(a: &OrdersArgs) -> Result<(), Failure> {
                 render::orders_plot::tracking(&s.tracking, &s.column, path, kind)?
             }
         }
-        eprintln!("wrote {}", path.display());
     }
     Ok(())
 }

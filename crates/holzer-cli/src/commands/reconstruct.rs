@@ -150,7 +150,6 @@ pub fn run(a: &ReconstructArgs) -> Result<(), Failure> {
     }
     if let (Some(path), Some(kind)) = (&a.plot, plot_kind) {
         render::orders_plot::reconstruction(&r, path, kind)?;
-        eprintln!("wrote {}", path.display());
     }
     Ok(())
 }

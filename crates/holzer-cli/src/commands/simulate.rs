@@ -187,7 +187,6 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
         let overlays = spec.compare.iter().filter_map(|(x, y)| Some((index(x)?, index(y)?))).collect();
         let opts = render::plot::TracePlot { overlays, crank_angle: crank.clone() };
         render::plot::traces(&model, &traces, path, kind, &opts)?;
-        eprintln!("wrote {}", path.display());
     }
     Ok(())
 }

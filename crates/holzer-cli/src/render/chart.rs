@@ -62,13 +62,16 @@ pub trait Figure {
         DB::ErrorType: 'static;
 }
 
-/// Draws `figure` into `path` (SVG or PNG by `kind`), written whole or not at all.
+/// Draws `figure` into `path` (SVG or PNG by `kind`), written whole or not at all, and says so on standard
+/// error.
 pub fn render(path: &Path, kind: PlotKind, figure: &impl Figure) -> Result<(), Failure> {
     register_font();
     write_via_temporary(path, |tmp| match kind {
         PlotKind::Svg => paint(&SVGBackend::new(tmp, SIZE).into_drawing_area(), figure),
         PlotKind::Png => paint(&BitMapBackend::new(tmp, SIZE).into_drawing_area(), figure),
-    })
+    })?;
+    eprintln!("wrote {}", path.display());
+    Ok(())
 }
 
 fn paint<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &impl Figure) -> Result<(), String>

@@ -42,6 +42,7 @@ macro_rules! outln {
 mod commands;
 mod load;
 mod render;
+mod units;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -163,6 +164,7 @@ pub struct CheckArgs {
 }
 
 /// An error and the exit code it maps to.
+#[derive(Debug)]
 pub enum Failure {
     /// Bad input: exit 2.
     Input(String),

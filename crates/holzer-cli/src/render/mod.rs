@@ -1,6 +1,8 @@
 //! Turning results into text, CSV and pictures.
 
+pub mod chart;
 pub mod orders_plot;
 pub mod output;
 pub mod plot;
+pub mod report;
 pub mod table;

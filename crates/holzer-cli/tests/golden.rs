@@ -42,7 +42,11 @@ fn words(line: &str) -> Vec<String> {
 
 fn run(args: &[String]) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_holzer")).args(args).current_dir(root()).output().expect("run holzer");
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn close(a: f64, b: f64) -> bool {
@@ -54,7 +58,11 @@ fn same_json(a: &serde_json::Value, b: &serde_json::Value, path: &str) -> Result
     match (a, b) {
         (V::Number(x), V::Number(y)) => {
             let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
-            if close(x, y) { Ok(()) } else { Err(format!("{path}: {x} vs recorded {y}")) }
+            if close(x, y) {
+                Ok(())
+            } else {
+                Err(format!("{path}: {x} vs recorded {y}"))
+            }
         }
         (V::Array(x), V::Array(y)) => {
             if x.len() != y.len() {
@@ -70,7 +78,13 @@ fn same_json(a: &serde_json::Value, b: &serde_json::Value, path: &str) -> Result
             }
             x.iter().try_for_each(|(k, v)| same_json(v, &y[k], &format!("{path}.{k}")))
         }
-        _ => if a == b { Ok(()) } else { Err(format!("{path}: {a} vs recorded {b}")) },
+        _ => {
+            if a == b {
+                Ok(())
+            } else {
+                Err(format!("{path}: {a} vs recorded {b}"))
+            }
+        }
     }
 }
 
@@ -88,9 +102,10 @@ fn same_text(a: &str, b: &str) -> Result<(), String> {
         let tx: Vec<&str> = x.split([',', ' ']).collect();
         let ty: Vec<&str> = y.split([',', ' ']).collect();
         let ok = tx.len() == ty.len()
-            && tx.iter().zip(&ty).all(|(p, q)| {
-                p == q || matches!((p.parse::<f64>(), q.parse::<f64>()), (Ok(u), Ok(v)) if close(u, v))
-            });
+            && tx
+                .iter()
+                .zip(&ty)
+                .all(|(p, q)| p == q || matches!((p.parse::<f64>(), q.parse::<f64>()), (Ok(u), Ok(v)) if close(u, v)));
         if !ok {
             return Err(format!("line {}:\n  now:      {x}\n  recorded: {y}", n + 1));
         }

@@ -164,9 +164,11 @@ impl Study {
         options: &ExcitationOptions,
         modal: &ModalOptions,
     ) -> Result<ExcitationReport, Error> {
-        let engine = self.model.engine.as_ref().ok_or_else(|| {
-            Error::Input(format!("{}: the model has no [engine]", self.source_name()))
-        })?;
+        let engine = self
+            .model
+            .engine
+            .as_ref()
+            .ok_or_else(|| Error::Input(format!("{}: the model has no [engine]", self.source_name())))?;
         if !(speed_rpm.is_finite() && speed_rpm > 0.0) {
             return Err(Error::Input(format!("--speed must be a positive number of rpm, got {speed_rpm}")));
         }

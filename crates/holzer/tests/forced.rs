@@ -11,7 +11,8 @@ use holzer::{Model, System};
 fn run(text: &str, speeds: Vec<f64>) -> (Model, System, ForcedResponse) {
     let model = Model::from_toml(text, "test").unwrap_or_else(|e| panic!("{e}"));
     let system = System::new(&model, None).unwrap();
-    let r = forced::forced_response(&system,
+    let r = forced::forced_response(
+        &system,
         &TorqueSources(&model.excitations),
         &ForcedOptions::default().speed_list_rpm(&speeds),
     )
@@ -265,7 +266,8 @@ fn dissipated_power_equals_input_power() {
     let speeds: Vec<f64> = (1..60).map(|i| i as f64 * 50.0).collect();
     let model = Model::from_toml(text, "t").unwrap();
     let system = System::new(&model, None).unwrap();
-    let r = forced::forced_response(&system,
+    let r = forced::forced_response(
+        &system,
         &TorqueSources(&model.excitations),
         &ForcedOptions::default().speed_list_rpm(&speeds),
     )

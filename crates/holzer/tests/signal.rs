@@ -431,8 +431,7 @@ fn run_up_of_the_four_cylinder_shows_its_resonance_in_the_order_tracking() {
     let vsys = holzer::System::new(&viscous, None).unwrap();
     let engine =
         holzer::forced::engine::EngineExcitation::new(viscous.engine.as_ref().unwrap(), Default::default()).unwrap();
-    let options =
-        holzer::forced::ForcedOptions::default().speed_list_rpm(&track.speed_rpm).orders(&[8.0]);
+    let options = holzer::forced::ForcedOptions::default().speed_list_rpm(&track.speed_rpm).orders(&[8.0]);
     let forced = holzer::forced::forced_response(&vsys, &engine, &options).unwrap();
     let steady = &forced.find("angle", "pulley", holzer::forced::OrderKey::Order(8.0)).unwrap().values;
     // The peak: at the critical speed (the run-up lags a little), where the steady state has it, well above

@@ -269,7 +269,8 @@ phase = -1.1
     let omega = 130.0;
     // Forced response of the grounded chain.
     let (fm, fs) = model(&chain(""));
-    let fr = forced::forced_response(&fs,
+    let fr = forced::forced_response(
+        &fs,
         &TorqueSources(&fm.excitations),
         &ForcedOptions::default().speed_list_rpm(&[omega * 60.0 / (2.0 * PI)]),
     )

@@ -15,11 +15,11 @@ mod report;
 
 pub use crate::model::engine::*;
 pub use curves::{TorqueCurves, CURVE_POINTS};
-pub use report::{ExcitationReport, OrderRow};
 pub use orders::{
     order_classes, vector_sums, CylinderOrders, EngineOrders, Harmonic, OrderAnalyzer, OrderClass, OrderSpectrum,
     VectorSum, DEFAULT_MAX_ORDER,
 };
+pub use report::{ExcitationReport, OrderRow};
 
 use crate::error::Error;
 

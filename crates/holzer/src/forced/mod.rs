@@ -242,7 +242,12 @@ const QUANTITIES: [Quantity; 5] =
 fn outputs(system: &System, places: &Places, twists: &[(String, String)]) -> Result<Vec<Output>, Error> {
     let mut out: Vec<Output> = places
         .of(&QUANTITIES)
-        .map(|p| Output { quantity: p.quantity.name(), at: p.at.clone(), unit: p.quantity.unit(), probe: probe(system, p) })
+        .map(|p| Output {
+            quantity: p.quantity.name(),
+            at: p.at.clone(),
+            unit: p.quantity.unit(),
+            probe: probe(system, p),
+        })
         .collect();
     let mut pairs: Vec<&(String, String)> = Vec::new();
     for pair in twists {

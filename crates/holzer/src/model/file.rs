@@ -1,6 +1,7 @@
-//! The model file as written: serde structs that keep the source span of every value, so that validation can
-//! point at the line and column of what is wrong. Nothing here is checked beyond its TOML type; see
-//! [`super::validate`].
+//! The model file's tables as written: serde structs that keep the source span of every value, so that
+//! validation can point at the line and column of what is wrong. Nothing here is checked beyond its TOML
+//! type; the top level (which tables a file has) is `RawModel` in [`super::validate`], next to the code that
+//! reads each table.
 
 use serde::Deserialize;
 use toml::Spanned;
@@ -11,30 +12,6 @@ use toml::Spanned;
 pub(crate) enum RawValue {
     Number(f64),
     Text(String),
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct RawModel {
-    pub title: Option<Spanned<String>>,
-    #[serde(default)]
-    pub inertia: Vec<Spanned<RawInertia>>,
-    #[serde(default)]
-    pub shaft: Vec<Spanned<RawShaft>>,
-    #[serde(default)]
-    pub gear: Vec<Spanned<RawGear>>,
-    #[serde(default)]
-    pub material: Vec<Spanned<RawMaterial>>,
-    #[serde(default)]
-    pub damper: Vec<Spanned<RawDamper>>,
-    #[serde(default)]
-    pub excitation: Vec<Spanned<RawExcitation>>,
-    #[serde(default)]
-    pub coupling: Vec<Spanned<super::coupling::RawCoupling>>,
-    pub damping: Option<Spanned<RawDamping>>,
-    pub engine: Option<Spanned<super::engine::RawEngine>>,
-    pub simulation: Option<Spanned<RawSimulation>>,
-    pub analysis: Option<Spanned<RawAnalysis>>,
 }
 
 #[derive(Debug, Deserialize)]

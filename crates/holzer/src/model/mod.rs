@@ -7,8 +7,8 @@
 //! [`crate::Study`] is made: `Study::from_file` does all three.
 
 pub mod coupling;
-pub mod engine;
 mod dynamics;
+pub mod engine;
 pub(crate) mod file;
 pub mod material;
 pub mod orders;

@@ -7,7 +7,12 @@ use std::sync::Arc;
 
 use toml::Spanned;
 
-use super::file::{RawGear, RawInertia, RawModel, RawShaft, RawValue};
+use serde::Deserialize;
+
+use super::file::{
+    RawAnalysis, RawDamper, RawDamping, RawExcitation, RawGear, RawInertia, RawMaterial, RawShaft, RawSimulation,
+    RawValue,
+};
 use super::{material, End, Gear, Inertia, Material, Model, ModelSource, Section, Shaft};
 use super::{Damper, ShaftGeometry, GROUND};
 use crate::error::{Diagnostic, ModelError};
@@ -113,6 +118,32 @@ impl Validator {
     ) -> Option<f64> {
         v.as_ref().and_then(|v| self.quantity(v, q, rule, el, field))
     }
+}
+
+/// The top level of a model file: its tables. A new element type adds its table here and its reading in
+/// [`from_toml`].
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawModel {
+    pub title: Option<Spanned<String>>,
+    #[serde(default)]
+    pub inertia: Vec<Spanned<RawInertia>>,
+    #[serde(default)]
+    pub shaft: Vec<Spanned<RawShaft>>,
+    #[serde(default)]
+    pub gear: Vec<Spanned<RawGear>>,
+    #[serde(default)]
+    pub material: Vec<Spanned<RawMaterial>>,
+    #[serde(default)]
+    pub damper: Vec<Spanned<RawDamper>>,
+    #[serde(default)]
+    pub excitation: Vec<Spanned<RawExcitation>>,
+    #[serde(default)]
+    pub coupling: Vec<Spanned<super::coupling::RawCoupling>>,
+    pub damping: Option<Spanned<RawDamping>>,
+    pub engine: Option<Spanned<super::engine::RawEngine>>,
+    pub simulation: Option<Spanned<RawSimulation>>,
+    pub analysis: Option<Spanned<RawAnalysis>>,
 }
 
 /// Parses and validates model text.

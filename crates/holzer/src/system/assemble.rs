@@ -193,9 +193,14 @@ fn speed_ratios(
                     nodes[*v].ratio = want;
                     queue.push_back(*v);
                 } else if (nodes[*v].ratio - want).abs() > RATIO_TOLERANCE * want.abs() {
-                    let span = model.gears.iter().find(|g| format!("gear '{}'", g.name) == *what).and_then(|g| g.span.clone());
+                    let span =
+                        model.gears.iter().find(|g| format!("gear '{}'", g.name) == *what).and_then(|g| g.span.clone());
                     let span = span.or_else(|| {
-                        model.shafts.iter().find(|s| format!("shaft '{}'", s.name) == *what).and_then(|s| s.span.clone())
+                        model
+                            .shafts
+                            .iter()
+                            .find(|s| format!("shaft '{}'", s.name) == *what)
+                            .and_then(|s| s.span.clone())
                     });
                     return Err(fail(
                         model,
@@ -216,7 +221,8 @@ fn speed_ratios(
             (0..ncomp).map(|c| (0..nn).any(|i| ratio_component[i] == c && grounded_node[i])).collect();
         if !comp_grounded.iter().all(|&g| g) {
             let c = (0..ncomp).find(|&c| c != 0 && !comp_grounded[c]).unwrap_or_else(|| (1..ncomp).next().unwrap_or(0));
-            let names: Vec<&str> = (0..nn).filter(|&i| ratio_component[i] == c).map(|i| nodes[i].name.as_str()).collect();
+            let names: Vec<&str> =
+                (0..nn).filter(|&i| ratio_component[i] == c).map(|i| nodes[i].name.as_str()).collect();
             let first = names.first().and_then(|n| model.inertia_index(n)).and_then(|i| model.inertias[i].span.clone());
             return Err(fail(
                 model,
@@ -334,8 +340,11 @@ fn element_table(model: &Model, kinds: Vec<(String, ElementKind)>, nodes: &[Node
         let start = springs.partition_point(|s| s.element < e);
         start..springs.partition_point(|s| s.element <= e)
     };
-    let mut table: Vec<Element> =
-        kinds.into_iter().enumerate().map(|(i, (name, kind))| Element { name, kind, springs: spring_range(i) }).collect();
+    let mut table: Vec<Element> = kinds
+        .into_iter()
+        .enumerate()
+        .map(|(i, (name, kind))| Element { name, kind, springs: spring_range(i) })
+        .collect();
     let none = springs.len()..springs.len();
     let mut add = |name: String, kind: ElementKind| table.push(Element { name, kind, springs: none.clone() });
     for g in &model.gears {

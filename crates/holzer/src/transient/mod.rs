@@ -91,17 +91,17 @@ use crate::error::Error;
 use crate::places::Places;
 use crate::system::System;
 
-pub use compare::{compare, TraceComparison};
-pub use options::SimulateOptions;
-use forces::{Cylinders, Forces, Harmonic, NodeLoad};
-use kernel::{Element, Structure, GROUND};
-use nonlinear::{Controller, Link, LinkLaw, Nonlinear};
-pub use record::QUANTITIES;
-use spec::{check_control, check_law, check_spec, check_torque_law};
 pub use crate::model::simulation::{
     AdaptiveStep, Drive, Hysteresis, InitialState, NodeState, NodeTorque, SimulationSpec, SpeedControl, SpeedLaw,
     TorqueLaw,
 };
+pub use compare::{compare, TraceComparison};
+use forces::{Cylinders, Forces, Harmonic, NodeLoad};
+use kernel::{Element, Structure, GROUND};
+use nonlinear::{Controller, Link, LinkLaw, Nonlinear};
+pub use options::SimulateOptions;
+pub use record::QUANTITIES;
+use spec::{check_control, check_law, check_spec, check_torque_law};
 pub use spec::{Trace, Traces};
 use stepper::{rebase, residual, Stepper};
 
@@ -290,7 +290,8 @@ pub fn simulate_with_progress(
     let iterate = forces.state_dependent() || !nl.is_empty();
 
     // Outputs.
-    let outputs = record::select(record::all_outputs(system, &Places::new(system), &elements, &drive_nodes), &spec.record)?;
+    let outputs =
+        record::select(record::all_outputs(system, &Places::new(system), &elements, &drive_nodes), &spec.record)?;
     let want_reaction = outputs.iter().any(|o| o.quantity == "reaction");
     for name in spec.compare.iter().flat_map(|(a, b)| [a, b]) {
         let recorded = name
@@ -350,15 +351,8 @@ pub fn simulate_with_progress(
                     .into(),
             ));
         }
-        let (du, dv, note) = periodic::deviations(
-            system,
-            spec,
-            &elements,
-            &w_shaft,
-            &fixed,
-            &nl.controllers,
-            spec.initial.speed,
-        )?;
+        let (du, dv, note) =
+            periodic::deviations(system, spec, &elements, &w_shaft, &fixed, &nl.controllers, spec.initial.speed)?;
         for i in (0..n).filter(|&i| !fixed[i]) {
             u[i] += du[i];
             v[i] += dv[i];

@@ -127,7 +127,9 @@ impl SimulateOptions {
         }
         if self.misfire.is_some() || self.cut_out.is_some() {
             let Some(opts) = spec.engine.as_mut() else {
-                return Err(Error::Input("--misfire and --cut-out need an [engine] that fires in the simulation".into()));
+                return Err(Error::Input(
+                    "--misfire and --cut-out need an [engine] that fires in the simulation".into(),
+                ));
             };
             opts.misfire = self.misfire;
             opts.cut_out = self.cut_out;

@@ -81,7 +81,13 @@ pub(crate) fn all_outputs(system: &System, places: &Places, elements: &[Element]
                 (_, Read::Spring { spring: i, .. }) => {
                     let s = &system.springs[i];
                     let dof = |node: Option<usize>| node.map_or(GROUND, |n| system.nodes[n].dof);
-                    Probe::Torque { a: dof(s.nodes[0]), b: dof(s.nodes[1]), r: s.ratio, k: elements[i].k, c: elements[i].c }
+                    Probe::Torque {
+                        a: dof(s.nodes[0]),
+                        b: dof(s.nodes[1]),
+                        r: s.ratio,
+                        k: elements[i].k,
+                        c: elements[i].c,
+                    }
                 }
             };
             Output { quantity: p.quantity.name(), at: p.at.clone(), unit: p.quantity.unit(), probe }

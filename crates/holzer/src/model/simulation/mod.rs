@@ -262,4 +262,3 @@ impl SimulationSpec {
         SimulationSpec { duration, step, ..Default::default() }
     }
 }
-

@@ -21,6 +21,8 @@ struct Piece {
     element: usize,
     segment: usize,
     coupling: Option<usize>,
+    /// Speed of `b` over speed of `a` (the last piece of an element carries its speed ratio).
+    speed_ratio: f64,
 }
 
 /// Neighbours over springs and gears: (node, factor n_neighbour / n_this, what joins them).
@@ -125,7 +127,9 @@ fn lay_out(model: &Model, kinds: &[(String, ElementKind)]) -> (Vec<Node>, Vec<Pi
                     nodes[x].inertia += 0.5 * j;
                 }
             }
-            pieces.push(Piece { a: prev, b: next, k, c, eta: layout.loss_factor, element, segment: p, coupling });
+            let speed_ratio = if p == last { layout.speed_ratio } else { 1.0 };
+            let eta = layout.loss_factor;
+            pieces.push(Piece { a: prev, b: next, k, c, eta, element, segment: p, coupling, speed_ratio });
             prev = next;
         }
     }
@@ -150,8 +154,8 @@ fn adjacency(model: &Model, kinds: &[(String, ElementKind)], pieces: &[Piece], n
             (GROUND, b) => grounded[b] = true,
             (a, GROUND) => grounded[a] = true,
             (a, b) => {
-                adj[a].push((b, 1.0, what.clone()));
-                adj[b].push((a, 1.0, what));
+                adj[a].push((b, e.speed_ratio, what.clone()));
+                adj[b].push((a, 1.0 / e.speed_ratio, what));
             }
         }
     }

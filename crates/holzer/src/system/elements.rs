@@ -65,11 +65,14 @@ impl From<End> for LayoutEnd {
 
 /// How a spring element joins its ends: springs in series (internal nodes `<name>#1` .. between them),
 /// each (stiffness N m/rad, viscous damping N m s/rad, own inertia kg m^2 lumped half on each end), with
-/// one hysteretic loss factor.
+/// one hysteretic loss factor, in the frame of its first end. `speed_ratio` is the speed of the second end
+/// over that of the first (1 for a shaft; an elastic gear mesh would give its ratio, its spring then being
+/// the mesh stiffness seen from the first end: in DOF coordinates it is still k n^2 (phi_a - phi_b)).
 pub(crate) struct Layout {
     pub ends: [LayoutEnd; 2],
     pub pieces: Vec<(f64, f64, f64)>,
     pub loss_factor: f64,
+    pub speed_ratio: f64,
 }
 
 impl ElementKind {
@@ -81,17 +84,20 @@ impl ElementKind {
                 ends: [s.ends[0].into(), s.ends[1].into()],
                 pieces: s.elements(),
                 loss_factor: s.loss_factor,
+                speed_ratio: 1.0,
             }),
             ElementKind::Damper(d) => Some(Layout {
                 ends: [LayoutEnd::Node(d.at), LayoutEnd::Own { suffix: "ring", inertia: d.ring_inertia }],
                 pieces: vec![(d.stiffness, d.damping, 0.0)],
                 loss_factor: d.loss_factor,
+                speed_ratio: 1.0,
             }),
             // The linearisation (see `Coupling::linear_stiffness`); the time domain uses the true law.
             ElementKind::Coupling(c) => Some(Layout {
                 ends: [c.ends[0].into(), c.ends[1].into()],
                 pieces: vec![(c.linear_stiffness(), c.linear_damping(), 0.0)],
                 loss_factor: c.loss_factor,
+                speed_ratio: 1.0,
             }),
             ElementKind::Gear(_) | ElementKind::Throw { .. } | ElementKind::Source(_) => None,
         }

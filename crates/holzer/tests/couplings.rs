@@ -12,15 +12,8 @@ use holzer::transient::{
 };
 use holzer::{Model, System};
 
-fn model(text: &str) -> (Model, System) {
-    let model = Model::from_toml(text, "test").unwrap_or_else(|e| panic!("{e}"));
-    let system = System::new(&model, None).unwrap();
-    (model, system)
-}
-
-fn values<'a>(r: &'a Traces, quantity: &str, at: &str) -> &'a [f64] {
-    &r.find(quantity, at).unwrap_or_else(|| panic!("no {quantity}@{at}")).values
-}
+mod common;
+use common::{model, values};
 
 /// Three inertias: a - shaft - b - backlash - c.
 fn gear_rattle(contact_damping: f64) -> String {

@@ -5,12 +5,8 @@ use std::f64::consts::PI;
 
 use holzer::excitation::{order_classes, parse_engine_section, vector_sums, Engine, EngineOrders, ExcitationOptions};
 
-const RPM: f64 = PI / 30.0;
-
-/// Node names `n0`, `n1`, ... map to 0, 1, ...
-fn node_index(name: &str) -> Option<usize> {
-    name.strip_prefix('n').and_then(|k| k.parse().ok())
-}
+mod common;
+use common::{node_index, RPM};
 
 fn no_files(name: &str) -> Result<String, String> {
     Err(format!("no file '{name}' in this test"))

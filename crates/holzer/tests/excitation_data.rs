@@ -7,7 +7,8 @@ use std::path::PathBuf;
 
 use holzer::excitation::{parse_engine_section, Engine, ExcitationOptions};
 
-const RPM: f64 = PI / 30.0;
+mod common;
+use common::{node_index, RPM};
 
 /// The 105 x 120 mm, CR 17.8 turbocharged diesel of the examples, at a load point: (speed in rpm, intake
 /// pressure in bar, imep in bar, start of combustion in deg, duration in deg, Wiebe m).
@@ -20,10 +21,6 @@ fn file_name(rpm: f64) -> String {
 
 fn data_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/data")
-}
-
-fn node_index(name: &str) -> Option<usize> {
-    name.strip_prefix('n').and_then(|k| k.parse().ok())
 }
 
 fn geometry() -> &'static str {

@@ -14,15 +14,8 @@ use holzer::transient::{
 };
 use holzer::{Error, Model, System};
 
-fn model(text: &str) -> (Model, System) {
-    let model = Model::from_toml(text, "test").unwrap_or_else(|e| panic!("{e}"));
-    let system = System::new(&model, None).unwrap();
-    (model, system)
-}
-
-fn values<'a>(r: &'a Traces, quantity: &str, at: &str) -> &'a [f64] {
-    &r.find(quantity, at).unwrap_or_else(|| panic!("no {quantity}@{at}")).values
-}
+mod common;
+use common::{model, values};
 
 /// Times where `x` crosses zero upwards, by linear interpolation between samples.
 fn upward_crossings(t: &[f64], x: &[f64]) -> Vec<f64> {

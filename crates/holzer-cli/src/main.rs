@@ -99,6 +99,10 @@ pub struct ModelArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+    /// Treat the model's plausibility warnings (values far outside what real machines have, e.g. a bare
+    /// number meant in another unit) as errors.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// Which modes to keep.

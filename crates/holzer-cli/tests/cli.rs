@@ -479,3 +479,32 @@ fn every_example_runs_every_command_that_applies() {
         }
     }
 }
+
+#[test]
+fn plausibility_warnings_and_strict() {
+    let dir = std::env::temp_dir().join(format!("holzer-strict-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(root().join("examples/two-mass-engine.toml")).unwrap();
+    let bad = regex_free_replace(&text, "bore = \"", "bore = 82 # ");
+    let path = dir.join("bore.toml");
+    std::fs::write(&path, bad).unwrap();
+    let p = path.to_str().unwrap();
+    let out = holzer(&["check", p]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "a warning does not stop the run: {err}");
+    assert!(
+        err.contains("warning:") && err.contains("field 'bore'") && err.contains("did you mean \"82 mm\""),
+        "{err}"
+    );
+    let out = holzer(&["check", p, "--strict"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("error:") && err.contains("with --strict"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `text` with the first `from` replaced by `to`.
+fn regex_free_replace(text: &str, from: &str, to: &str) -> String {
+    assert!(text.contains(from), "the example has no {from:?}");
+    text.replacen(from, to, 1)
+}

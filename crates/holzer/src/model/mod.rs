@@ -12,6 +12,7 @@ pub mod engine;
 pub(crate) mod file;
 pub mod material;
 pub mod orders;
+mod plausible;
 pub mod simulation;
 mod validate;
 
@@ -324,6 +325,9 @@ pub struct Model {
     pub analysis: AnalysisSettings,
     /// The text it was read from, if any.
     pub source: Option<Arc<ModelSource>>,
+    /// Values that are valid but implausible (a bare number probably meant in another unit), located like
+    /// errors; see [`Model::warning_report`].
+    pub warnings: Vec<Diagnostic>,
 }
 
 impl Model {
@@ -334,6 +338,11 @@ impl Model {
     /// [`ModelError`] listing every problem found, each with element, field and location.
     pub fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelError> {
         validate::from_toml(text, source_name)
+    }
+
+    /// The warnings with the text to locate them in, or `None` when there are none.
+    pub fn warning_report(&self) -> Option<ModelError> {
+        (!self.warnings.is_empty()).then(|| self.error(self.warnings.clone()))
     }
 
     /// Index of the inertia called `name`.

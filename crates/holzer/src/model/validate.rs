@@ -190,6 +190,7 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
         let path = base.join(name);
         std::fs::read_to_string(&path).map_err(|err| format!("{err} (looked for {})", path.display()))
     };
+    let mut warnings = raw.engine.as_ref().map(|e| super::plausible::engine(e.get_ref())).unwrap_or_default();
     let engine = raw.engine.as_ref().and_then(|e| {
         let index = |n: &str| names.get(n).copied();
         super::engine::validate_engine(e, &index, &load).map_err(|d| v.diags.extend(d)).ok()
@@ -204,7 +205,7 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
         v.diags.sort_by_key(|d| d.span.as_ref().map_or(usize::MAX, |s| s.start));
         return Err(fail(v.diags));
     }
-    Ok(Model {
+    let mut model = Model {
         title: raw.title.map(|t| t.into_inner()),
         inertias,
         shafts,
@@ -217,7 +218,12 @@ pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelErr
         simulation,
         analysis,
         source: Some(source),
-    })
+        warnings: Vec::new(),
+    };
+    warnings.extend(super::plausible::spread(&model));
+    warnings.sort_by_key(|d| d.span.as_ref().map_or(usize::MAX, |s| s.start));
+    model.warnings = warnings;
+    Ok(model)
 }
 
 /// The table a byte offset lies in, for parser errors that do not say: `shaft #2` for the second

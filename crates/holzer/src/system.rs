@@ -99,6 +99,9 @@ pub struct System {
     pub reference: usize,
     /// Graph structure.
     pub topology: Topology,
+    /// Spanning forest of every element with a stiffness or damping (and every coupling), DOF numbering,
+    /// centre-rooted: the sparsity every O(N) kernel eliminates on (see [`crate::tree`]).
+    pub forest: crate::tree::Forest,
     /// Nodes in an order along the driveline (depth first from the first inertia), for plots and tables.
     pub display_order: Vec<usize>,
 }
@@ -392,6 +395,7 @@ impl System {
             .collect();
 
         let topology = topology(ndof, &springs);
+        let forest = crate::tree::Forest::of_springs(ndof, &springs);
         // Singular: a free component (no spring to the ground) with no inertia at all.
         let ncomp = topology.grounded.len();
         for c in 0..ncomp {
@@ -423,6 +427,7 @@ impl System {
                 .collect(),
             reference,
             topology,
+            forest,
             display_order,
         })
     }

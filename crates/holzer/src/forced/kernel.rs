@@ -1,7 +1,7 @@
 //! The dynamic stiffness D(w) = K (1 + i eta) + i w C - w^2 J and its solution D X = T, exactly.
 //!
-//! - Trees of elements (every chain and branched driveline): complex Gaussian elimination from the leaves,
-//!   no fill-in, O(N) per frequency, no allocation per solve.
+//! - Trees of elements (every chain and branched driveline): complex Gaussian elimination from the leaves
+//!   on the system's forest ([`crate::tree`]), no fill-in, O(N) per frequency.
 //! - Loops of elements, or modal damping (whose matrix is dense): faer's dense LU, O(N^3) per frequency.
 //!   Modal damping adds C_modal = (J Phi) diag(2 zeta w_k) (J Phi)^T, with Phi the J-normalised elastic
 //!   modes, to the element dampers, so that every mode gets the modal damping ratio zeta on top of what
@@ -12,6 +12,7 @@ use faer::{c64, Mat};
 
 use crate::error::Error;
 use crate::system::System;
+use crate::tree::{Forest, Scalar, TreeFactor, GROUND};
 
 /// One element between two DOFs (or a DOF and the ground), reduced to the reference frame.
 #[derive(Clone, Copy, Debug)]
@@ -22,8 +23,6 @@ struct Edge {
     c: f64,
     eta: f64,
 }
-
-const GROUND: usize = usize::MAX;
 
 /// A pivot smaller than this fraction of its diagonal entry would cost about as many digits; such
 /// frequencies are solved with pivoting instead.
@@ -36,20 +35,22 @@ pub struct DynamicStiffness {
     j: Vec<f64>,
     c_abs: Vec<f64>,
     edges: Vec<Edge>,
-    /// Tree path: elimination order (children first), parent, and the merged edge to the parent.
+    /// The O(N) path, `None` with a loop of elements or modal damping.
     tree: Option<Tree>,
     /// Dense modal damping matrix, when `[damping] modal_ratio` is set.
     c_modal: Option<Mat<f64>>,
 }
 
+/// The tree path: the system's forest and the element sums on it.
 #[derive(Clone, Debug)]
 struct Tree {
-    order: Vec<usize>,
-    parent: Vec<usize>,
-    /// Sum over the elements from each DOF to its parent (parallel elements add): k, k eta, c.
+    forest: Forest,
+    /// Sum over the elements from each DOF to its parent (parallel elements add): k, k eta, c; zero at roots.
     to_parent: Vec<(f64, f64, f64)>,
     /// Diagonal sums over all elements at each DOF: k, k eta, c (absolute dampers included).
     diag: Vec<(f64, f64, f64)>,
+    /// Inertia per DOF, kg m^2.
+    j: Vec<f64>,
 }
 
 impl DynamicStiffness {
@@ -88,20 +89,7 @@ impl DynamicStiffness {
         } else {
             None
         };
-        let mut tree = if c_modal.is_none() { build_tree(n, &edges) } else { None };
-        if let Some(t) = &mut tree {
-            t.diag = (0..n).map(|i| (0.0, 0.0, system.damping[i])).collect();
-            for e in &edges {
-                for end in [e.a, e.b] {
-                    if end != GROUND {
-                        let d = &mut t.diag[end];
-                        d.0 += e.k;
-                        d.1 += e.k * e.eta;
-                        d.2 += e.c;
-                    }
-                }
-            }
-        }
+        let tree = if c_modal.is_none() { Tree::new(system, &edges) } else { None };
         Ok(DynamicStiffness { n, j: system.inertia.clone(), c_abs: system.damping.clone(), edges, tree, c_modal })
     }
 
@@ -131,7 +119,7 @@ impl DynamicStiffness {
             return finite_or_singular(t, w);
         };
         let rhs = t.to_vec();
-        if self.solve_tree(tree, w, t, scratch)? && finite(t) {
+        if Self::solve_tree(tree, w, t, scratch) && finite(t) {
             return Ok(());
         }
         // Elimination without pivoting meets a zero pivot where w is a natural frequency of a subtree
@@ -142,13 +130,12 @@ impl DynamicStiffness {
     }
 
     /// Solves D(w_k) x_k = t_k for several frequencies at once (`t[k]` in, x out; each of length N). On
-    /// the tree path four frequencies are eliminated side by side: the chains of dependent divisions
-    /// interleave, which hides their latency (the single solve is latency-bound).
+    /// the tree path four frequencies are eliminated side by side (one [`Scalar`] of four lanes): their chains
+    /// of dependent operations interleave, which hides their latency (the single solve is latency-bound).
     ///
     /// # Errors
     /// As [`DynamicStiffness::solve`].
     pub fn solve_many(&self, ws: &[f64], t: &mut [Vec<c64>]) -> Result<(), Error> {
-        const LANES: usize = 4;
         let Some(tree) = &self.tree else {
             let mut scratch = vec![c64::new(0.0, 0.0); self.n];
             for (w, x) in ws.iter().zip(t.iter_mut()) {
@@ -156,59 +143,32 @@ impl DynamicStiffness {
             }
             return Ok(());
         };
-        let zero = c64::new(0.0, 0.0);
-        let mut d = vec![[zero; LANES]; self.n];
-        let mut x = vec![[zero; LANES]; self.n];
+        let mut d = vec![Lanes::ZERO; self.n];
+        let mut x = vec![Lanes::ZERO; self.n];
+        let mut factor = TreeFactor::default();
         for (wc, tc) in ws.chunks(LANES).zip(t.chunks_mut(LANES)) {
             let m = wc.len();
-            let mut w = [0.0; LANES];
+            // Unused lanes solve a harmless copy of lane 0's matrix.
+            let mut w = [wc[0]; LANES];
             w[..m].copy_from_slice(wc);
-            for (i, &(k, ke, c)) in tree.diag.iter().enumerate() {
-                for l in 0..LANES {
-                    d[i][l] = c64::new(k - w[l] * w[l] * self.j[i], ke + w[l] * c);
-                    x[i][l] = if l < m { tc[l][i] } else { zero };
-                }
-                // Unused lanes solve a harmless copy of lane 0.
-                for l in m..LANES {
-                    d[i][l] = d[i][0];
-                }
+            for i in 0..self.n {
+                d[i] = Lanes::from_fn(|l| tree.diagonal(i, w[l]));
+                x[i] = Lanes::from_fn(|l| if l < m { tc[l][i] } else { c64::new(0.0, 0.0) });
             }
+            let off = |i: usize| Lanes::from_fn(|l| tree.off(i, w[l]));
             let mut stable = [true; LANES];
-            for &i in &tree.order {
-                let (dk, dke, dc) = tree.diag[i];
+            let stability = |i, p: Lanes| {
                 for l in 0..LANES {
-                    let scale = dk.abs() + w[l] * w[l] * self.j[i] + (dke + w[l] * dc).abs();
-                    stable[l] &= d[i][l].norm_sqr() >= (PIVOT_GUARD * scale).powi(2);
+                    stable[l] &= tree.stable(i, w[l], p.0[l]);
                 }
-                let up = tree.parent[i];
-                if up == GROUND {
-                    continue;
-                }
-                let (k, ke, c) = tree.to_parent[i];
-                for l in 0..LANES {
-                    let off = c64::new(-k, -(ke + w[l] * c));
-                    let f = off / d[i][l];
-                    d[up][l] -= f * off;
-                    let xi = x[i][l];
-                    x[up][l] -= f * xi;
-                }
-            }
-            for &i in tree.order.iter().rev() {
-                let up = tree.parent[i];
-                for l in 0..LANES {
-                    let coupling = if up == GROUND {
-                        zero
-                    } else {
-                        let (k, ke, c) = tree.to_parent[i];
-                        c64::new(-k, -(ke + w[l] * c)) * x[up][l]
-                    };
-                    x[i][l] = (x[i][l] - coupling) / d[i][l];
-                }
-            }
+                Some(p)
+            };
+            tree.forest.factor_into(&mut d, off, stability, &mut factor);
+            factor.solve(&mut x);
             for l in 0..m {
-                if stable[l] && (0..self.n).all(|i| x[i][l].re.is_finite() && x[i][l].im.is_finite()) {
+                if stable[l] && x.iter().all(|v| v.0[l].re.is_finite() && v.0[l].im.is_finite()) {
                     for i in 0..self.n {
-                        tc[l][i] = x[i][l];
+                        tc[l][i] = x[i].0[l];
                     }
                 } else {
                     // A zero pivot (anti-resonance of a subtree): pivot densely, as `solve` does.
@@ -239,45 +199,18 @@ impl DynamicStiffness {
         }
     }
 
-    /// Tree elimination; `Ok(false)` when a pivot fell below [`PIVOT_GUARD`] of its diagonal (the driving
+    /// Tree elimination; false when a pivot fell below [`PIVOT_GUARD`] of its diagonal (the driving
     /// frequency is at, or within rounding of, an anti-resonance of a subtree), so the caller pivots densely.
-    fn solve_tree(&self, tree: &Tree, w: f64, t: &mut [c64], d: &mut [c64]) -> Result<bool, Error> {
-        let w2 = w * w;
-        for (i, &(k, ke, c)) in tree.diag.iter().enumerate() {
-            d[i] = c64::new(k - w2 * self.j[i], ke + w * c);
+    fn solve_tree(tree: &Tree, w: f64, t: &mut [c64], d: &mut [c64]) -> bool {
+        for (i, d) in d.iter_mut().enumerate() {
+            *d = tree.diagonal(i, w);
         }
-        let scale = |i: usize| {
-            let (k, ke, c) = tree.diag[i];
-            k.abs() + w2 * self.j[i] + (ke + w * c).abs()
-        };
-        // Forward elimination: fold each DOF into its parent.
-        for &i in &tree.order {
-            if d[i].norm_sqr() < (PIVOT_GUARD * scale(i)).powi(2) {
-                return Ok(false);
-            }
-            let up = tree.parent[i];
-            if up == GROUND {
-                continue;
-            }
-            let (k, ke, c) = tree.to_parent[i];
-            let off = c64::new(-k, -(ke + w * c));
-            let l = off / d[i];
-            d[up] -= l * off;
-            let ti = t[i];
-            t[up] -= l * ti;
+        let off = |i: usize| tree.off(i, w);
+        if !tree.forest.eliminate(d, off, |i, p| tree.stable(i, w, p).then_some(p)) {
+            return false;
         }
-        // Back substitution from the roots.
-        for &i in tree.order.iter().rev() {
-            let up = tree.parent[i];
-            let coupling = if up == GROUND {
-                c64::new(0.0, 0.0)
-            } else {
-                let (k, ke, c) = tree.to_parent[i];
-                c64::new(-k, -(ke + w * c)) * t[up]
-            };
-            t[i] = (t[i] - coupling) / d[i];
-        }
-        Ok(true)
+        tree.forest.solve(d, off, t);
+        true
     }
 
     fn solve_dense(&self, w: f64, t: &mut [c64]) -> Result<(), Error> {
@@ -326,59 +259,102 @@ fn finite_or_singular(x: &[c64], w: f64) -> Result<(), Error> {
     }
 }
 
-/// A spanning forest of all elements; `None` when they form a loop.
-fn build_tree(n: usize, edges: &[Edge]) -> Option<Tree> {
-    let mut adj: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
-    for (k, e) in edges.iter().enumerate() {
-        if e.a != GROUND && e.b != GROUND {
-            adj[e.a].push((e.b, k));
-            adj[e.b].push((e.a, k));
+impl Tree {
+    /// The element sums on the system's forest; `None` when the elements form a loop.
+    fn new(system: &System, edges: &[Edge]) -> Option<Tree> {
+        let forest = &system.forest;
+        if !forest.is_tree() {
+            return None;
         }
-    }
-    let mut parent = vec![GROUND; n];
-    let mut to_parent = vec![(0.0, 0.0, 0.0); n];
-    let mut seen = vec![false; n];
-    let mut bfs = Vec::with_capacity(n);
-    let mut tree_edges = 0;
-    let mut pairs = std::collections::HashSet::new();
-    for e in edges.iter().filter(|e| e.a != GROUND && e.b != GROUND) {
-        pairs.insert((e.a.min(e.b), e.a.max(e.b)));
-    }
-    for root in 0..n {
-        if seen[root] {
-            continue;
-        }
-        seen[root] = true;
-        let start = bfs.len();
-        bfs.push(root);
-        let mut head = start;
-        while head < bfs.len() {
-            let u = bfs[head];
-            head += 1;
-            for &(v, k) in &adj[u] {
-                if !seen[v] {
-                    seen[v] = true;
-                    parent[v] = u;
-                    tree_edges += 1;
-                    bfs.push(v);
-                }
-                if parent[v] == u {
-                    let e = &edges[k];
-                    let p: &mut (f64, f64, f64) = &mut to_parent[v];
-                    p.0 += e.k;
-                    p.1 += e.k * e.eta;
-                    p.2 += e.c;
-                }
+        let n = system.dofs();
+        let mut to_parent = vec![(0.0, 0.0, 0.0); n];
+        let mut diag: Vec<(f64, f64, f64)> = (0..n).map(|i| (0.0, 0.0, system.damping[i])).collect();
+        for e in edges {
+            let add = |sum: &mut (f64, f64, f64)| {
+                sum.0 += e.k;
+                sum.1 += e.k * e.eta;
+                sum.2 += e.c;
+            };
+            for x in [e.a, e.b].into_iter().filter(|&x| x != GROUND) {
+                add(&mut diag[x]);
+            }
+            // Parallel elements between the same pair add on the child.
+            if let Some(child) = forest.child(e.a, e.b) {
+                add(&mut to_parent[child]);
             }
         }
+        Some(Tree { forest: forest.clone(), to_parent, diag, j: system.inertia.clone() })
     }
-    if tree_edges != pairs.len() {
-        return None;
+
+    /// D(w)[i, i].
+    #[inline(always)]
+    fn diagonal(&self, i: usize, w: f64) -> c64 {
+        let (k, ke, c) = self.diag[i];
+        c64::new(k - w * w * self.j[i], ke + w * c)
     }
-    // Parallel elements between the same pair are summed on the child (only u -> v with parent[v] == u is
-    // recorded, so nothing is counted twice).
-    bfs.reverse();
-    Some(Tree { order: bfs, parent, to_parent, diag: Vec::new() })
+
+    /// D(w)[i, parent(i)], zero at roots.
+    #[inline(always)]
+    fn off(&self, i: usize, w: f64) -> c64 {
+        let (k, ke, c) = self.to_parent[i];
+        c64::new(-k, -(ke + w * c))
+    }
+
+    /// Whether pivot `p` of DOF i keeps its digits: at least [`PIVOT_GUARD`] of the diagonal's scale.
+    #[inline(always)]
+    fn stable(&self, i: usize, w: f64, p: c64) -> bool {
+        let (k, ke, c) = self.diag[i];
+        let scale = k.abs() + w * w * self.j[i] + (ke + w * c).abs();
+        p.norm_sqr() >= (PIVOT_GUARD * scale).powi(2)
+    }
+}
+
+/// Frequencies eliminated side by side by [`DynamicStiffness::solve_many`].
+const LANES: usize = 4;
+
+/// One complex value per frequency of a [`DynamicStiffness::solve_many`] batch: the elimination runs on
+/// these element-wise, so the lanes' chains of dependent operations interleave.
+#[derive(Clone, Copy, Debug)]
+struct Lanes([c64; LANES]);
+
+impl Lanes {
+    #[inline(always)]
+    fn from_fn(f: impl FnMut(usize) -> c64) -> Lanes {
+        Lanes(std::array::from_fn(f))
+    }
+}
+
+impl std::ops::Mul for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn mul(self, o: Lanes) -> Lanes {
+        Lanes::from_fn(|l| self.0[l] * o.0[l])
+    }
+}
+
+impl std::ops::Sub for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn sub(self, o: Lanes) -> Lanes {
+        Lanes::from_fn(|l| self.0[l] - o.0[l])
+    }
+}
+
+impl std::ops::SubAssign for Lanes {
+    #[inline(always)]
+    fn sub_assign(&mut self, o: Lanes) {
+        for l in 0..LANES {
+            self.0[l] -= o.0[l];
+        }
+    }
+}
+
+impl Scalar for Lanes {
+    const ZERO: Lanes = Lanes([<c64 as Scalar>::ZERO; LANES]);
+    #[inline(always)]
+    fn recip(self) -> Lanes {
+        Lanes::from_fn(|l| Scalar::recip(self.0[l]))
+    }
 }
 
 /// Dense complex solve used by tests as an independent method.

@@ -31,6 +31,7 @@ use serde::{Serialize, Serializer};
 use crate::error::Error;
 use crate::model::{Model, TorqueSource};
 use crate::system::System;
+use crate::tree::GROUND;
 use kernel::DynamicStiffness;
 use synthesis::Synthesizer;
 
@@ -148,7 +149,7 @@ impl ForcedResponse {
 enum Probe {
     /// n x[dof].
     Angle { dof: usize, ratio: f64 },
-    /// own-frame twist r (x[a] - x[b]); the ground is `usize::MAX`.
+    /// own-frame twist r (x[a] - x[b]); the ground is [`GROUND`].
     Twist { a: usize, b: usize, r: f64 },
     /// Element torque, own frame: (k (1 + i eta) + i w c) r (x[a] - x[b]), scaled by `stress` for stress.
     Torque { a: usize, b: usize, r: f64, k: f64, c: f64, eta: f64, scale: f64 },
@@ -159,7 +160,7 @@ enum Probe {
 impl Probe {
     fn read(&self, x: &[c64], w: f64) -> c64 {
         let at = |d: usize| {
-            if d == usize::MAX {
+            if d == GROUND {
                 c64::new(0.0, 0.0)
             } else {
                 x[d]
@@ -185,7 +186,6 @@ struct Output {
 }
 
 fn outputs(model: &Model, system: &System, twists: &[(String, String)]) -> Result<Vec<Output>, Error> {
-    const G: usize = usize::MAX;
     let mut out = Vec::new();
     for n in &system.nodes {
         out.push(Output {
@@ -195,7 +195,7 @@ fn outputs(model: &Model, system: &System, twists: &[(String, String)]) -> Resul
             probe: Probe::Angle { dof: n.dof, ratio: n.ratio },
         });
     }
-    let dof = |node: Option<usize>| node.map_or(G, |i| system.nodes[i].dof);
+    let dof = |node: Option<usize>| node.map_or(GROUND, |i| system.nodes[i].dof);
     let nshafts = model.shafts.len();
     for (si, shaft) in model.shafts.iter().enumerate() {
         let elems: Vec<_> = system.springs.iter().filter(|s| s.shaft == si).collect();

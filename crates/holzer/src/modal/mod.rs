@@ -25,6 +25,7 @@ use serde::{Serialize, Serializer};
 
 use crate::error::Error;
 use crate::system::System;
+use crate::tree::GROUND;
 
 /// Which eigen solver to use.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
@@ -235,7 +236,6 @@ struct Layout {
 
 impl Layout {
     fn new(system: &System) -> Layout {
-        const GROUND: usize = usize::MAX;
         Layout {
             dof: system.nodes.iter().map(|n| n.dof).collect(),
             ratio: system.nodes.iter().map(|n| n.ratio).collect(),
@@ -274,7 +274,7 @@ impl Layout {
         normalise_shares(&mut kinetic);
         let mut strain = vec![0.0; self.shafts];
         if !rigid_body {
-            let at = |d: usize| if d == usize::MAX { 0.0 } else { dof_shape[d] };
+            let at = |d: usize| if d == GROUND { 0.0 } else { dof_shape[d] };
             for &(a, b, k, shaft) in &self.springs {
                 strain[shaft] += k * (at(a) - at(b)).powi(2);
             }

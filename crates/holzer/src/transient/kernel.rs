@@ -1,9 +1,9 @@
 //! The effective stiffness of a Newmark step, K_eff = K + a1 C + a0 J, factored once per step size.
 //!
-//! On a forest of elements (no loop, dampers included) the elimination from the leaves to the roots creates
-//! no fill-in: factorisation and each solve cost O(N) (the real counterpart of [`crate::tree`], with the
-//! damping of the elements on the off-diagonals). With a loop the matrix is inverted densely once (faer's
-//! Cholesky), and each solve is a dense O(N^2) product.
+//! On a forest of elements (no loop, dampers included: the system's [`Forest`]) the elimination from the
+//! leaves to the roots creates no fill-in: factorisation and each solve cost O(N) ([`Forest::factor`], with
+//! the damping of the elements on the off-diagonals). With a loop the matrix is inverted densely once
+//! (faer's Cholesky), and each solve is a dense O(N^2) product.
 //!
 //! Constrained DOFs (speed sources) are eliminated exactly: their row and column become the identity, so
 //! the solution keeps the prescribed increment there, and the couplings of their elements to free DOFs are
@@ -11,11 +11,10 @@
 
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, Side};
+use std::cell::RefCell;
 
 use crate::error::Error;
-
-/// The ground end of an element.
-pub(crate) const GROUND: usize = usize::MAX;
+use crate::tree::{Forest, TreeFactor, GROUND};
 
 /// A spring-damper between two DOFs (or a DOF and [`GROUND`]), in the reference frame.
 #[derive(Clone, Debug)]
@@ -43,36 +42,24 @@ pub(crate) struct Structure {
     inner: Vec<(usize, usize, f64, f64)>,
     /// Elements from a DOF to the ground: (dof, k, c).
     grounded: Vec<(usize, f64, f64)>,
-    /// A spanning forest of the elements between DOFs (and the links) when they have no loop.
-    forest: Option<Forest>,
-}
-
-#[derive(Clone, Debug)]
-struct Forest {
-    /// DOFs, children before parents.
-    order: Vec<usize>,
-    /// Parent of each DOF, [`GROUND`] for roots.
-    parent: Vec<usize>,
+    /// The forest of the elements and the links; the O(N) path when it is a tree.
+    forest: Forest,
 }
 
 impl Structure {
     #[cfg(test)]
     pub fn new(inertia: Vec<f64>, damping: Vec<f64>, elements: Vec<Element>) -> Structure {
-        Structure::with_links(inertia, damping, elements, &[])
+        let edges = elements.iter().filter(|e| e.k != 0.0 || e.c != 0.0).map(|e| (e.a, e.b));
+        let forest = Forest::new(inertia.len(), edges);
+        Structure::on_forest(inertia, damping, elements, forest)
     }
 
-    /// As [`Structure::new`], with the edges `links` (DOF pairs, [`GROUND`] allowed) of elements whose
-    /// stiffness changes from step to step (nonlinear couplings): they shape the elimination order, and
-    /// [`Structure::factor_with`] adds their current tangents.
-    pub fn with_links(
-        inertia: Vec<f64>,
-        damping: Vec<f64>,
-        elements: Vec<Element>,
-        links: &[(usize, usize)],
-    ) -> Structure {
-        let mut edges = elements.clone();
-        edges.extend(links.iter().map(|&(a, b)| Element { a, b, k: 1.0, c: 0.0 }));
-        let forest = forest(inertia.len(), &edges);
+    /// The structure of `elements` on `forest`, which must hold every element with a stiffness or a
+    /// damping and the links (DOF pairs, [`GROUND`] allowed) of the elements whose stiffness changes from
+    /// step to step (nonlinear couplings, whose tangents [`Structure::factor_with`] adds). A system's
+    /// `System::forest` holds both: couplings are springs there (their linearisation), kept even when it
+    /// is zero, so the time domain needs no second forest.
+    pub fn on_forest(inertia: Vec<f64>, damping: Vec<f64>, elements: Vec<Element>, forest: Forest) -> Structure {
         let mut inner = Vec::new();
         let mut grounded = Vec::new();
         for e in &elements {
@@ -107,7 +94,7 @@ impl Structure {
 
     /// True when the O(N) path applies.
     pub fn is_tree(&self) -> bool {
-        self.forest.is_some()
+        self.forest.is_tree()
     }
 
     /// Factors K + a1 C + a0 J with the DOFs marked in `fixed` eliminated (identity rows).
@@ -120,8 +107,8 @@ impl Structure {
     }
 
     /// As [`Structure::factor`], plus the stiffnesses `extra` (a, b, w) between DOFs (or a DOF and the
-    /// ground): the tangents of the links, which must be among the links given to
-    /// [`Structure::with_links`] when they join two DOFs.
+    /// ground): the tangents of the links, which must be edges of the forest given to
+    /// [`Structure::on_forest`] when they join two DOFs.
     pub fn factor_with(
         &self,
         a0: f64,
@@ -133,17 +120,16 @@ impl Structure {
         let mut diag: Vec<f64> = (0..n).map(|i| a0 * self.inertia[i] + a1 * self.damping[i]).collect();
         let mut couplings = Vec::new();
         let all = self.elements.iter().map(|e| (e.a, e.b, e.k + a1 * e.c)).chain(extra.iter().copied());
-        for (ea, eb, w) in all.clone() {
-            let e = Element { a: ea, b: eb, k: w, c: 0.0 };
-            for x in [e.a, e.b] {
+        for (a, b, w) in all.clone() {
+            for x in [a, b] {
                 if x != GROUND {
                     diag[x] += w;
                 }
             }
-            if e.a != GROUND && e.b != GROUND && w != 0.0 {
-                match (fixed[e.a], fixed[e.b]) {
-                    (false, true) => couplings.push((e.a, e.b, w)),
-                    (true, false) => couplings.push((e.b, e.a, w)),
+            if a != GROUND && b != GROUND && w != 0.0 {
+                match (fixed[a], fixed[b]) {
+                    (false, true) => couplings.push((a, b, w)),
+                    (true, false) => couplings.push((b, a, w)),
                     _ => {}
                 }
             }
@@ -160,75 +146,59 @@ impl Structure {
                     .to_string(),
             )
         };
-        let kind = match &self.forest {
-            Some(f) => {
-                // Off-diagonal to the parent: minus the sum of the (k + a1 c) of the elements between them.
-                let mut off = vec![0.0; n];
-                for (a, b, w) in all.clone() {
-                    if a == GROUND || b == GROUND {
-                        continue;
-                    }
-                    let child = if f.parent[a] == b { a } else { b };
-                    off[child] -= w;
-                }
-                for i in 0..n {
-                    if fixed[i] || (f.parent[i] != GROUND && fixed[f.parent[i]]) {
-                        off[i] = 0.0;
-                    }
-                }
-                for &i in &f.order {
-                    let p = diag[i];
-                    if !(p > 0.0 && p.is_finite()) {
-                        return Err(singular());
-                    }
-                    let inv = 1.0 / p;
-                    diag[i] = inv;
-                    let up = f.parent[i];
-                    if up != GROUND {
-                        diag[up] -= off[i] * off[i] * inv;
-                    }
-                }
-                let sweep = f
-                    .order
-                    .iter()
-                    .map(|&i| Pivot { dof: i, parent: f.parent[i], l: off[i] * diag[i], inv: diag[i] })
-                    .collect();
-                Kind::Tree { sweep }
-            }
-            None => {
-                let mut a = Mat::<f64>::zeros(n, n);
-                for i in 0..n {
-                    a[(i, i)] = diag[i];
-                }
-                for (ea, eb, w) in all {
-                    if ea == GROUND || eb == GROUND || fixed[ea] || fixed[eb] {
-                        continue;
-                    }
-                    a[(ea, eb)] -= w;
-                    a[(eb, ea)] -= w;
-                }
-                let llt = a.llt(Side::Lower).map_err(|_| singular())?;
-                let inverse = llt.inverse();
-                if (0..n).any(|i| !inverse[(i, i)].is_finite()) {
-                    return Err(singular());
-                }
-                Kind::Dense { inverse, scratch: std::cell::RefCell::new(vec![0.0; n]) }
-            }
+        let kind = if self.forest.is_tree() {
+            self.factor_tree(diag, all, fixed).map(Kind::Tree)
+        } else {
+            factor_dense(diag, all, fixed).map(|inverse| Kind::Dense { inverse, scratch: RefCell::new(vec![0.0; n]) })
         };
-        Ok(Factor { couplings, kind })
+        Ok(Factor { couplings, kind: kind.ok_or_else(singular)? })
+    }
+
+    /// The tree path of [`Structure::factor_with`] on the diagonal `diag` and the element weights `all`
+    /// (k + a1 c per element, then the tangents); `None` on a pivot that is not positive.
+    fn factor_tree(
+        &self,
+        mut diag: Vec<f64>,
+        all: impl Iterator<Item = (usize, usize, f64)>,
+        fixed: &[bool],
+    ) -> Option<TreeFactor<f64>> {
+        // Off-diagonal to the parent: minus the sum of the weights of the elements between them; none
+        // across a fixed DOF, whose couplings go to the right-hand side.
+        let mut off = vec![0.0; diag.len()];
+        for (a, b, w) in all {
+            match self.forest.child(a, b) {
+                Some(child) => off[child] -= w,
+                None => debug_assert!(a == GROUND || b == GROUND || w == 0.0, "an element outside the forest"),
+            }
+        }
+        let parent = self.forest.parents();
+        for (i, o) in off.iter_mut().enumerate() {
+            if fixed[i] || (parent[i] != GROUND && fixed[parent[i]]) {
+                *o = 0.0;
+            }
+        }
+        let positive = |_, p: f64| (p > 0.0 && p.is_finite()).then_some(p);
+        self.forest.factor(&mut diag, |i| off[i], positive)
     }
 }
 
-/// One DOF of the tree elimination.
-#[derive(Clone, Copy, Debug)]
-struct Pivot {
-    dof: usize,
-    /// Parent DOF, [`GROUND`] for a root.
-    parent: usize,
-    /// Off-diagonal to the parent divided by the pivot.
-    l: f64,
-    /// 1 / pivot.
-    inv: f64,
+/// The dense path of [`Structure::factor_with`]: the inverse of the effective stiffness, `None` when it
+/// is not positive definite.
+fn factor_dense(diag: Vec<f64>, all: impl Iterator<Item = (usize, usize, f64)>, fixed: &[bool]) -> Option<Mat<f64>> {
+    let n = diag.len();
+    let mut a = Mat::<f64>::zeros(n, n);
+    for i in 0..n {
+        a[(i, i)] = diag[i];
+    }
+    for (ea, eb, w) in all {
+        if ea == GROUND || eb == GROUND || fixed[ea] || fixed[eb] {
+            continue;
+        }
+        a[(ea, eb)] -= w;
+        a[(eb, ea)] -= w;
+    }
+    let inverse = a.llt(Side::Lower).ok()?.inverse();
+    (0..n).all(|i| inverse[(i, i)].is_finite()).then_some(inverse)
 }
 
 /// A factored effective stiffness.
@@ -241,14 +211,8 @@ pub(crate) struct Factor {
 
 #[derive(Debug)]
 enum Kind {
-    /// The pivots in elimination order (children before parents).
-    Tree {
-        sweep: Vec<Pivot>,
-    },
-    Dense {
-        inverse: Mat<f64>,
-        scratch: std::cell::RefCell<Vec<f64>>,
-    },
+    Tree(TreeFactor<f64>),
+    Dense { inverse: Mat<f64>, scratch: RefCell<Vec<f64>> },
 }
 
 impl Factor {
@@ -259,19 +223,7 @@ impl Factor {
             b[i] += w * b[d];
         }
         match &self.kind {
-            Kind::Tree { sweep } => {
-                // L D L^T: forward to the roots, then back to the leaves; one multiply-subtract per DOF on
-                // the dependent chain of each sweep.
-                for p in sweep {
-                    if p.parent != GROUND {
-                        b[p.parent] -= p.l * b[p.dof];
-                    }
-                }
-                for p in sweep.iter().rev() {
-                    let x = if p.parent != GROUND { b[p.parent] } else { 0.0 };
-                    b[p.dof] = b[p.dof] * p.inv - p.l * x;
-                }
-            }
+            Kind::Tree(tree) => tree.solve(b),
             Kind::Dense { inverse, scratch } => {
                 let mut y = scratch.borrow_mut();
                 let n = b.len();
@@ -288,95 +240,6 @@ impl Factor {
             }
         }
     }
-}
-
-/// A spanning forest of the elements between DOFs (zero-stiffness dampers included); `None` with a loop.
-fn forest(n: usize, elements: &[Element]) -> Option<Forest> {
-    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for e in elements {
-        if e.a != GROUND && e.b != GROUND && (e.k != 0.0 || e.c != 0.0) && !adj[e.a].contains(&e.b) {
-            adj[e.a].push(e.b);
-            adj[e.b].push(e.a);
-        }
-    }
-    let pairs: usize = adj.iter().map(Vec::len).sum::<usize>() / 2;
-    // Components, then a centre of each (the middle of a longest path) as its root: the elimination runs up
-    // all branches side by side, so a chain's sweeps are half as long a chain of dependent operations.
-    let mut component = vec![usize::MAX; n];
-    let mut roots = Vec::new();
-    let mut dist = vec![usize::MAX; n];
-    let mut from = vec![GROUND; n];
-    let mut queue = Vec::with_capacity(n);
-    // Breadth-first search from `s` within its component: returns the last (farthest) DOF reached.
-    let bfs = |s: usize, dist: &mut Vec<usize>, from: &mut Vec<usize>, queue: &mut Vec<usize>| {
-        queue.clear();
-        queue.push(s);
-        dist[s] = 0;
-        from[s] = GROUND;
-        let mut head = 0;
-        while head < queue.len() {
-            let x = queue[head];
-            head += 1;
-            for &y in &adj[x] {
-                if dist[y] == usize::MAX {
-                    dist[y] = dist[x] + 1;
-                    from[y] = x;
-                    queue.push(y);
-                }
-            }
-        }
-        let last = *queue.last().unwrap_or(&s);
-        for &x in queue.iter() {
-            dist[x] = usize::MAX;
-        }
-        last
-    };
-    for s in 0..n {
-        if component[s] != usize::MAX {
-            continue;
-        }
-        let far = bfs(s, &mut dist, &mut from, &mut queue);
-        for &x in queue.iter() {
-            component[x] = roots.len();
-        }
-        let other = bfs(far, &mut dist, &mut from, &mut queue);
-        // Walk half-way back along the path other -> far.
-        let mut length = 0;
-        let mut x = other;
-        while from[x] != GROUND {
-            x = from[x];
-            length += 1;
-        }
-        let mut centre = other;
-        for _ in 0..length / 2 {
-            centre = from[centre];
-        }
-        roots.push(centre);
-    }
-    if pairs != n - roots.len() {
-        return None;
-    }
-    let mut parent = vec![GROUND; n];
-    let mut seen = vec![false; n];
-    let mut order = Vec::with_capacity(n);
-    for &root in &roots {
-        seen[root] = true;
-        let mut head = order.len();
-        order.push(root);
-        while head < order.len() {
-            let x = order[head];
-            head += 1;
-            for &y in &adj[x] {
-                if !seen[y] {
-                    seen[y] = true;
-                    parent[y] = x;
-                    order.push(y);
-                }
-            }
-        }
-    }
-    order.reverse();
-    Some(Forest { order, parent })
 }
 
 #[cfg(test)]

@@ -89,10 +89,11 @@ mod stepper;
 use crate::error::Error;
 use crate::model::Model;
 use crate::system::System;
+use crate::tree::GROUND;
 
 pub use compare::{compare, TraceComparison};
 use forces::{Cylinders, Forces, Harmonic, NodeLoad};
-use kernel::{Element, Structure, GROUND};
+use kernel::{Element, Structure};
 use nonlinear::{Controller, Link, LinkLaw, Nonlinear};
 pub use record::QUANTITIES;
 use spec::{check_control, check_law, check_spec, check_torque_law};
@@ -190,9 +191,9 @@ pub fn simulate_with_progress(
             }
         })
         .collect();
-    let link_edges: Vec<(usize, usize)> = nl.links.iter().map(|l| (l.a, l.b)).collect();
+    // The system's forest holds the links: couplings are springs there.
     let structure =
-        Structure::with_links(system.inertia.clone(), system.damping.clone(), elements.clone(), &link_edges);
+        Structure::on_forest(system.inertia.clone(), system.damping.clone(), elements.clone(), system.forest.clone());
     if !structure.is_tree() {
         notes.push("the elements form a loop: dense effective stiffness, O(N^2) per step".into());
     }

@@ -28,8 +28,8 @@
 //! The integral follows the trapezoidal rule over each step; the torque is that of the end of the step.
 
 use crate::model::{Characteristic, CouplingDamping};
+use crate::tree::GROUND;
 
-use super::kernel::GROUND;
 use super::SpeedLaw;
 
 /// A coupling's torque law in its own frame.

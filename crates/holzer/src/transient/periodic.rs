@@ -20,7 +20,9 @@
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 
-use super::kernel::{Element, GROUND};
+use crate::tree::GROUND;
+
+use super::kernel::Element;
 use super::nonlinear::Controller;
 use super::{SimulationSpec, TorqueLaw};
 use crate::error::Error;

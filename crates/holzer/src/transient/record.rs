@@ -3,8 +3,9 @@
 use crate::error::Error;
 use crate::model::Model;
 use crate::system::System;
+use crate::tree::GROUND;
 
-use super::kernel::{Element, GROUND};
+use super::kernel::Element;
 
 /// A linear read-out of the state, in the own frame of a node or element.
 #[derive(Clone, Debug)]
@@ -37,7 +38,9 @@ pub(crate) struct Output {
 impl Output {
     /// The value at the state: DOF angles `base + u` (ground at 0), speeds `v`, drive reactions.
     /// `f` holds the external torques on the DOFs (reference frame).
-    /// `links` holds the true torques of the couplings.
+    /// `links` holds the true torques of the couplings. Called per output per recorded step: inlined into
+    /// the recording loop (rustc's heuristics drop it on small changes elsewhere, costing 10 % with 93 outputs).
+    #[inline]
     pub fn read(&self, base: f64, u: &[f64], v: &[f64], reactions: &[f64], f: &[f64], links: &[f64]) -> f64 {
         // Differences of u: the common base cancels without rounding (ground is at -base in u).
         let ang = |d: usize| if d == GROUND { -base } else { u[d] };

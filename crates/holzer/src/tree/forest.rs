@@ -54,10 +54,7 @@ impl Forest {
     /// transient kernel needs its edge).
     pub fn of_springs(n: usize, springs: &[Spring]) -> Forest {
         let shaping = |s: &&Spring| s.stiffness != 0.0 || s.damping != 0.0 || s.coupling.is_some();
-        Forest::new(
-            n,
-            springs.iter().filter(shaping).map(|s| (s.dofs[0].unwrap_or(GROUND), s.dofs[1].unwrap_or(GROUND))),
-        )
+        Forest::new(n, springs.iter().filter(shaping).map(ends))
     }
 
     /// Number of DOFs.
@@ -99,6 +96,11 @@ impl Forest {
             None
         }
     }
+}
+
+/// The DOFs at the ends of a spring, [`GROUND`] for the ground.
+pub(crate) fn ends(s: &Spring) -> (usize, usize) {
+    (s.dofs[0].unwrap_or(GROUND), s.dofs[1].unwrap_or(GROUND))
 }
 
 /// The neighbours of each DOF in one array (no allocation per DOF: systems reach 10^5 DOFs), parallel
@@ -152,46 +154,43 @@ impl Adjacency {
     }
 }
 
-/// A centre of each component of `adj`, in the order of the components' lowest DOFs.
+/// A centre of each component of `adj`, in the order of the components' lowest DOFs: the middle of the
+/// path between the DOF farthest from the lowest one and the DOF farthest from that one.
 fn centres(adj: &Adjacency) -> Vec<usize> {
     let n = adj.start.len() - 1;
-    let mut placed = vec![false; n];
     let mut roots = Vec::new();
-    let mut dist = vec![usize::MAX; n];
+    // The last search that reached each DOF (0: none yet): no pass to reset marks between searches.
+    let mut reached = vec![0_usize; n];
+    let mut search = 0;
     let mut from = vec![GROUND; n];
     let mut queue = Vec::with_capacity(n);
     // Breadth-first search from `s` within its component: returns the last (farthest) DOF reached.
-    let mut bfs = |s: usize, from: &mut Vec<usize>, queue: &mut Vec<usize>| {
+    let mut bfs = |s: usize, from: &mut Vec<usize>, reached: &mut Vec<usize>| {
+        search += 1;
         queue.clear();
         queue.push(s);
-        dist[s] = 0;
+        reached[s] = search;
         from[s] = GROUND;
         let mut head = 0;
         while head < queue.len() {
             let x = queue[head];
             head += 1;
             for &y in adj.of(x) {
-                if dist[y] == usize::MAX {
-                    dist[y] = dist[x] + 1;
+                if reached[y] != search {
+                    reached[y] = search;
                     from[y] = x;
                     queue.push(y);
                 }
             }
         }
-        for &x in queue.iter() {
-            dist[x] = usize::MAX;
-        }
-        *queue.last().unwrap_or(&s)
+        queue[queue.len() - 1]
     };
     for s in 0..n {
-        if placed[s] {
+        if reached[s] != 0 {
             continue;
         }
-        let far = bfs(s, &mut from, &mut queue);
-        for &x in queue.iter() {
-            placed[x] = true;
-        }
-        let other = bfs(far, &mut from, &mut queue);
+        let far = bfs(s, &mut from, &mut reached);
+        let other = bfs(far, &mut from, &mut reached);
         // Walk half-way back along the path other -> far.
         let mut length = 0;
         let mut x = other;

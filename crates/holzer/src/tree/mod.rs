@@ -49,8 +49,7 @@ impl TreeKernel {
         } else if system.topology.is_tree {
             // Dampers without stiffness close a loop of elements that the springs alone do not: the
             // undamped pencil still has the sparsity of the springs' forest.
-            let springs = system.springs.iter().filter(|s| s.stiffness > 0.0);
-            Forest::new(n, springs.map(|s| (s.dofs[0].unwrap_or(GROUND), s.dofs[1].unwrap_or(GROUND))))
+            Forest::new(n, system.springs.iter().filter(|s| s.stiffness > 0.0).map(forest::ends))
         } else {
             return None;
         };

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 const LAYERS: &[(&str, u32)] = &[
     ("units", 0),
     ("error", 0),
-    ("tree", 3),
+    ("tree", 1),
     ("model", 2),
     ("system", 3),
     ("places", 4),

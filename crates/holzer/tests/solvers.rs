@@ -109,3 +109,39 @@ proptest! {
         }
     }
 }
+
+/// A free chain of springs whose ends a pure damper joins: a loop of elements, a tree of springs. The
+/// Sturm counts must match the dense eigenvalues.
+#[test]
+fn sturm_counts_on_a_loop_closed_by_a_pure_damper() {
+    let inertias = (0..4)
+        .map(|i| holzer::model::Inertia { name: format!("n{i}"), inertia: 1.0 + i as f64, damping: 0.0, span: None })
+        .collect();
+    let shafts = (1..4)
+        .map(|i| {
+            holzer::model::Shaft::with_stiffness(
+                format!("s{i}"),
+                holzer::model::End::Node(i - 1),
+                holzer::model::End::Node(i),
+                1e4 * i as f64,
+            )
+        })
+        .collect();
+    let model = holzer::Model { inertias, shafts, ..Default::default() };
+    let mut system = holzer::System::new(&model, None).unwrap();
+    assert!(system.forest.is_tree());
+    let mut damper = system.springs[0].clone();
+    (damper.dofs, damper.stiffness, damper.damping) = ([Some(0), Some(3)], 0.0, 5.0);
+    system.springs.push(damper);
+    system.forest = holzer::tree::Forest::of_springs(system.dofs(), &system.springs);
+    assert!(!system.forest.is_tree() && system.topology.is_tree);
+    let kernel = holzer::tree::TreeKernel::new(&system).expect("the springs are a tree");
+    let j = faer::Mat::from_fn(4, 4, |r, c| if r == c { system.inertia[r].sqrt().recip() } else { 0.0 });
+    let a = &j * system.stiffness_matrix() * &j;
+    let eig = a.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
+    let mut scratch = vec![0.0; 4];
+    for (k, w) in eig.iter().enumerate().skip(1) {
+        assert_eq!(kernel.count_below(w * (1.0 - 1e-9), &mut scratch), k);
+        assert_eq!(kernel.count_below(w * (1.0 + 1e-9), &mut scratch), k + 1);
+    }
+}

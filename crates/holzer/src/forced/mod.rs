@@ -30,8 +30,9 @@ use serde::{Serialize, Serializer};
 
 use crate::error::Error;
 use crate::model::TorqueSource;
-use crate::places::{Place, Places, Quantity, Read, GROUND};
+use crate::places::{Place, Places, Quantity, Read};
 use crate::system::System;
+use crate::tree::GROUND;
 use kernel::DynamicStiffness;
 use synthesis::Synthesizer;
 

@@ -59,6 +59,7 @@ impl System {
         }
         let springs = reduce(&nodes, &pieces);
         let topology = topology(ndof, &springs);
+        let forest = crate::tree::Forest::of_springs(ndof, &springs);
         check_singular(model, &nodes, &inertia, &topology)?;
         let display_order = display_order(&nodes, &adj, reference);
         let elements = element_table(model, kinds, &nodes, &springs);
@@ -74,6 +75,7 @@ impl System {
             modal_damping: model.modal_damping,
             reference,
             topology,
+            forest,
             display_order,
         })
     }

@@ -112,6 +112,9 @@ pub struct System {
     pub reference: usize,
     /// Graph structure.
     pub topology: Topology,
+    /// Spanning forest of every element with a stiffness or damping (and every coupling), DOF numbering,
+    /// centre-rooted: the sparsity every O(N) kernel eliminates on (see [`crate::tree`]).
+    pub forest: crate::tree::Forest,
     /// Nodes in an order along the driveline (depth first from the first inertia), for plots and tables.
     pub display_order: Vec<usize>,
 }

@@ -3,7 +3,8 @@
 
 use std::collections::HashMap;
 
-use super::{Node, Spring, Topology};
+use super::{Node, Spring, System, Topology};
+use crate::tree::{Forest, TreeKernel, GROUND};
 
 pub(super) fn topology(ndof: usize, springs: &[Spring]) -> Topology {
     // Merged adjacency between DOFs: parallel springs add.
@@ -109,4 +110,45 @@ pub(super) fn quote_list(names: &[&str]) -> String {
         shown.push(format!("and {} more", names.len() - 8));
     }
     shown.join(", ")
+}
+
+impl Forest {
+    /// The forest of a system's elements: every spring or damper with a stiffness or a damping, and every
+    /// coupling even when its linearisation is zero (the time domain gives it a stiffness, so the
+    /// transient kernel needs its edge).
+    pub fn of_springs(n: usize, springs: &[Spring]) -> Forest {
+        let shaping = |s: &&Spring| s.stiffness != 0.0 || s.damping != 0.0 || s.coupling.is_some();
+        Forest::new(n, springs.iter().filter(shaping).map(spring_ends))
+    }
+}
+
+impl TreeKernel {
+    /// Prepares the kernel; `None` when the springs between DOFs have a loop.
+    pub fn new(system: &System) -> Option<TreeKernel> {
+        let n = system.dofs();
+        let forest = if system.forest.is_tree() {
+            system.forest.clone()
+        } else if system.topology.is_tree {
+            // Dampers without stiffness close a loop of elements that the springs alone do not: the
+            // undamped pencil still has the sparsity of the springs' forest.
+            Forest::new(n, system.springs.iter().filter(|s| s.stiffness > 0.0).map(spring_ends))
+        } else {
+            return None;
+        };
+        let mut offdiag = vec![0.0; n];
+        for s in &system.springs {
+            if let [Some(a), Some(b)] = s.dofs {
+                match forest.child(a, b) {
+                    Some(c) => offdiag[c] -= s.stiffness,
+                    None => debug_assert!(s.stiffness == 0.0, "a spring outside the forest"),
+                }
+            }
+        }
+        Some(TreeKernel::from_parts(forest, offdiag, system.stiffness_diagonal(), system.inertia.clone()))
+    }
+}
+
+/// The DOFs at the ends of a spring, [`GROUND`] for the ground.
+pub(crate) fn spring_ends(s: &Spring) -> (usize, usize) {
+    (s.dofs[0].unwrap_or(GROUND), s.dofs[1].unwrap_or(GROUND))
 }

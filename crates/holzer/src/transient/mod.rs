@@ -90,6 +90,7 @@ mod stepper;
 use crate::error::Error;
 use crate::places::Places;
 use crate::system::System;
+use crate::tree::GROUND;
 
 pub use crate::model::simulation::{
     AdaptiveStep, Drive, Hysteresis, InitialState, NodeState, NodeTorque, SimulationSpec, SpeedControl, SpeedLaw,
@@ -97,7 +98,7 @@ pub use crate::model::simulation::{
 };
 pub use compare::{compare, TraceComparison};
 use forces::{Cylinders, Forces, Harmonic, NodeLoad};
-use kernel::{Element, Structure, GROUND};
+use kernel::{Element, Structure};
 use nonlinear::{Controller, Link, LinkLaw, Nonlinear};
 pub use options::SimulateOptions;
 pub use record::QUANTITIES;
@@ -211,9 +212,9 @@ pub fn simulate_with_progress(
             }
         })
         .collect();
-    let link_edges: Vec<(usize, usize)> = nl.links.iter().map(|l| (l.a, l.b)).collect();
+    // The system's forest holds the links: couplings are springs there.
     let structure =
-        Structure::with_links(system.inertia.clone(), system.damping.clone(), elements.clone(), &link_edges);
+        Structure::on_forest(system.inertia.clone(), system.damping.clone(), elements.clone(), system.forest.clone());
     if !structure.is_tree() {
         notes.push("the elements form a loop: dense effective stiffness, O(N^2) per step".into());
     }

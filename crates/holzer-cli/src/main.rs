@@ -1,6 +1,7 @@
 //! `holzer`: torsional vibration analyses of a driveline model file.
 //!
-//! Exit codes: 0 success, 1 the analysis or an output file failed, 2 bad input (model file, options).
+//! Exit codes: 0 success, 1 the analysis or an output file failed, 2 bad input (model file, options, an
+//! output path that is no place for a file), 130 / 143 interrupted by SIGINT / SIGTERM.
 
 /// What happened to standard output: 0 fine, 1 the reader went away (`holzer ... | head`), 2 a write failed.
 pub static STDOUT_STATE: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
@@ -40,6 +41,7 @@ macro_rules! outln {
 }
 
 mod commands;
+mod interrupt;
 mod load;
 mod render;
 mod units;
@@ -184,6 +186,7 @@ impl From<holzer::Error> for Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    interrupt::install();
     let result = match cli.command {
         Command::Modes(a) => commands::modes::run(&a),
         Command::Campbell(a) => commands::campbell::run(&a),

@@ -11,7 +11,7 @@ use serde::{Serialize, Serializer};
 
 use crate::render::report::{JsonLayout, Report, Rows};
 use crate::render::table::{sig, Table};
-use crate::{load, render, Failure, ModelArgs};
+use crate::{load, render, Failure, Format, ModelArgs};
 
 /// Options of `holzer simulate`.
 #[derive(Args)]
@@ -27,7 +27,8 @@ pub struct SimulateArgs {
     /// Record this quantity@place (repeatable; replaces [simulation] record), e.g. torque@coupling.
     #[arg(long, value_name = "QUANTITY@PLACE")]
     pub record: Vec<String>,
-    /// Write the traces to this CSV file: time_s, then one column per quantity@place.
+    /// Write the traces to this file: .csv for time_s, then one column per quantity@place (as --format csv
+    /// prints it), .json for the whole run as --format json prints it.
     #[arg(long, value_name = "FILE")]
     pub output: Option<std::path::PathBuf>,
     /// Draw the traces against time (.svg or .png), one panel per quantity.
@@ -117,6 +118,9 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     let study = load::study(&a.model)?;
     let (model, system) = (study.model(), study.system());
     let plot_kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
+    let output_kind = (a.output.as_deref())
+        .map(|p| render::output::by_extension(p, "--output", &[("csv", Format::Csv), ("json", Format::Json)]))
+        .transpose()?;
     let (spec, angle_name) = simulation_spec(a, model, system)?;
     let show = std::io::stderr().is_terminal() && spec.duration / spec.step > 2e4;
     let mut last = -1.0;
@@ -142,8 +146,9 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     let heading = render::table::header(model, system, &a.model.model);
     let report = SimulationReport { traces: &traces, comparisons: &comparisons, crank: crank.as_deref(), heading };
     render::report::emit(a.model.format, &report)?;
-    if let Some(path) = &a.output {
-        render::report::write_file(path, &render::report::csv(&report)?)?;
+    if let (Some(path), Some(kind)) = (&a.output, output_kind) {
+        // The file holds what --format would print.
+        render::report::write_file(path, &render::report::text(kind, &report)?)?;
     }
     if let (Some(path), Some(kind)) = (&a.plot, plot_kind) {
         let index = |name: &str| {

@@ -66,7 +66,7 @@ pub trait Figure {
 /// error.
 pub fn render(path: &Path, kind: PlotKind, figure: &impl Figure) -> Result<(), Failure> {
     register_font();
-    write_via_temporary(path, |tmp| match kind {
+    write_via_temporary(path, |tmp, _| match kind {
         PlotKind::Svg => paint(&SVGBackend::new(tmp, SIZE).into_drawing_area(), figure),
         PlotKind::Png => paint(&BitMapBackend::new(tmp, SIZE).into_drawing_area(), figure),
     })?;

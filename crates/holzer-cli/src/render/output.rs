@@ -1,26 +1,163 @@
-//! Output files are written whole or not at all: to a temporary file in the same folder, then renamed.
+//! Output files never destroy anything: a target must be absent or a regular file that may be written and is
+//! none of the command's inputs; the file is written whole to an unpredictable, exclusively created
+//! temporary file beside the target, then renamed over it.
+//!
+//! Exit codes: a target that is not a place for an output (a symbolic link, folder, FIFO, device, socket, or
+//! one of the inputs) is bad input, exit 2; a target the file system will not let us write (a read-only file,
+//! a missing folder, no permission, a full disk) is a failed output, exit 1, like every other write error.
 
-use std::path::{Path, PathBuf};
+use std::fs::{File, Metadata};
+use std::path::Path;
 
-use crate::Failure;
+use tempfile::NamedTempFile;
 
-/// A temporary path next to `path`, with the same extension (plot backends choose the format by it).
-pub fn temporary_beside(path: &Path) -> PathBuf {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let ext = path.extension().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    dir.join(format!(".{stem}.{}.tmp.{ext}", std::process::id()))
+use crate::{interrupt, Failure};
+
+/// Checks that `path` may receive an output: absent (its folder existing), or a regular file that may be
+/// written. Returns the file's metadata when it exists.
+fn check_target(path: &Path) -> Result<Option<Metadata>, Failure> {
+    let shown = path.display();
+    let meta = match std::fs::symlink_metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            check_folder(path)?;
+            return Ok(None);
+        }
+        Err(e) => return Err(Failure::Run(format!("error: cannot write '{shown}': {e}"))),
+    };
+    if let Some(kind) = not_regular(&meta) {
+        let advice = if meta.file_type().is_symlink() {
+            "holzer neither writes through nor replaces a link; give the path of the file itself"
+        } else {
+            "an output must be a regular file; choose a file name"
+        };
+        return Err(Failure::Input(format!("error: cannot write '{shown}': it is {kind}; {advice}")));
+    }
+    // The mode bits catch a read-only file even for root, who may open anything; the open (for writing, without
+    // truncating) catches a file of another user. Either way the file is left as it is.
+    let writable = std::fs::OpenOptions::new().write(true).open(path);
+    if meta.permissions().readonly() || writable.is_err() {
+        return Err(Failure::Run(format!(
+            "error: cannot write '{shown}': the file is read-only; it is left unchanged"
+        )));
+    }
+    Ok(Some(meta))
 }
 
-/// Runs `write` on a temporary path, then moves the file to `path`; removes the temporary file on failure.
-pub fn write_via_temporary(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), Failure> {
-    let tmp = temporary_beside(path);
-    let result = write(&tmp).and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Failure::Run(format!("error: cannot write '{}': {e}", path.display())));
+/// What a file that is not a regular file is, in words; `None` for a regular file.
+fn not_regular(meta: &Metadata) -> Option<&'static str> {
+    let t = meta.file_type();
+    if t.is_file() {
+        return None;
     }
-    Ok(())
+    if t.is_symlink() {
+        return Some("a symbolic link");
+    }
+    if t.is_dir() {
+        return Some("a folder");
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let kinds = [
+            (t.is_fifo(), "a named pipe (FIFO)"),
+            (t.is_char_device(), "a character device"),
+            (t.is_block_device(), "a block device"),
+            (t.is_socket(), "a socket"),
+        ];
+        if let Some((_, kind)) = kinds.iter().find(|(is, _)| *is) {
+            return Some(kind);
+        }
+    }
+    Some("not a regular file")
+}
+
+/// The folder a new file at `path` goes into, which must exist.
+fn check_folder(path: &Path) -> Result<(), Failure> {
+    let dir = folder(path);
+    match std::fs::metadata(dir) {
+        Ok(m) if m.is_dir() => Ok(()),
+        Ok(_) => {
+            Err(Failure::Run(format!("error: cannot write '{}': '{}' is not a folder", path.display(), dir.display())))
+        }
+        Err(_) => Err(Failure::Run(format!(
+            "error: cannot write '{}': the folder '{}' does not exist",
+            path.display(),
+            dir.display()
+        ))),
+    }
+}
+
+/// The folder of `path`: its parent, or the current folder for a bare file name.
+fn folder(path: &Path) -> &Path {
+    path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."))
+}
+
+/// A temporary file beside an output, known to the interrupt handler from its creation until it is renamed
+/// or removed, so that an interrupted run leaves nothing behind.
+struct Temporary(Option<NamedTempFile>);
+
+impl Temporary {
+    /// Creates the temporary for `target`: `.<stem>.<random>.tmp.<ext>` in the same folder (so the rename
+    /// stays on one file system), exclusively (no file, link or FIFO of that name is ever opened), keeping the
+    /// extension because plot backends choose the format by it.
+    fn create(target: &Path) -> std::io::Result<Temporary> {
+        let stem = target.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let ext = target.extension().map(|s| format!(".tmp.{}", s.to_string_lossy())).unwrap_or(".tmp".into());
+        let prefix = format!(".{stem}.");
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(&ext).rand_bytes(8);
+        // The mode a plain create gives (0666 less the umask), not the temporary files' private 0600.
+        #[cfg(unix)]
+        builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+        interrupt::with_live(|live| {
+            let file = builder.tempfile_in(folder(target))?;
+            live.push(file.path().to_path_buf());
+            Ok(Temporary(Some(file)))
+        })
+    }
+
+    /// Runs `write` on the temporary's path and open file.
+    fn write(&mut self, write: impl FnOnce(&Path, &mut File) -> Result<(), String>) -> Result<(), String> {
+        let file = self.0.as_mut().ok_or("the temporary file is gone")?;
+        let path = file.path().to_path_buf();
+        write(&path, file.as_file_mut())
+    }
+
+    /// Renames the temporary over `target` (which is replaced, not followed, if it is a link by now).
+    fn persist(mut self, target: &Path) -> std::io::Result<()> {
+        let Some(file) = self.0.take() else { return Ok(()) };
+        interrupt::with_live(|live| {
+            interrupt::forget(live, file.path());
+            // On failure the error holds the temporary, removed as it drops here.
+            file.persist(target).map(drop).map_err(|e| e.error)
+        })
+    }
+}
+
+impl Drop for Temporary {
+    fn drop(&mut self) {
+        if let Some(file) = self.0.take() {
+            interrupt::with_live(|live| {
+                interrupt::forget(live, file.path());
+                drop(file);
+            });
+        }
+    }
+}
+
+/// Runs `write` on a new temporary file beside `path` (given its path, for plot backends that open it
+/// themselves, and its open file), then renames it to `path`; the temporary is removed on failure. The target
+/// must be absent or a regular file that may be written.
+pub fn write_via_temporary(
+    path: &Path,
+    write: impl FnOnce(&Path, &mut File) -> Result<(), String>,
+) -> Result<(), Failure> {
+    check_target(path)?;
+    let fail = |e: String| Failure::Run(format!("error: cannot write '{}': {e}", path.display()));
+    let mut tmp = Temporary::create(path).map_err(|e| fail(e.to_string()))?;
+    tmp.write(write).map_err(fail)?;
+    tmp.persist(path).map_err(|e| fail(e.to_string()))
 }
 
 /// The plot format from a file name: svg or png, else a clear error.
@@ -46,4 +183,24 @@ pub enum PlotKind {
     Svg,
     /// Portable network graphics (bitmap).
     Png,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn refusal(path: &Path) -> String {
+        match check_target(path) {
+            Err(Failure::Input(m)) => m,
+            Err(Failure::Run(m)) => panic!("exit 1 for {}: {m}", path.display()),
+            Ok(_) => panic!("{} accepted", path.display()),
+        }
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_device_or_folder_is_no_target() {
+        assert!(refusal(Path::new("/dev/null")).contains("'/dev/null': it is a character device"));
+        assert!(refusal(Path::new("/")).contains("it is a folder"));
+    }
 }

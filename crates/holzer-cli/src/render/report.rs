@@ -2,6 +2,7 @@
 //! serde form) and `csv` (one header line, then long-form rows), on standard output or into a file.
 
 use std::borrow::Cow;
+use std::io::Write as _;
 use std::path::Path;
 
 use serde::Serialize;
@@ -103,7 +104,7 @@ pub fn csv_field(s: &str) -> Cow<'_, str> {
 
 /// Writes `text` to the file `path` (whole or not at all) and says so on standard error.
 pub fn write_file(path: &Path, text: &str) -> Result<(), Failure> {
-    write_via_temporary(path, |tmp| std::fs::write(tmp, text.as_bytes()).map_err(|e| e.to_string()))?;
+    write_via_temporary(path, |_, file| file.write_all(text.as_bytes()).map_err(|e| e.to_string()))?;
     eprintln!("wrote {}", path.display());
     Ok(())
 }

@@ -1,8 +1,12 @@
 //! Reading a model file and rendering its errors for a person: file:line:col, the element and field, the
 //! reason, and the offending line with a caret.
 
-use holzer::{ModelError, Study};
+use std::path::{Path, PathBuf};
 
+use holzer::model::engine::PressureSource;
+use holzer::{Model, ModelError, Study};
+
+use crate::render::output::Input;
 use crate::{Failure, ModelArgs, SelectArgs};
 
 /// Reads, validates and assembles the model named on the command line (reduced to `--reference`).
@@ -12,6 +16,41 @@ pub fn study(args: &ModelArgs) -> Result<Study, Failure> {
         Some(node) => study.with_reference(node)?,
         None => study,
     })
+}
+
+/// Refuses, before the analysis, outputs that are no place for a file or that would replace one of the
+/// files the model `study` was read from (see [`crate::render::output::check_outputs`]); `more` are the
+/// command's other inputs.
+pub fn check_outputs(
+    args: &ModelArgs,
+    study: &Study,
+    outputs: &[Option<&Path>],
+    more: Vec<Input>,
+) -> Result<(), Failure> {
+    let mut inputs = model_inputs(&args.model, study.model());
+    inputs.extend(more);
+    crate::render::output::check_outputs(outputs, &inputs)
+}
+
+/// The model file and the files it names: pressure curves and load torque series, relative to its folder
+/// as the library reads them.
+fn model_inputs(path: &Path, model: &Model) -> Vec<Input> {
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut inputs = vec![Input { what: "model file", path: path.to_path_buf() }];
+    if let Some(PressureSource::Measured(curves)) = model.engine.as_ref().map(|e| &e.spec().pressure) {
+        inputs.extend(curves.iter().map(|c| Input { what: "pressure curve", path: base.join(&c.source) }));
+    }
+    let text = model.source.as_ref().map(|s| s.text.as_str()).unwrap_or_default();
+    inputs.extend(load_files(text).into_iter().map(|f| Input { what: "load torque file", path: base.join(f) }));
+    inputs
+}
+
+/// The `file` of every `[[simulation.load]]`: the validated model keeps the series but not the file's name,
+/// so it is read from the model's text (valid TOML, since the model was read from it).
+fn load_files(text: &str) -> Vec<PathBuf> {
+    let Ok(doc) = text.parse::<toml::Table>() else { return Vec::new() };
+    let loads = doc.get("simulation").and_then(|s| s.get("load")).and_then(|l| l.as_array());
+    loads.into_iter().flatten().filter_map(|l| l.get("file")?.as_str().map(PathBuf::from)).collect()
 }
 
 /// All diagnostics, each with the line it points at.

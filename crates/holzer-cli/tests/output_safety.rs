@@ -148,6 +148,55 @@ fn a_link_planted_at_the_old_temporary_name_has_no_effect() {
 }
 
 #[test]
+fn an_output_that_is_an_input_is_refused() {
+    let d = dir("inputs");
+    // A model file may have any name: one ending in .csv passes --output's extension check.
+    let model = d.join("model.csv");
+    std::fs::copy(root().join("examples/two-mass.toml"), &model).unwrap();
+    let original = std::fs::read(&model).unwrap();
+    fails_with(&["simulate", s(&model), "--output", s(&model)], 2, &["model file", "an input"]);
+    let hard = d.join("hard.csv");
+    std::fs::hard_link(&model, &hard).unwrap();
+    fails_with(&["simulate", s(&model), "--output", s(&hard)], 2, &[s(&hard), "model file", s(&model)]);
+    let other_path = d.join("../").join(d.file_name().unwrap()).join("model.csv");
+    fails_with(&["simulate", s(&model), "--output", s(&other_path)], 2, &["model file"]);
+    assert_eq!(std::fs::read(&model).unwrap(), original);
+    // The pressure curves a model names.
+    std::fs::copy(root().join("examples/inline-four.toml"), d.join("inline-four.toml")).unwrap();
+    std::fs::create_dir(d.join("data")).unwrap();
+    for f in ["diesel-105x120-1200rpm.csv", "diesel-105x120-2200rpm.csv"] {
+        std::fs::copy(root().join("examples/data").join(f), d.join("data").join(f)).unwrap();
+    }
+    let curve = d.join("data/diesel-105x120-2200rpm.csv");
+    let curve_text = std::fs::read(&curve).unwrap();
+    fails_with(&["simulate", s(&d.join("inline-four.toml")), "--output", s(&curve)], 2, &["pressure curve"]);
+    assert_eq!(std::fs::read(&curve).unwrap(), curve_text);
+    // The measured CSV of orders and reconstruct.
+    let traces = d.join("traces.csv");
+    let out = holzer(&["simulate", "examples/two-mass-engine-damped.toml", "--output", s(&traces)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let recorded = std::fs::read(&traces).unwrap();
+    fails_with(&["orders", s(&traces), "--output", s(&traces)], 2, &["traces CSV", "an input"]);
+    let reconstruct = [
+        "reconstruct",
+        "examples/two-mass-engine-damped.toml",
+        s(&traces),
+        "--shaft",
+        "coupling",
+        "--torque",
+        "torque@coupling",
+        "--engine-speed",
+        "speed@engine",
+        "--output",
+        s(&traces),
+    ];
+    fails_with(&reconstruct, 2, &["measured CSV", "an input"]);
+    assert_eq!(std::fs::read(&traces).unwrap(), recorded);
+    assert!(temporaries(&d).is_empty());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
 fn simulate_output_by_extension() {
     let d = dir("extension");
     let txt = d.join("x.txt");

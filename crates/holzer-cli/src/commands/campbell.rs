@@ -43,6 +43,7 @@ pub fn run(a: &CampbellArgs) -> Result<(), Failure> {
     let (model, system) = (study.model(), study.system());
     let options = load::modal_options(&a.select)?;
     let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
+    load::check_outputs(&a.model, &study, &[a.plot.as_deref()], Vec::new())?;
     let mut options = holzer::campbell::CampbellOptions::default().modal(options);
     if let Some(text) = &a.orders {
         options.orders =

@@ -34,6 +34,7 @@ pub fn run(a: &ExcitationArgs) -> Result<(), Failure> {
     let study = load::study(&a.model)?;
     let (model, system) = (study.model(), study.system());
     let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
+    load::check_outputs(&a.model, &study, &[a.plot.as_deref()], Vec::new())?;
     let opts = ExcitationOptions { misfire: a.misfire, cut_out: a.cut_out };
     let report = study.excitation_with(a.speed, &opts, &load::modal_options(&a.select)?)?;
     let engine: &Engine = model.engine.as_ref().ok_or_else(|| Failure::Run("error: no [engine]".into()))?;

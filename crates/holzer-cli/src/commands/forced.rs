@@ -47,6 +47,7 @@ pub fn run(a: &ForcedArgs) -> Result<(), Failure> {
     let study = load::study(&a.model)?;
     let (model, system) = (study.model(), study.system());
     let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
+    load::check_outputs(&a.model, &study, &[a.plot.as_deref()], Vec::new())?;
     let mut options = ForcedOptions::default();
     if let Some(text) = &a.speed {
         options.speeds_rpm = forced::parse_speeds(text).map_err(|e| Failure::Input(format!("error: --speed: {e}")))?;

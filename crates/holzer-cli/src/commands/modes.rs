@@ -15,6 +15,7 @@ pub fn run(a: &ModesArgs) -> Result<(), Failure> {
     let (model, system) = (study.model(), study.system());
     let options = load::modal_options(&a.select)?;
     let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
+    load::check_outputs(&a.model, &study, &[a.plot.as_deref()], Vec::new())?;
     let modes = study.modes(&options)?;
     render::report::emit(a.model.format, &ModesReport { modes: &modes, model, system })?;
     if let (Some(path), Some(kind)) = (&a.plot, kind) {

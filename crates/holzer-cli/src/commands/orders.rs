@@ -9,6 +9,7 @@ use holzer::signal::{self, Interpolation, OrderAnalysis, OrderOptions, OrderTrac
 use serde::Serialize;
 
 use super::measured::{self, locate_error, Columns};
+use crate::render::output::Input;
 use crate::render::report::{columns, JsonLayout, Rows};
 use crate::render::table::{order_label, sig, Table};
 use crate::units::RPM_TO_RAD_S;
@@ -315,6 +316,9 @@ pub fn run(a: &OrdersArgs) -> Result<(), Failure> {
     let output_kind = (a.output.as_deref())
         .map(|p| render::output::by_extension(p, "--output", &[("json", Format::Json), ("csv", Format::Csv)]))
         .transpose()?;
+    let mut inputs = vec![Input { what: "traces CSV", path: a.traces.clone() }];
+    inputs.extend(a.angle.pulses.iter().map(|p| Input { what: "pulse file", path: p.clone() }));
+    render::output::check_outputs(&[a.output.as_deref(), a.plot.as_deref()], &inputs)?;
     let track_orders = a
         .orders
         .as_deref()

@@ -10,6 +10,7 @@ use super::measured::{self, locate_error};
 use super::orders::{AngleUnit, SpeedUnit};
 use serde::Serialize;
 
+use crate::render::output::Input;
 use crate::render::report::{columns, JsonLayout, Report, Rows};
 use crate::render::table::{order_label, sig, Table};
 use crate::{load, render, Failure, ModelArgs};
@@ -90,6 +91,8 @@ pub fn run(a: &ReconstructArgs) -> Result<(), Failure> {
         .map(|p| render::output::by_extension(p, "--output", &[("csv", false), ("json", true)]))
         .transpose()?
         .unwrap_or(false);
+    let measured = Input { what: "measured CSV", path: a.measured.clone() };
+    load::check_outputs(&a.model, &study, &[a.output.as_deref(), a.plot.as_deref()], vec![measured])?;
     let side = signal::engine_side(system, &a.shaft, a.engine.as_deref())?;
     let mut names: Vec<&str> = vec![&a.torque, &a.engine_speed];
     if let Some(w) = &a.receiver_speed {

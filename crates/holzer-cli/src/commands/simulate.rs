@@ -121,6 +121,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
     let output_kind = (a.output.as_deref())
         .map(|p| render::output::by_extension(p, "--output", &[("csv", Format::Csv), ("json", Format::Json)]))
         .transpose()?;
+    load::check_outputs(&a.model, &study, &[a.output.as_deref(), a.plot.as_deref()], Vec::new())?;
     let (spec, angle_name) = simulation_spec(a, model, system)?;
     let show = std::io::stderr().is_terminal() && spec.duration / spec.step > 2e4;
     let mut last = -1.0;

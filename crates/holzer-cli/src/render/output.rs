@@ -7,11 +7,53 @@
 //! a missing folder, no permission, a full disk) is a failed output, exit 1, like every other write error.
 
 use std::fs::{File, Metadata};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use tempfile::NamedTempFile;
 
 use crate::{interrupt, Failure};
+
+/// A file the command reads, which no output may replace.
+pub struct Input {
+    /// What it is, for messages: "model file", "pressure curve", ...
+    pub what: &'static str,
+    /// The path as the command reads it.
+    pub path: PathBuf,
+}
+
+/// Refuses, before any work is done, every output in `outputs` that is not absent or a writable regular file,
+/// or that is one of `inputs` (also under another path, through a link or a hard link).
+pub fn check_outputs(outputs: &[Option<&Path>], inputs: &[Input]) -> Result<(), Failure> {
+    for path in outputs.iter().flatten() {
+        let Some(meta) = check_target(path)? else { continue };
+        if let Some(input) = inputs.iter().find(|i| same_file(path, &meta, &i.path)) {
+            return Err(Failure::Input(format!(
+                "error: cannot write '{}': it is the {} '{}', an input of this command; choose another file name",
+                path.display(),
+                input.what,
+                input.path.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Whether the output `path` (whose metadata is `meta`) and `input` are one file: the same device and inode
+/// on unix, so another path, a symbolic link or a hard link to it count as the same file; elsewhere the
+/// canonical paths (links and `..` resolved).
+fn same_file(path: &Path, meta: &Metadata, input: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        let _ = path;
+        std::fs::metadata(input).is_ok_and(|m| (m.dev(), m.ino()) == (meta.dev(), meta.ino()))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = meta;
+        matches!((path.canonicalize(), input.canonicalize()), (Ok(a), Ok(b)) if a == b)
+    }
+}
 
 /// Checks that `path` may receive an output: absent (its folder existing), or a regular file that may be
 /// written. Returns the file's metadata when it exists.
@@ -148,7 +190,7 @@ impl Drop for Temporary {
 
 /// Runs `write` on a new temporary file beside `path` (given its path, for plot backends that open it
 /// themselves, and its open file), then renames it to `path`; the temporary is removed on failure. The target
-/// must be absent or a regular file that may be written.
+/// is checked as [`check_outputs`] does, again, right before.
 pub fn write_via_temporary(
     path: &Path,
     write: impl FnOnce(&Path, &mut File) -> Result<(), String>,

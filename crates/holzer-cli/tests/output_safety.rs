@@ -171,6 +171,15 @@ fn an_output_that_is_an_input_is_refused() {
     let curve_text = std::fs::read(&curve).unwrap();
     fails_with(&["simulate", s(&d.join("inline-four.toml")), "--output", s(&curve)], 2, &["pressure curve"]);
     assert_eq!(std::fs::read(&curve).unwrap(), curve_text);
+    // The load torque series a [[simulation.load]] names.
+    let loaded = "[[inertia]]\nname = \"a\"\ninertia = 1\n[[inertia]]\nname = \"b\"\ninertia = 1\n[[shaft]]\n\
+                  name = \"s\"\nbetween = [\"a\", \"b\"]\nstiffness = 1000\n[simulation]\nduration = 0.01\n\
+                  step = 0.0001\n[[simulation.load]]\nnode = \"b\"\nfile = \"load.csv\"\n";
+    std::fs::write(d.join("loaded.toml"), loaded).unwrap();
+    std::fs::write(d.join("load.csv"), "time_s,torque_nm\n0,1\n1,1\n").unwrap();
+    let load = d.join("load.csv");
+    fails_with(&["simulate", s(&d.join("loaded.toml")), "--output", s(&load)], 2, &["load torque file"]);
+    assert_eq!(std::fs::read_to_string(&load).unwrap(), "time_s,torque_nm\n0,1\n1,1\n");
     // The measured CSV of orders and reconstruct.
     let traces = d.join("traces.csv");
     let out = holzer(&["simulate", "examples/two-mass-engine-damped.toml", "--output", s(&traces)]);

@@ -508,3 +508,25 @@ fn regex_free_replace(text: &str, from: &str, to: &str) -> String {
     assert!(text.contains(from), "the example has no {from:?}");
     text.replacen(from, to, 1)
 }
+
+#[test]
+fn a_record_list_keeps_the_files_comparison() {
+    // two-mass-engine.toml compares applied@engine with torque@coupling; --record names neither.
+    let v = json(&[
+        "simulate",
+        "examples/two-mass-engine.toml",
+        "--duration",
+        "50 ms",
+        "--record",
+        "angle@engine",
+        "--format",
+        "json",
+    ]);
+    let names: Vec<String> = v["series"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| format!("{}@{}", s["quantity"].as_str().unwrap(), s["at"].as_str().unwrap()))
+        .collect();
+    assert_eq!(names, ["angle@engine", "applied@engine", "torque@coupling"]);
+}

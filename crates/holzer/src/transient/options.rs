@@ -20,7 +20,8 @@ pub struct SimulateOptions {
     pub duration: Option<f64>,
     /// Time step, s.
     pub step: Option<f64>,
-    /// `quantity@place` names to record (replaces the file's `record`).
+    /// `quantity@place` names to record (replaces the file's `record`; the traces of the comparisons are
+    /// added).
     pub record: Vec<String>,
     /// Pairs of recorded traces to compare (replaces the file's `compare`).
     pub compare: Vec<(String, String)>,
@@ -124,6 +125,15 @@ impl SimulateOptions {
         }
         if let Some(f) = self.compare_from {
             spec.compare_from = f;
+        }
+        // A chosen record list keeps the compared traces: `--record x` on a file that compares y and z
+        // records x, y and z rather than failing on the file's comparison.
+        if !spec.record.is_empty() {
+            for name in spec.compare.iter().flat_map(|(a, b)| [a, b]) {
+                if !spec.record.contains(name) {
+                    spec.record.push(name.clone());
+                }
+            }
         }
         if self.misfire.is_some() || self.cut_out.is_some() {
             let Some(opts) = spec.engine.as_mut() else {

@@ -530,3 +530,19 @@ fn a_record_list_keeps_the_files_comparison() {
         .collect();
     assert_eq!(names, ["angle@engine", "applied@engine", "torque@coupling"]);
 }
+
+#[test]
+fn a_run_at_rest_says_so_and_initial_speed_sets_it_turning() {
+    let args = ["simulate", "examples/cold-test.toml", "--duration", "5 ms", "--step", "20 us", "--format", "json"];
+    let v = json(&args);
+    let notes = v["notes"].as_array().unwrap();
+    assert!(notes.iter().any(|n| n.as_str().unwrap().contains("starts at rest")), "{notes:?}");
+    let mut turning = args.to_vec();
+    turning.extend(["--initial-speed", "1500"]);
+    let v = json(&turning);
+    assert!(!v["notes"].as_array().unwrap().iter().any(|n| n.as_str().unwrap().contains("starts at rest")));
+    let speed =
+        v["series"].as_array().unwrap().iter().find(|s| s["quantity"] == "speed" && s["at"] == "motor").unwrap();
+    let w0 = speed["values"][0].as_f64().unwrap();
+    assert!((w0 - 1500.0 * std::f64::consts::PI / 30.0).abs() < 1e-9, "{w0}");
+}

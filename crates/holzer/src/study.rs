@@ -219,7 +219,7 @@ impl Study {
     /// # Errors
     /// As [`SimulateOptions::resolve`] and [`transient::simulate`].
     pub fn simulate(&self, options: &SimulateOptions) -> Result<Traces, Error> {
-        transient::simulate(&self.system, &options.resolve(&self.model)?)
+        self.simulate_with_progress(options, &mut |_| {})
     }
 
     /// As [`Study::simulate`], calling `progress` with the fraction done (0..1) about every 1 %.
@@ -231,7 +231,10 @@ impl Study {
         options: &SimulateOptions,
         progress: &mut dyn FnMut(f64),
     ) -> Result<Traces, Error> {
-        transient::simulate_with_progress(&self.system, &options.resolve(&self.model)?, progress)
+        let spec = options.resolve(&self.model)?;
+        let mut traces = transient::simulate_with_progress(&self.system, &spec, progress)?;
+        traces.notes.extend(transient::at_rest_note(&spec));
+        Ok(traces)
     }
 
     /// The name the model was read under (its file path), or `model`.

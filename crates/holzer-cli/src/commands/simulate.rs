@@ -34,6 +34,10 @@ pub struct SimulateArgs {
     /// Draw the traces against time (.svg or .png), one panel per quantity.
     #[arg(long, value_name = "FILE")]
     pub plot: Option<std::path::PathBuf>,
+    /// Speed of the reference node at t = 0: rpm when bare, e.g. 1500, or with a unit, "157 rad/s"
+    /// (overrides [simulation] initial_speed).
+    #[arg(long, value_name = "SPEED")]
+    pub initial_speed: Option<String>,
     /// Cylinder N (from 1) misfires.
     #[arg(long, value_name = "N")]
     pub misfire: Option<usize>,
@@ -67,6 +71,20 @@ fn time_arg(text: &str, what: &str) -> Result<f64, Failure> {
     Ok(v)
 }
 
+/// `--initial-speed`: rpm when bare, else a speed with its unit.
+fn speed_arg(text: &str) -> Result<f64, Failure> {
+    let t = text.trim();
+    let v = match t.parse::<f64>() {
+        Ok(rpm) => rpm * crate::units::RPM_TO_RAD_S,
+        Err(_) => parse_quantity(t, Quantity::Speed)
+            .map_err(|e| Failure::Input(format!("error: --initial-speed '{text}': {e}")))?,
+    };
+    if !v.is_finite() {
+        return Err(Failure::Input(format!("error: --initial-speed must be a finite speed, got '{text}'")));
+    }
+    Ok(v)
+}
+
 /// The run as the model file's [simulation] gives it, changed by the command-line options; with the name
 /// of the crank-angle trace (`angle@NODE`) when --crank-angle asks for one.
 fn simulation_spec(
@@ -78,6 +96,7 @@ fn simulation_spec(
     options.duration = a.duration.as_deref().map(|d| time_arg(d, "duration")).transpose()?;
     options.step = a.step.as_deref().map(|h| time_arg(h, "step")).transpose()?;
     options.record = a.record.clone();
+    options.initial_speed = a.initial_speed.as_deref().map(speed_arg).transpose()?;
     options.compare = a
         .compare
         .iter()
@@ -134,7 +153,8 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
             }
         }
     };
-    let traces = transient::simulate_with_progress(system, &spec, &mut progress)?;
+    let mut traces = transient::simulate_with_progress(system, &spec, &mut progress)?;
+    traces.notes.extend(transient::at_rest_note(&spec));
     let comparisons = spec
         .compare
         .iter()

@@ -100,7 +100,7 @@ pub use compare::{compare, TraceComparison};
 use forces::{Cylinders, Forces, Harmonic, NodeLoad};
 use kernel::{Element, Structure};
 use nonlinear::{Controller, Link, LinkLaw, Nonlinear};
-pub use options::SimulateOptions;
+pub use options::{at_rest_note, SimulateOptions};
 pub use record::QUANTITIES;
 use spec::{check_control, check_law, check_spec, check_torque_law};
 pub use spec::{Trace, Traces};

@@ -31,6 +31,8 @@ pub struct SimulateOptions {
     pub misfire: Option<usize>,
     /// Cut-out cylinder (from 1).
     pub cut_out: Option<usize>,
+    /// Speed of the reference node at t = 0, rad/s (replaces the file's `initial_speed`).
+    pub initial_speed: Option<f64>,
 }
 
 impl SimulateOptions {
@@ -82,6 +84,12 @@ impl SimulateOptions {
         self
     }
 
+    /// Start turning at `speed` (rad/s of the reference node).
+    pub fn initial_speed(mut self, speed: f64) -> Self {
+        self.initial_speed = Some(speed);
+        self
+    }
+
     /// The spec of the run: the file's `[simulation]` (or [`SimulateOptions::spec`]) with these changes.
     /// Without either, a duration and a step make a run with the engine firing and the sources acting.
     ///
@@ -117,6 +125,7 @@ impl SimulateOptions {
             ad.max_step = spec.duration / 10.0;
             ad.max_step = ad.max_step.max(spec.step);
         }
+
         if !self.record.is_empty() {
             spec.record = self.record.clone();
         }
@@ -125,6 +134,12 @@ impl SimulateOptions {
         }
         if let Some(f) = self.compare_from {
             spec.compare_from = f;
+        }
+        if let Some(w) = self.initial_speed {
+            if !w.is_finite() {
+                return Err(Error::Input(format!("the initial speed must be finite, got {w} rad/s")));
+            }
+            spec.initial.speed = w;
         }
         // A chosen record list keeps the compared traces: `--record x` on a file that compares y and z
         // records x, y and z rather than failing on the file's comparison.
@@ -152,4 +167,18 @@ impl SimulateOptions {
         }
         Ok(spec)
     }
+}
+
+/// A note for a run that starts at rest, untwisted, with nothing to set it turning (no drive, no load torque): its
+/// traces are the engine's and the sources' torques at zero speed, often next to nothing, which looks like
+/// a result. `None` for any other run.
+pub fn at_rest_note(spec: &SimulationSpec) -> Option<String> {
+    let still =
+        |n: &crate::model::simulation::NodeState| n.speed.unwrap_or(0.0) == 0.0 && n.angle.unwrap_or(0.0) == 0.0;
+    let at_rest = spec.initial.speed == 0.0 && spec.initial.nodes.iter().all(still) && !spec.periodic_start;
+    (at_rest && spec.drives.is_empty() && spec.torques.is_empty()).then(|| {
+        "the run starts at rest and nothing drives it (initial speed 0, no drive, no load torque): give an \
+         initial speed (--initial-speed, [simulation] initial_speed) or a [[simulation.drive]]"
+            .to_string()
+    })
 }

@@ -6,17 +6,14 @@ use holzer::model::{CouplingLaw, End};
 use holzer::{Model, System};
 use serde::Serialize;
 
-use crate::render::report::Report;
+use crate::render::report::{columns, Report, Rows};
 use crate::render::table::{sig, Table};
-use crate::{load, render, CheckArgs, Failure, Format};
+use crate::{load, render, CheckArgs, Failure};
 
 /// Runs the command.
 pub fn run(a: &CheckArgs) -> Result<(), Failure> {
     let study = load::study(&a.model)?;
     let (model, system) = (study.model(), study.system());
-    if a.model.format == Format::Csv {
-        return Err(Failure::Input("error: check prints a table or JSON (--format table|json)".into()));
-    }
     let report = CheckReport { doc: document(model, system), model, system, file: &a.model.model };
     render::report::emit(a.model.format, &report)
 }
@@ -67,6 +64,33 @@ fn document(model: &Model, system: &System) -> serde_json::Value {
 }
 
 impl Report for CheckReport<'_> {
+    /// One row per value of a node, shaft or coupling, in the JSON's names: `element,name,field,value`.
+    fn csv_header(&self) -> Vec<String> {
+        columns(&["element", "name", "field", "value"])
+    }
+
+    fn csv_rows(&self) -> Rows<'_> {
+        let mut rows = Vec::new();
+        for (element, list) in [("node", "nodes"), ("shaft", "shafts"), ("coupling", "couplings")] {
+            for item in self.doc[list].as_array().into_iter().flatten() {
+                let name = item["name"].as_str().unwrap_or_default().to_string();
+                for (field, value) in item.as_object().into_iter().flatten().filter(|(k, _)| *k != "name") {
+                    let value = match value {
+                        serde_json::Value::String(t) => t.clone(),
+                        serde_json::Value::Array(a) => a
+                            .iter()
+                            .map(|v| v.as_str().map_or(v.to_string(), str::to_string))
+                            .collect::<Vec<_>>()
+                            .join(" - "),
+                        other => other.to_string(),
+                    };
+                    rows.push(vec![element.to_string(), name.clone(), field.clone(), value]);
+                }
+            }
+        }
+        Box::new(rows.into_iter())
+    }
+
     fn table(&self) -> String {
         let (model, system) = (self.model, self.system);
         let mut out = render::table::header(model, system, self.file);

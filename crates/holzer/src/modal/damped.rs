@@ -40,8 +40,13 @@ pub fn damped_eigenvalues(system: &System) -> Result<DampedRoots, String> {
     let c = system.damping_matrix();
     let n = system.dofs();
     let massless: Vec<usize> = (0..n).filter(|&i| system.inertia[i] <= 0.0).collect();
-    if massless.iter().any(|&m| (0..n).any(|j| c[(m, j)] != 0.0)) {
-        return Err("a damper acts on a massless node (first-order dynamics)".into());
+    if let Some(&m) = massless.iter().find(|&&m| (0..n).any(|j| c[(m, j)] != 0.0)) {
+        let names: Vec<&str> = system.nodes.iter().filter(|x| x.dof == m).map(|x| x.name.as_str()).collect();
+        return Err(format!(
+            "damping (a damped shaft, coupling or damper, or absolute damping) acts on the massless node '{}': \
+             its dynamics are first-order, which the damped-mode analysis does not cover",
+            names.join("', '")
+        ));
     }
     let cond = condense(system, &k).map_err(|e| e.to_string())?;
     let r = &cond.r;
@@ -60,10 +65,16 @@ pub fn damped_eigenvalues(system: &System) -> Result<DampedRoots, String> {
     // Rigid-body modes give s = 0 (twice); rounding scatters those roots to ~sqrt(eps) of the largest.
     let scale = eig.iter().map(|s| s.norm()).fold(0.0, f64::max);
     let roots = eig.iter().filter(|s| s.norm() > 1e-6 * scale);
+    // Passive elements give Re s <= 0: a positive real part is the eigen solver's rounding (it showed as
+    // zeta = -3.5e-13), so the ratio is clamped at 0.
     let mut oscillatory: Vec<DampedEigen> = roots
         .clone()
         .filter(|s| s.im > 1e-9 * s.norm())
-        .map(|s| DampedEigen { natural_hz: s.norm() / two_pi, damped_hz: s.im / two_pi, ratio: -s.re / s.norm() })
+        .map(|s| DampedEigen {
+            natural_hz: s.norm() / two_pi,
+            damped_hz: s.im / two_pi,
+            ratio: (-s.re / s.norm()).max(0.0),
+        })
         .collect();
     oscillatory.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
     let mut real: Vec<f64> = roots.filter(|s| s.im.abs() <= 1e-9 * s.norm()).map(|s| s.re).collect();

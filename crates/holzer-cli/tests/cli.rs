@@ -61,12 +61,12 @@ fn modes_csv_is_flat() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "mode,frequency_hz,rigid_body,damped_frequency_hz,damping_ratio,quantity,place,value"
+        "mode,frequency_hz,rigid_body,damped_frequency_hz,damping_ratio,quantity,place,value,number"
     );
     let rows: Vec<&str> = lines.collect();
     // 2 modes x (2 shape + 2 kinetic + 1 strain).
     assert_eq!(rows.len(), 10);
-    assert!(rows.iter().all(|r| r.split(',').count() == 8));
+    assert!(rows.iter().all(|r| r.split(',').count() == 9));
 }
 
 #[test]

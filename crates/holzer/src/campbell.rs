@@ -15,6 +15,8 @@ pub use crate::model::orders::{check_orders, default_orders, parse_orders};
 pub struct CriticalSpeed {
     /// The mode's `index` (as in [`crate::modal::Mode::index`]).
     pub mode: usize,
+    /// The mode's `number` (as in [`crate::modal::Mode::number`]: 1 = the first elastic mode).
+    pub number: usize,
     /// Excitation order, per revolution of the reference node.
     pub order: f64,
     /// Critical speed of the reference node, rpm.
@@ -28,6 +30,8 @@ pub struct CriticalSpeed {
 pub struct ModeLine {
     /// The mode's index.
     pub mode: usize,
+    /// The mode's number (1 = the first elastic mode).
+    pub number: usize,
     /// Natural frequency, Hz.
     pub frequency_hz: f64,
 }
@@ -47,30 +51,98 @@ pub struct Campbell {
     pub modes: Vec<ModeLine>,
     /// Every crossing with min <= speed <= max, ascending in speed.
     pub critical_speeds: Vec<CriticalSpeed>,
+    /// What gives each order of `orders` (same order, same length).
+    pub order_sources: Vec<OrderSource>,
 }
 
-/// Critical speeds of the elastic `modes` for `orders` inside `[min, max]` rpm of the reference node.
+/// An order of the diagram and what excites the model at it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct OrderSource {
+    /// Order per revolution of the reference node.
+    pub order: f64,
+    /// `"engine"`, `"excitation '<name>'"`, or `"orders"` for a list given by the caller or the model's
+    /// `[analysis] orders`; several that share the order are joined by `" + "`.
+    pub source: String,
+    /// For a model with an engine, whether the order is one of its major orders (every cylinder in
+    /// phase, [`crate::excitation::order_classes`]); absent for an order only an excitation gives.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub major: Option<bool>,
+}
+
+impl OrderSource {
+    /// `order` given by `source`, not an engine order.
+    pub fn new(order: f64, source: impl Into<String>) -> OrderSource {
+        OrderSource { order, source: source.into(), major: None }
+    }
+}
+
+/// Orders closer than this (relative) are one line: a source's order converted to the reference frame
+/// carries rounding (4 / 3.5 and 8 / 7 must meet).
+const SAME_ORDER: f64 = 1e-9;
+
+/// Sorts `list` by order and merges the entries of one order (sources joined, major if any is).
+///
+/// # Errors
+/// [`Error::Input`] for an empty list or an order that is not finite and positive.
+fn merge(mut list: Vec<OrderSource>) -> Result<Vec<OrderSource>, Error> {
+    check_orders(list.iter().map(|o| o.order).collect()).map_err(Error::Input)?;
+    list.sort_by(|a, b| a.order.total_cmp(&b.order));
+    let mut out: Vec<OrderSource> = Vec::with_capacity(list.len());
+    for o in list {
+        match out.last_mut() {
+            Some(last) if (o.order - last.order).abs() <= SAME_ORDER * last.order => {
+                if !last.source.split(" + ").any(|s| s == o.source) {
+                    last.source = format!("{} + {}", last.source, o.source);
+                }
+                last.major = match (last.major, o.major) {
+                    (None, None) => None,
+                    (a, b) => Some(a.unwrap_or(false) || b.unwrap_or(false)),
+                };
+            }
+            _ => out.push(o),
+        }
+    }
+    Ok(out)
+}
+
+/// Critical speeds of the elastic `modes` for `orders` inside `[min, max]` rpm of the reference node; every
+/// order's source is `"orders"`.
 ///
 /// # Errors
 /// [`Error::Input`] for an empty or inverted speed range, or invalid orders.
 pub fn campbell(modes: &Modes, orders: &[f64], speed_rpm: (f64, f64)) -> Result<Campbell, Error> {
+    campbell_of(modes, orders.iter().map(|&q| OrderSource::new(q, "orders")).collect(), speed_rpm)
+}
+
+/// As [`campbell`] for orders that say where they come from; entries of one order are merged.
+///
+/// # Errors
+/// As [`campbell`].
+pub fn campbell_of(modes: &Modes, orders: Vec<OrderSource>, speed_rpm: (f64, f64)) -> Result<Campbell, Error> {
     let (lo, hi) = speed_rpm;
     if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
         return Err(Error::Input(format!("speed range {lo}:{hi} rpm: need 0 <= min < max")));
     }
-    let orders = check_orders(orders.to_vec()).map_err(Error::Input)?;
+    let order_sources = merge(orders)?;
+    let orders: Vec<f64> = order_sources.iter().map(|o| o.order).collect();
     let lines: Vec<ModeLine> = modes
         .modes
         .iter()
         .filter(|m| !m.rigid_body)
-        .map(|m| ModeLine { mode: m.index, frequency_hz: m.frequency_hz })
+        .map(|m| ModeLine { mode: m.index, number: m.number, frequency_hz: m.frequency_hz })
         .collect();
     let mut critical = Vec::new();
     for l in &lines {
         for &q in &orders {
             let n = 60.0 * l.frequency_hz / q;
             if n >= lo && n <= hi {
-                critical.push(CriticalSpeed { mode: l.mode, order: q, speed_rpm: n, frequency_hz: l.frequency_hz });
+                critical.push(CriticalSpeed {
+                    mode: l.mode,
+                    number: l.number,
+                    order: q,
+                    speed_rpm: n,
+                    frequency_hz: l.frequency_hz,
+                });
             }
         }
     }
@@ -82,13 +154,15 @@ pub fn campbell(modes: &Modes, orders: &[f64], speed_rpm: (f64, f64)) -> Result<
         orders,
         modes: lines,
         critical_speeds: critical,
+        order_sources,
     })
 }
 
 /// What a [`crate::Study::campbell`] draws: orders and speed range, and which modes.
 ///
-/// Without orders: the model file's `[analysis] orders`, else the engine's (whole orders 1..12 for a
-/// two-stroke), else half orders 0.5..12. Without a speed range: `[analysis] speed_range`, else 0..3000 rpm.
+/// Without orders: the model file's `[analysis] orders`, else the orders that excite the model: the
+/// engine's (half orders 0.5..12, whole orders 1..12 for a two-stroke) and each `[[excitation]]`'s, in
+/// the reference frame; a model with neither gets half orders 0.5..12. Without a speed range: `[analysis] speed_range`, else 0..3000 rpm.
 ///
 /// ```
 /// let options = holzer::campbell::CampbellOptions::default().orders(&[1.0, 2.0]).speed_rpm(0.0, 6000.0);

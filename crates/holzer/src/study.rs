@@ -23,9 +23,9 @@
 
 use std::path::Path;
 
-use crate::campbell::{self, Campbell, CampbellOptions};
+use crate::campbell::{self, Campbell, CampbellOptions, OrderSource};
 use crate::error::{Diagnostic, Error};
-use crate::excitation::{ExcitationOptions, ExcitationReport};
+use crate::excitation::{order_classes, ExcitationOptions, ExcitationReport};
 use crate::forced::engine::{Combined, EngineExcitation};
 use crate::forced::{self, Excitation, ForcedOptions, ForcedResponse, TorqueSources};
 use crate::modal::{self, ModalOptions, Modes};
@@ -128,20 +128,44 @@ impl Study {
     /// # Errors
     /// As [`modal::modes`] and [`campbell::campbell`].
     pub fn campbell(&self, options: &CampbellOptions) -> Result<Campbell, Error> {
-        let orders = match &options.orders {
-            Some(list) => list.clone(),
-            None => self.model.analysis.orders.clone().unwrap_or_else(|| match &self.model.engine {
-                Some(e) if e.order_step() > 0.75 => (1..=12).map(f64::from).collect(),
-                _ => campbell::default_orders(),
-            }),
-        };
         let rpm = |w: f64| (w * RAD_S_TO_RPM * 1e9).round() / 1e9;
         let speed = options
             .speed_rpm
             .or(self.model.analysis.speed_range.map(|(lo, hi)| (rpm(lo), rpm(hi))))
             .unwrap_or(DEFAULT_SPEED_RPM);
+        let orders = self.campbell_orders(options)?;
         let modes = self.modes(&options.modal)?;
-        campbell::campbell(&modes, &orders, speed)
+        campbell::campbell_of(&modes, orders, speed)
+    }
+
+    /// The orders of a Campbell diagram and their sources: those of `options` or `[analysis] orders`,
+    /// else the engine's and every `[[excitation]]`'s in the reference frame, else the default orders.
+    fn campbell_orders(&self, options: &CampbellOptions) -> Result<Vec<OrderSource>, Error> {
+        let engine = self.model.engine.as_ref();
+        // Major orders are the engine's property, so an explicit list on an engine model is classed too.
+        let classed = |orders: Vec<f64>, source: &str| -> Vec<OrderSource> {
+            let major = |q: f64| engine.map(|e| order_classes(e, &[q])[0].major);
+            orders.into_iter().map(|q| OrderSource { major: major(q), ..OrderSource::new(q, source) }).collect()
+        };
+        if let Some(list) = options.orders.clone().or_else(|| self.model.analysis.orders.clone()) {
+            return Ok(classed(list, "orders"));
+        }
+        let mut orders = match engine {
+            Some(e) if e.order_step() > 0.75 => classed((1..=12).map(f64::from).collect(), "engine"),
+            Some(_) => classed(campbell::default_orders(), "engine"),
+            None => Vec::new(),
+        };
+        // The forced response's loads carry each source's order converted to the reference frame (the
+        // speed 0 only sets amplitudes, which are not used here).
+        let sources = self.system.sources();
+        let loads = TorqueSources(sources).loads(&self.system, 0.0)?;
+        orders.extend(
+            sources.iter().zip(loads).map(|(s, l)| OrderSource::new(l.order, format!("excitation '{}'", s.name))),
+        );
+        if orders.is_empty() {
+            orders = classed(campbell::default_orders(), "orders");
+        }
+        Ok(orders)
     }
 
     /// The engine's excitation at `speed_rpm` (rpm): orders, vector sums of all elastic modes, torque over

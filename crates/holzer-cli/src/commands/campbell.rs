@@ -1,4 +1,5 @@
-//! `holzer campbell MODEL`: critical speeds where engine orders cross natural frequencies.
+//! `holzer campbell MODEL`: critical speeds where the orders that excite the model (the engine's, each
+//! `[[excitation]]`'s) cross natural frequencies.
 
 use holzer::campbell::{self, Campbell};
 use holzer::units::{parse_quantity, Quantity};
@@ -6,7 +7,7 @@ use holzer::units::{parse_quantity, Quantity};
 use serde::Serialize;
 
 use crate::render::report::{columns, Report, Rows};
-use crate::render::table::{sig, Table};
+use crate::render::table::{order_label, sig, Table};
 use crate::units::RAD_S_TO_RPM;
 use crate::{load, render, CampbellArgs, Failure};
 
@@ -56,7 +57,7 @@ pub fn run(a: &CampbellArgs) -> Result<(), Failure> {
     let heading = render::table::header(model, system, a.model.model.as_path());
     render::report::emit(a.model.format, &CampbellReport { diagram: &diagram, heading })?;
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
-        render::plot::campbell(model, &diagram, path, kind)?;
+        render::campbell_plot::campbell(model, &diagram, path, kind)?;
     }
     Ok(())
 }
@@ -69,7 +70,7 @@ fn orders_text(orders: &[f64]) -> String {
             return format!("{}..{} step {}", orders[0], orders[orders.len() - 1], (step * 1e9).round() / 1e9);
         }
     }
-    orders.iter().map(|q| q.to_string()).collect::<Vec<_>>().join(", ")
+    orders.iter().map(|&q| order_label(q)).collect::<Vec<_>>().join(", ")
 }
 
 /// The diagram, and for the table the heading naming the model.
@@ -87,13 +88,14 @@ impl Report for CampbellReport<'_> {
     }
 
     fn csv_header(&self) -> Vec<String> {
-        columns(&["mode", "order", "speed_rpm", "frequency_hz"])
+        columns(&["mode", "order", "speed_rpm", "frequency_hz", "number"])
     }
 
     /// One row per critical speed.
     fn csv_rows(&self) -> Rows<'_> {
         Box::new(self.diagram.critical_speeds.iter().map(|k| {
-            vec![k.mode.to_string(), k.order.to_string(), k.speed_rpm.to_string(), k.frequency_hz.to_string()]
+            let (mode, number) = (k.mode.to_string(), k.number.to_string());
+            vec![mode, k.order.to_string(), k.speed_rpm.to_string(), k.frequency_hz.to_string(), number]
         }))
     }
 }
@@ -102,7 +104,7 @@ fn table(c: &Campbell) -> String {
     let mut out = String::from("\nNatural frequencies:\n");
     let mut t = Table::new(["mode", "frequency [Hz]"]);
     for m in &c.modes {
-        t.row([m.mode.to_string(), sig(m.frequency_hz, 6)]);
+        t.row([m.number.to_string(), sig(m.frequency_hz, 6)]);
     }
     out.push_str(&t.render());
     out.push_str(&format!(
@@ -116,9 +118,11 @@ fn table(c: &Campbell) -> String {
         out.push_str("none: no order line crosses a natural frequency in this speed range\n");
         return out;
     }
-    let mut t = Table::new(["speed [rpm]", "order", "mode", "frequency [Hz]"]);
+    let mut t = Table::new(["speed [rpm]", "order", "mode", "frequency [Hz]", "order source"]);
     for k in &c.critical_speeds {
-        t.row([format!("{:.1}", k.speed_rpm), k.order.to_string(), k.mode.to_string(), sig(k.frequency_hz, 6)]);
+        let source = c.order_sources.iter().find(|o| o.order == k.order).map_or("", |o| o.source.as_str());
+        let speed = format!("{:.1}", k.speed_rpm);
+        t.row([speed, order_label(k.order), k.number.to_string(), sig(k.frequency_hz, 6), source.into()]);
     }
     out.push_str(&t.render());
     out

@@ -6,7 +6,7 @@ use holzer::{Model, System};
 use serde::Serialize;
 
 use crate::render::report::{columns, Report, Rows};
-use crate::render::table::{sig, Table};
+use crate::render::table::{mode_name, sig, Table};
 use crate::{load, render, Failure, ModesArgs};
 
 /// Runs the command.
@@ -65,6 +65,7 @@ impl Report for ModesReport<'_> {
             "quantity",
             "place",
             "value",
+            "number",
         ])
     }
 
@@ -90,7 +91,7 @@ impl Report for ModesReport<'_> {
                 let lead = lead.clone();
                 names.iter().zip(values.iter()).map(move |(n, v)| {
                     let mut row = lead.clone();
-                    row.extend([quantity.to_string(), n.clone(), v.to_string()]);
+                    row.extend([quantity.to_string(), n.clone(), v.to_string(), m.number.to_string()]);
                     row
                 })
             })
@@ -111,7 +112,7 @@ fn table(model: &Model, system: &System, modes: &Modes) -> String {
     let mut t = Table::new(head);
     for m in &modes.modes {
         let mut row =
-            vec![m.index.to_string(), if m.rigid_body { "0 (rigid body)".into() } else { sig(m.frequency_hz, 6) }];
+            vec![m.number.to_string(), if m.rigid_body { "0 (rigid body)".into() } else { sig(m.frequency_hz, 6) }];
         if damped {
             row.push(m.damped_frequency_hz.map_or("-".into(), |f| sig(f, 6)));
             row.push(m.damping_ratio.map_or("-".into(), |z| sig(z, 3)));
@@ -130,7 +131,7 @@ fn table(model: &Model, system: &System, modes: &Modes) -> String {
     out.push_str("\nMode shapes (angle in each node's own speed frame, largest |value| = 1):\n");
     for chunk in modes.modes.chunks(8) {
         let mut head = vec!["node".to_string()];
-        head.extend(chunk.iter().map(|m| format!("mode {}", m.index)));
+        head.extend(chunk.iter().map(|m| mode_name(modes, m)));
         let mut t = Table::new(head);
         for &i in &system.display_order {
             let mut row = vec![modes.nodes[i].clone()];

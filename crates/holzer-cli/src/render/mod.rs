@@ -1,5 +1,6 @@
 //! Turning results into text, CSV and pictures.
 
+pub mod campbell_plot;
 pub mod chart;
 pub mod orders_plot;
 pub mod output;

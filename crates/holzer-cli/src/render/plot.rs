@@ -1,12 +1,10 @@
-//! Plots of the model analyses: mode shapes along the driveline, the Campbell diagram, the forced order
-//! response, the engine torque over a cycle and time-domain traces, as SVG or PNG.
+//! Plots of the model analyses: mode shapes along the driveline, the forced order response, the engine torque over a cycle and time-domain traces, as SVG or PNG.
 //!
 //! Plotters clamps points outside the axis ranges instead of clipping them, so every line is clipped to the
 //! plot area here before it is drawn.
 
 use std::path::Path;
 
-use holzer::campbell::Campbell;
 use holzer::modal::Modes;
 use holzer::{Model, System};
 use plotters::coord::Shift;
@@ -16,11 +14,11 @@ use super::chart::{
     axes, axis_number, legend, legend_styled, line, line_key, palette, render, DrawResult, Figure, Frame, FONT,
 };
 use super::output::PlotKind;
-use crate::render::table::order_label;
+use crate::render::table::{mode_name, order_label};
 use crate::Failure;
 
 /// The title of a picture: the model's, else what the picture shows.
-fn title(model: &Model, otherwise: &str) -> String {
+pub(crate) fn title(model: &Model, otherwise: &str) -> String {
     model.title.clone().unwrap_or_else(|| otherwise.into())
 }
 
@@ -75,86 +73,12 @@ impl Figure for ModeShapes<'_> {
         for (k, m) in shown.iter().enumerate() {
             let colour = palette(k);
             let pts: Vec<(f64, f64)> = order.iter().enumerate().map(|(x, &i)| (x as f64, m.shape[i])).collect();
-            let label = if m.rigid_body {
-                format!("mode {}: rigid body", m.index)
-            } else {
-                format!("mode {}: {:.2} Hz", m.index, m.frequency_hz)
-            };
+            let name = mode_name(modes, m);
+            let label = if m.rigid_body { name } else { format!("{name}: {:.2} Hz", m.frequency_hz) };
             line(&mut chart, pts.clone(), colour, label)?;
             chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
         }
         legend_styled(&mut chart, SeriesLabelPosition::UpperRight, 15, 0.85)
-    }
-}
-
-struct CampbellDiagram<'a> {
-    title: String,
-    c: &'a Campbell,
-}
-
-/// Draws the Campbell diagram: mode lines, order lines, the speed range and the crossings.
-pub fn campbell(model: &Model, c: &Campbell, path: &Path, kind: PlotKind) -> Result<(), Failure> {
-    render(path, kind, &CampbellDiagram { title: title(model, "Campbell diagram"), c })
-}
-
-impl Figure for CampbellDiagram<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
-    where
-        DB::ErrorType: 'static,
-    {
-        let c = self.c;
-        let xmax = c.speed_max_rpm * 1.08;
-        let top_crossing = c.critical_speeds.iter().map(|k| k.frequency_hz).fold(0.0, f64::max);
-        let first_mode = c.modes.first().map_or(100.0, |m| m.frequency_hz);
-        let qmax = c.orders.iter().copied().fold(0.0, f64::max);
-        let ymax =
-            if top_crossing > 0.0 { top_crossing * 1.2 } else { (first_mode * 1.2).min(qmax * xmax / 60.0).max(1.0) };
-        let mut chart = Frame::titled(format!("Campbell diagram: {}", self.title), 75).caption_size(26).build(
-            root,
-            0f64..xmax,
-            0f64..ymax,
-        )?;
-        axes(&mut chart, format!("speed of '{}', rpm", c.reference), "frequency, Hz")
-            .x_label_formatter(&|x| format!("{x:.0}"))
-            .y_label_formatter(&|y| format!("{y:.0}"))
-            .draw()?;
-        // Speed range.
-        let band = RGBColor(120, 170, 230).mix(0.15);
-        chart
-            .draw_series([Rectangle::new([(c.speed_min_rpm, 0.0), (c.speed_max_rpm, ymax)], band.filled())])?
-            .label(format!("speed range {}..{} rpm", c.speed_min_rpm, c.speed_max_rpm))
-            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], band.filled()));
-        // Order lines f = q n / 60, clipped to the plot.
-        let grey = BLACK.mix(0.35);
-        let label_all = c.orders.len() <= 12;
-        for (k, &q) in c.orders.iter().enumerate() {
-            let x_end = xmax.min(60.0 * ymax / q);
-            let series =
-                chart.draw_series(LineSeries::new([(0.0, 0.0), (x_end, q * x_end / 60.0)], grey.stroke_width(1)))?;
-            if k == 0 {
-                series.label("engine orders").legend(line_key(grey));
-            }
-            if label_all || q.fract() == 0.0 {
-                let (lx, ly) = (x_end, q * x_end / 60.0);
-                let pos = (lx - xmax * 0.012, (ly - ymax * 0.035).max(ymax * 0.01));
-                let text = if q.fract() == 0.0 { format!("{q:.0}") } else { format!("{q}") };
-                chart.draw_series([Text::new(text, pos, (FONT, 13).into_font().color(&BLACK.mix(0.7)))])?;
-            }
-        }
-        // Mode lines.
-        for (k, m) in c.modes.iter().filter(|m| m.frequency_hz <= ymax).enumerate() {
-            let label = format!("mode {}: {:.2} Hz", m.mode, m.frequency_hz);
-            line(&mut chart, [(0.0, m.frequency_hz), (xmax, m.frequency_hz)], palette(k), label)?;
-        }
-        // Crossings inside the speed range.
-        let red = RGBColor(200, 0, 0);
-        chart
-            .draw_series(
-                c.critical_speeds.iter().map(|k| Circle::new((k.speed_rpm, k.frequency_hz), 5, red.stroke_width(2))),
-            )?
-            .label("critical speeds")
-            .legend(move |(x, y)| Circle::new((x + 10, y), 5, red.stroke_width(2)));
-        legend(&mut chart, SeriesLabelPosition::UpperLeft)
     }
 }
 

@@ -75,6 +75,20 @@ pub fn order_label(q: f64) -> String {
     s.to_string()
 }
 
+/// What people call a mode: "mode 1" for the first elastic mode in every model (its `number`), "rigid
+/// body" for a rigid-body mode (numbered from 1 when the model has several).
+pub fn mode_name(modes: &holzer::modal::Modes, m: &holzer::modal::Mode) -> String {
+    if !m.rigid_body {
+        return format!("mode {}", m.number);
+    }
+    let rigid = modes.modes.iter().filter(|x| x.rigid_body).count();
+    if rigid > 1 {
+        format!("rigid body {}", m.index + 1)
+    } else {
+        "rigid body".into()
+    }
+}
+
 /// A header line naming the model.
 pub fn header(model: &Model, system: &System, file: &std::path::Path) -> String {
     let title = model.title.as_deref().unwrap_or("(untitled)");

@@ -92,6 +92,9 @@ impl ModalOptions {
 pub struct Mode {
     /// Position in ascending frequency order, from 0; the same number everywhere in holzer.
     pub index: usize,
+    /// 1 for the first elastic mode, 2 for the next, ...; 0 for rigid-body modes. Unlike `index` it does
+    /// not change when a ground spring removes a rigid-body mode.
+    pub number: usize,
     /// Undamped natural frequency, Hz; exactly 0 for rigid-body modes.
     pub frequency_hz: f64,
     /// True for a rigid-body mode.
@@ -216,8 +219,11 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
     if let Some(k) = options.max_modes {
         modes.truncate(k);
     }
+    let mut elastic = 0;
     for (i, m) in modes.iter_mut().enumerate() {
         m.index = i;
+        elastic += usize::from(!m.rigid_body);
+        m.number = if m.rigid_body { 0 } else { elastic };
     }
 
     let mut notes = Vec::new();
@@ -314,6 +320,7 @@ impl Layout {
         }
         Mode {
             index: 0,
+            number: 0,
             frequency_hz,
             rigid_body,
             shape,
@@ -351,8 +358,9 @@ struct ModeJson<'a>(&'a Modes, &'a Mode);
 impl Serialize for ModeJson<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let (all, m) = (self.0, self.1);
-        let mut st = s.serialize_struct("Mode", 8)?;
+        let mut st = s.serialize_struct("Mode", 9)?;
         st.serialize_field("index", &m.index)?;
+        st.serialize_field("number", &m.number)?;
         st.serialize_field("frequency_hz", &m.frequency_hz)?;
         st.serialize_field("rigid_body", &m.rigid_body)?;
         st.serialize_field("shape", &Named(&all.nodes, &m.shape))?;
@@ -364,7 +372,7 @@ impl Serialize for ModeJson<'_> {
     }
 }
 
-/// JSON form: `{"reference": ..., "method": ..., "modes": [{"index": 0, "frequency_hz": 0.0, "rigid_body":
+/// JSON form: `{"reference": ..., "method": ..., "modes": [{"index": 0, "number": 0, "frequency_hz": 0.0, "rigid_body":
 /// true, "shape": {"engine": 1.0, ...}, "kinetic_energy": {...}, "strain_energy": {...},
 /// "damped_frequency_hz": null, "damping_ratio": null}, ...], "notes": [...]}`.
 impl Serialize for Modes {

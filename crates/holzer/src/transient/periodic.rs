@@ -30,12 +30,32 @@ use crate::forced::{Excitation, TorqueSources};
 use crate::model::CouplingLaw;
 use crate::system::System;
 
+/// Checks that `spec` can start periodic: no initial values per node (the start sets them all) and a
+/// positive initial speed. O(1).
+///
+/// # Errors
+/// [`Error::Input`] saying which.
+pub(crate) fn check_start(spec: &SimulationSpec) -> Result<(), Error> {
+    if !spec.initial.nodes.is_empty() {
+        return Err(Error::Input(
+            "a periodic start sets every node's angle and speed: it cannot be combined with initial values per node"
+                .into(),
+        ));
+    }
+    if !(spec.initial.speed > 0.0) {
+        return Err(Error::Input(
+            "start = \"periodic\" needs a positive initial speed (initial_speed, rad/s of the reference)".into(),
+        ));
+    }
+    Ok(())
+}
+
 /// The deviations (DOF angles, rad, and speeds, rad/s, reference frame) of the periodic steady state at
 /// t = 0 for a rigid rotation at `omega` (rad/s of the reference), and a note on what was included.
 ///
 /// `elements` are the run's linear elements aligned with `system.springs` (couplings zeroed there: their
 /// linearisation is taken from `system.springs`); `w_ref` the loss-factor reference per element of
-/// `system.shaft_names`.
+/// `system.shaft_names`. `omega` must be > 0 ([`check_start`] checks the spec's).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn deviations(
     system: &System,
@@ -46,11 +66,6 @@ pub(crate) fn deviations(
     controllers: &[Controller],
     omega: f64,
 ) -> Result<(Vec<f64>, Vec<f64>, String), Error> {
-    if !(omega > 0.0) {
-        return Err(Error::Input(
-            "start = \"periodic\" needs a positive initial speed (initial_speed, rad/s of the reference)".into(),
-        ));
-    }
     let n = system.dofs();
     // (a, b, k, c) of every element in the reference frame, couplings linearised.
     let mut springs: Vec<(usize, usize, f64, f64)> = Vec::with_capacity(elements.len());

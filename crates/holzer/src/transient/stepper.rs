@@ -5,7 +5,8 @@ use crate::error::Error;
 use super::forces::Forces;
 use super::kernel::{Factor, Structure};
 use super::nonlinear::Nonlinear;
-use super::SpeedLaw;
+use super::setup::{IdealDrive, Setup};
+use super::SimulationSpec;
 
 /// Moves the reference DOF's angle into `base` once it exceeds 1 rad, so that the deviations `u` stay small.
 pub(super) fn rebase(base: &mut f64, u: &mut [f64], reference: usize) {
@@ -42,7 +43,7 @@ pub(super) struct Stepper<'a> {
     pub(super) structure: &'a Structure,
     pub(super) forces: &'a Forces<'a>,
     pub(super) fixed: &'a [bool],
-    pub(super) drives: &'a [(usize, usize, f64, SpeedLaw)],
+    pub(super) drives: &'a [IdealDrive],
     pub(super) iterate: bool,
     pub(super) tolerance: f64,
     pub(super) max_iterations: usize,
@@ -66,7 +67,33 @@ pub(super) struct Stepper<'a> {
     pub(super) factored_tangents: Vec<f64>,
 }
 
-impl Stepper<'_> {
+impl<'a> Stepper<'a> {
+    /// The stepper of the run `setup`, whose couplings and controllers `nl` (taken out of it) it moves on.
+    pub(super) fn new(setup: &'a Setup<'a>, nl: Nonlinear, spec: &SimulationSpec) -> Stepper<'a> {
+        let n = setup.structure.len();
+        Stepper {
+            structure: &setup.structure,
+            forces: &setup.forces,
+            fixed: &setup.fixed,
+            drives: &setup.drives,
+            iterate: setup.iterate,
+            tolerance: spec.tolerance,
+            max_iterations: spec.max_iterations,
+            factor: None,
+            u1: vec![0.0; n],
+            v1: vec![0.0; n],
+            a1: vec![0.0; n],
+            f1: vec![0.0; n],
+            ft: vec![0.0; n],
+            r0: vec![0.0; n],
+            b: vec![0.0; n],
+            has_inertia: setup.massless.iter().map(|&m| if m { 0.0 } else { 1.0 }).collect(),
+            nl,
+            tangents: Vec::new(),
+            factored_tangents: Vec::new(),
+        }
+    }
+
     /// From (u, v, a) at `t1 - h` to (u1, v1, a1) at `t1` (deviations from the same `base`). Returns the
     /// number of solves.
     pub(super) fn step(&mut self, t1: f64, h: f64, base: f64, u: &[f64], v: &[f64], a: &[f64]) -> Result<usize, Error> {

@@ -571,8 +571,15 @@ fn progress_is_reported() {
 #[test]
 fn bad_input_is_rejected() {
     let (_m, s) = model(&two_mass(0.0));
+    // The check without a run (Study::new's) must find the run's error, word for word.
     let input = |spec: SimulationSpec| match transient::simulate(&s, &spec) {
-        Err(Error::Input(msg)) => msg,
+        Err(Error::Input(msg)) => {
+            match transient::check(&s, &spec) {
+                Err(Error::Input(m)) => assert_eq!(m, msg),
+                other => panic!("check: expected the run's input error {msg:?}, got {other:?}"),
+            }
+            msg
+        }
         other => panic!("expected an input error, got {other:?}"),
     };
     assert!(input(SimulationSpec::new(1.0, 0.0)).contains("step"));
@@ -604,6 +611,35 @@ fn bad_input_is_rejected() {
     assert!(msg.contains("ramp"), "{msg}");
     let msg = input(SimulationSpec { hysteresis: Hysteresis::Frequency(0.0), ..SimulationSpec::new(1e-3, 1e-5) });
     assert!(msg.contains("frequency"), "{msg}");
+    let adaptive = AdaptiveStep { tolerance: 0.0, min_step: 1e-6, max_step: 1e-4 };
+    let msg = input(SimulationSpec { adaptive: Some(adaptive), ..SimulationSpec::new(1e-3, 1e-5) });
+    assert!(msg.contains("adaptive"), "{msg}");
+    let msg = input(SimulationSpec {
+        record: vec!["torque@coupling".into()],
+        compare: vec![("torque@coupling".into(), "speed@engine".into())],
+        ..SimulationSpec::new(1e-3, 1e-5)
+    });
+    assert!(msg.contains("speed@engine") && msg.contains("not recorded"), "{msg}");
+    let msg = input(SimulationSpec { compare_from: 2e-3, ..SimulationSpec::new(1e-3, 1e-5) });
+    assert!(msg.contains("compare_from"), "{msg}");
+    let at = |node: &str, angle: f64| InitialState {
+        speed: 10.0,
+        nodes: vec![NodeState { node: node.into(), angle: Some(angle), speed: None }],
+    };
+    let msg = input(SimulationSpec { initial: at("nowhere", 0.0), ..SimulationSpec::new(1e-3, 1e-5) });
+    assert!(msg.contains("initial state") && msg.contains("nowhere"), "{msg}");
+    let msg = input(SimulationSpec { initial: at("engine", f64::NAN), ..SimulationSpec::new(1e-3, 1e-5) });
+    assert!(msg.contains("not finite"), "{msg}");
+    let periodic = SimulationSpec { periodic_start: true, ..SimulationSpec::new(1e-3, 1e-5) };
+    let msg = input(SimulationSpec { initial: at("engine", 0.0), ..periodic.clone() });
+    assert!(msg.contains("initial values per node"), "{msg}");
+    let msg = input(periodic);
+    assert!(msg.contains("positive initial speed"), "{msg}");
+    // A failure of the analysis (here the first step) is the run's, not the check's.
+    let tight = AdaptiveStep { tolerance: 1e-300, min_step: 1e-5, max_step: 1e-4 };
+    let spec = SimulationSpec { adaptive: Some(tight), initial: at("engine", 1e-3), ..SimulationSpec::new(1e-3, 1e-5) };
+    assert!(matches!(transient::simulate(&s, &spec), Err(Error::Analysis(_))));
+    assert!(transient::check(&s, &spec).is_ok());
 }
 
 #[test]

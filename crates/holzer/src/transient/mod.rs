@@ -103,23 +103,28 @@ pub use record::QUANTITIES;
 use setup::Setup;
 pub use spec::{Trace, Traces};
 
-/// Checks `spec` against `system` without running it: unknown record places, nodes or drives, drives on
-/// one DOF, tables, an engine the model lacks, a comparison of traces that are not recorded. It sets the run
-/// up (and, for a periodic start, solves the steady state) and takes one step, which costs about one
-/// step of the run, so that every error the run would meet at its start is met here.
+/// Checks `spec` against `system` without running it, for [`crate::Study::new`]: the spec's own numbers
+/// (step and duration, tolerances, record_every, the adaptive step's bounds), the nodes of drives, torques
+/// and initial values, two drives on one DOF, speed laws, controllers and torque tables, an engine the
+/// model lacks and its misfire or cut-out options, every `record` name against the place catalogue
+/// ([`crate::places::Places`]), compared traces that are not recorded, `compare_from` outside
+/// [0, duration), initial values that are not finite or disagree on one DOF, a periodic start with
+/// initial values per node or without a positive initial speed.
+///
+/// Cost: the run's set-up without its loss-factor frequencies (no modal analysis), O(N + places + table
+/// lengths); no periodic steady state, no static solve, no time step.
 ///
 /// # Errors
-/// The [`Error::Input`] that [`simulate`] would return; analysis failures of the probe step are not errors
-/// here (the run itself reports them).
+/// The first [`Error::Input`] that [`simulate`] would return, with the same message. Failures of the
+/// analysis (modal analysis, steady state, steps) are left to the run.
 pub fn check(system: &System, spec: &SimulationSpec) -> Result<(), Error> {
-    let mut probe = spec.clone();
-    probe.duration = probe.step;
-    probe.adaptive = None;
-    probe.compare_from = 0.0;
-    match simulate(system, &probe) {
-        Err(e @ Error::Input(_)) => Err(e),
-        _ => Ok(()),
+    // The same checks in the same order as the run's set-up and initial state, so the first error agrees.
+    Setup::for_check(system, spec)?;
+    initial::given(system, spec)?;
+    if spec.periodic_start {
+        periodic::check_start(spec)?;
     }
+    Ok(())
 }
 
 /// Runs the simulation without progress reports. See [`simulate_with_progress`].

@@ -14,6 +14,7 @@ pub mod material;
 pub mod orders;
 mod plausible;
 pub mod simulation;
+mod suggest;
 mod validate;
 
 use std::ops::Range;

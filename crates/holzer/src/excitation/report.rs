@@ -85,13 +85,25 @@ impl ExcitationReport {
             .collect();
         let shapes: Vec<(usize, &[f64])> =
             modes.modes.iter().filter(|m| !m.rigid_body).map(|m| (m.index, m.shape.as_slice())).collect();
-        Ok(ExcitationReport {
+        let report = ExcitationReport {
             speed_rpm,
             mean_torque_nm: eo.total.mean,
             mean_power_w: eo.total.mean * w,
             orders,
             vector_sums: vector_sums(engine, &shapes, &eo.orders),
             curves: engine.torque_curves(w, options)?,
-        })
+        };
+        // Valid but extreme values (a stroke of 1e-300 m) overflow or underflow inside the slider-crank: a
+        // result that is not finite is refused rather than printed as null.
+        let finite = report.mean_torque_nm.is_finite()
+            && report.orders.iter().all(|o| o.amplitude_nm.is_finite() && o.phase_deg.is_finite())
+            && report.curves.total.iter().all(|t| t.is_finite());
+        if !finite {
+            return Err(Error::Analysis(format!(
+                "the engine torque at {speed_rpm} rpm is not finite: a value of [engine] overflows or underflows \
+                 (see the plausibility warnings for bore, stroke, connecting_rod, masses and pressures)"
+            )));
+        }
+        Ok(report)
     }
 }

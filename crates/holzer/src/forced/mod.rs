@@ -391,6 +391,16 @@ pub fn forced_response(
             };
         }
     }
+    // Valid but extreme values overflow or underflow: a result that is not finite is refused, not printed.
+    for (o, vals) in outs.iter().zip(&values) {
+        if let Some(si) = (0..ns).find(|&si| vals.iter().any(|v| !v[si].is_finite())) {
+            return Err(Error::Analysis(format!(
+                "{}@{} is not finite at {} rpm: the model's values overflow or underflow (see its plausibility \
+                 warnings)",
+                o.quantity, o.at, options.speeds_rpm[si]
+            )));
+        }
+    }
     let mut series = Vec::with_capacity(outs.len() * (nq + 1));
     for (o, vals) in outs.iter().zip(values) {
         for (qi, v) in vals.into_iter().enumerate() {

@@ -71,7 +71,7 @@ pub fn render_model_error(e: &ModelError) -> String {
 /// Each diagnostic as `<kind>: file:line:col: element: field: message`, with the line and a caret.
 fn render_diagnostics(e: &ModelError, kind: &str) -> String {
     let mut out = String::new();
-    for d in &e.diagnostics {
+    for d in e.diagnostics.iter().take(SHOWN) {
         out.push_str(kind);
         out.push_str(": ");
         out.push_str(&e.render_line(d));
@@ -82,9 +82,15 @@ fn render_diagnostics(e: &ModelError, kind: &str) -> String {
             out.push_str(&format!("{}^\n", " ".repeat(gutter.len() + loc.column - 1)));
         }
     }
+    if e.diagnostics.len() > SHOWN {
+        out.push_str(&format!("... and {} more {kind}s\n", e.diagnostics.len() - SHOWN));
+    }
     out.pop();
     out
 }
+
+/// Diagnostics shown with their lines; the rest are counted (a generated model can have thousands).
+const SHOWN: usize = 25;
 
 /// Modal options from the command line.
 pub fn modal_options(s: &SelectArgs) -> Result<holzer::modal::ModalOptions, Failure> {

@@ -37,14 +37,21 @@ pub struct Location {
 
 /// The line and column of a byte offset in `text`.
 pub fn locate(text: &str, offset: usize) -> Location {
+    let offset = boundary(text, offset);
+    // Bytes, not chars: a model with thousands of diagnostics locates each in one vectorised pass.
+    let before = &text.as_bytes()[..offset];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let line_start = before.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    Location { line, column: text[line_start..offset].chars().count() + 1 }
+}
+
+/// `offset` clamped to `text` and moved back to a char boundary.
+fn boundary(text: &str, offset: usize) -> usize {
     let mut offset = offset.min(text.len());
     while !text.is_char_boundary(offset) {
         offset -= 1;
     }
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    Location { line, column: before[line_start..].chars().count() + 1 }
+    offset
 }
 
 /// A model that could not be read: every problem found, with the text to locate them in.
@@ -66,8 +73,11 @@ impl ModelError {
 
     /// The text of the line a diagnostic points at, where known.
     pub fn line_text(&self, d: &Diagnostic) -> Option<&str> {
-        let loc = self.location(d)?;
-        self.source_text.lines().nth(loc.line - 1)
+        let text = &self.source_text;
+        let offset = boundary(text, d.span.as_ref()?.start);
+        let start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+        let end = text[offset..].find('\n').map_or(text.len(), |i| offset + i);
+        Some(text[start..end].trim_end_matches('\r'))
     }
 
     /// One line per diagnostic: `file:line:col: element: field: message`.

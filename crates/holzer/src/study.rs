@@ -78,8 +78,9 @@ impl Study {
     /// # Errors
     /// [`Error::Model`] for a structural fault or a `[simulation]` that cannot run (located in the file);
     /// [`Error::Input`] for an unknown reference node.
-    pub fn new(model: Model, reference: Option<&str>) -> Result<Study, Error> {
+    pub fn new(mut model: Model, reference: Option<&str>) -> Result<Study, Error> {
         let system = System::new(&model, reference)?;
+        model.warnings.extend(crate::system::conditioning::warnings(&system));
         if let Some(spec) = &model.simulation {
             if let Err(Error::Input(msg)) = transient::check(&system, spec) {
                 return Err(Error::Model(model.error(vec![Diagnostic::new("[simulation]", "", msg)])));

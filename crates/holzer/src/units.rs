@@ -510,3 +510,13 @@ mod tests {
         assert!(parse_quantity("1 (m", Quantity::Length).is_err());
     }
 }
+
+/// Shortest readable form of a number for messages: `0.001`, `12.5`, `1.000e12`.
+pub(crate) fn num(x: f64) -> String {
+    if x != 0.0 && (x.abs() >= 1e6 || x.abs() < 1e-3) {
+        format!("{x:.3e}")
+    } else {
+        let s = format!("{x:.4}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}

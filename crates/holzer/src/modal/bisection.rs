@@ -13,6 +13,8 @@ use crate::system::System;
 use crate::tree::TreeKernel;
 
 const INVERSE_STEPS: usize = 3;
+/// More halvings than a finite double bracket can take (2^-1074 .. 2^1024).
+const MAX_HALVINGS: usize = 2200;
 
 /// The lowest `wanted` elastic eigenpairs (at most those below `limit` = omega^2, if given).
 pub(crate) fn lowest(
@@ -26,7 +28,13 @@ pub(crate) fn lowest(
     let r = rigid.len();
     let mut scratch = vec![0.0; n];
     let finite = kernel.inertia().iter().filter(|&&j| j > 0.0).count();
-    let mut hi = kernel.upper_bound(&mut scratch);
+    let mut hi = kernel.upper_bound(&mut scratch).ok_or_else(|| {
+        Error::Analysis(
+            "no finite bound of the highest natural frequency: a stiffness over an inertia exceeds the \
+             floating-point range (see the plausibility warnings)"
+                .into(),
+        )
+    })?;
     let mut m = wanted.min(finite - r);
     if let Some(s) = limit {
         let s = s * (1.0 + 1e-12);
@@ -38,8 +46,16 @@ pub(crate) fn lowest(
     let mut lo_b = vec![0.0; m];
     let mut hi_b = vec![hi; m];
     for k in 0..m {
-        while hi_b[k] - lo_b[k] > BISECTION_TOLERANCE * hi_b[k] {
+        // Bounded: halving a finite bracket reaches the spacing of doubles in < 2100 steps; a bracket
+        // whose midpoint no longer moves is as tight as f64 allows.
+        for _ in 0..MAX_HALVINGS {
+            if hi_b[k] - lo_b[k] <= BISECTION_TOLERANCE * hi_b[k] {
+                break;
+            }
             let mid = 0.5 * (lo_b[k] + hi_b[k]);
+            if mid <= lo_b[k] || mid >= hi_b[k] {
+                break;
+            }
             let below = kernel.count_below(mid, &mut scratch).saturating_sub(r);
             for j in k..m {
                 if below > j {

@@ -55,6 +55,8 @@ pub(crate) fn expand(system: &System, c: &Condensed, xr: &[f64]) -> Vec<f64> {
 /// All elastic modes (eigenvalue omega^2, DOF shape) by the dense solver; the lowest `rigid` eigenvalues,
 /// which are the exactly known rigid-body modes, are dropped.
 pub(crate) fn dense(system: &System, rigid: usize) -> Result<Vec<(f64, Vec<f64>)>, Error> {
+    // K, its condensed copy, A, the vectors and faer's scratch: about five N x N matrices.
+    super::affordable("dense", system.dofs(), 5.0 * (system.dofs() as f64).powi(2) * 8.0)?;
     let k = system.stiffness_matrix();
     let c = condense(system, &k)?;
     let nr = c.r.len();
@@ -99,11 +101,18 @@ pub(crate) fn tridiagonal(system: &System, rigid: usize) -> Result<Vec<(f64, Vec
     }
     let mut vals = vec![0.0; n];
     let params = Default::default();
-    let req = evd::self_adjoint_evd_scratch::<f64>(n, ComputeEigenvectors::Yes, Par::Seq, params);
-    let mut buf = MemBuffer::new(req);
-    let fail = |e| Error::Analysis(format!("tridiagonal eigen solver failed: {e:?}"));
+    let fail = |e| {
+        Error::Analysis(format!(
+            "the tridiagonal eigen solver did not converge ({e:?}): the stiffness and inertia values span too \
+             many orders of magnitude for double precision (see the warnings); try --method bisection"
+        ))
+    };
     let (d, s) = (DiagRef::from_slice(&diag), DiagRef::from_slice(&sub));
     if n >= INVERSE_ITERATION_FROM {
+        // Eigenvalues first; faer's scratch is N x N even then, so it is checked before it is taken.
+        let req = evd::self_adjoint_evd_scratch::<f64>(n, ComputeEigenvectors::No, Par::Seq, params);
+        super::affordable("tridiagonal", n, req.size_bytes() as f64)?;
+        let mut buf = MemBuffer::new(req);
         evd::tridiagonal_self_adjoint_evd(
             d,
             s,
@@ -122,6 +131,10 @@ pub(crate) fn tridiagonal(system: &System, rigid: usize) -> Result<Vec<(f64, Vec
             }
         }
     }
+    // The vectors by divide and conquer: N x N vectors and about as much scratch.
+    let req = evd::self_adjoint_evd_scratch::<f64>(n, ComputeEigenvectors::Yes, Par::Seq, params);
+    super::affordable("tridiagonal", n, req.size_bytes() as f64 + (n as f64).powi(2) * 8.0)?;
+    let mut buf = MemBuffer::new(req);
     let mut u = Mat::<f64>::zeros(n, n);
     evd::tridiagonal_self_adjoint_evd(
         d,

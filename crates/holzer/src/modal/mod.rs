@@ -131,10 +131,31 @@ pub struct Modes {
     pub notes: Vec<String>,
 }
 
+/// Memory a modal analysis may take for its matrices and results, bytes (4 GiB): above it the analysis
+/// is refused before it allocates, with the option to change named.
+pub const MEMORY_LIMIT_BYTES: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// `Err` naming the method, the DOF count and the way out when `bytes` exceeds [`MEMORY_LIMIT_BYTES`].
+fn affordable(method: &str, dofs: usize, bytes: f64) -> Result<(), Error> {
+    if bytes <= MEMORY_LIMIT_BYTES {
+        return Ok(());
+    }
+    Err(Error::Input(format!(
+        "the {method} modal solver needs about {:.1} GB for {dofs} DOFs (limit {:.0} GB): use the default method \
+         (auto) or bisection with a number of modes (--modes), or fewer DOFs (segments)",
+        bytes / 1e9,
+        MEMORY_LIMIT_BYTES / 1e9
+    )))
+}
+
 /// Relative tolerance of the computed eigenvalues of the bisection path before refinement.
 const BISECTION_TOLERANCE: f64 = 1e-9;
 /// Above this many DOFs, `Auto` prefers bisection on trees when not all modes are wanted.
 const LARGE: usize = 600;
+/// Up to this many DOFs with mass, all modes are computed by default.
+pub const ALL_MODES_UP_TO: usize = 2000;
+/// Modes computed by default above [`ALL_MODES_UP_TO`].
+pub const LARGE_DEFAULT_MODES: usize = 50;
 /// Above this many DOFs, the damped (state-space) analysis is skipped.
 const DAMPED_LIMIT: usize = 1500;
 
@@ -170,8 +191,30 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
     let is_chain = system.topology.chain.is_some();
     let is_tree = system.topology.is_tree;
 
+    let mut notes = Vec::new();
+    // All modes of a big model are N^2 numbers nobody reads: the lowest ones unless asked otherwise.
+    let max_modes = match (options.max_modes, options.max_frequency_hz) {
+        (None, None) if finite > ALL_MODES_UP_TO => {
+            notes.push(format!(
+                "{finite} DOFs: only the lowest {LARGE_DEFAULT_MODES} modes computed (ask for more with \
+                 modes = N, --modes N, or a frequency limit)"
+            ));
+            Some(LARGE_DEFAULT_MODES)
+        }
+        (m, _) => m,
+    };
+    // Each mode keeps a shape, a DOF shape, kinetic and strain energy shares: about 4 N numbers.
+    let kept = max_modes.unwrap_or(finite).min(finite);
+    if 32.0 * kept as f64 * n as f64 > MEMORY_LIMIT_BYTES {
+        return Err(Error::Input(format!(
+            "{kept} modes of {n} DOFs would hold about {:.1} GB of shapes and energies (limit {:.0} GB): ask \
+             for fewer modes (--modes) or a frequency limit",
+            32.0 * kept as f64 * n as f64 / 1e9,
+            MEMORY_LIMIT_BYTES / 1e9
+        )));
+    }
     // How many elastic modes are wanted, for the partial (bisection) path.
-    let wanted_total = options.max_modes.unwrap_or(usize::MAX).min(finite);
+    let wanted_total = max_modes.unwrap_or(usize::MAX).min(finite);
     let partial = wanted_total < finite || options.max_frequency_hz.is_some();
     let method = match options.method {
         Method::Auto => {
@@ -216,7 +259,7 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
     if let Some(fmax) = options.max_frequency_hz {
         modes.retain(|m| m.frequency_hz <= fmax);
     }
-    if let Some(k) = options.max_modes {
+    if let Some(k) = max_modes {
         modes.truncate(k);
     }
     let mut elastic = 0;
@@ -226,7 +269,6 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
         m.number = if m.rigid_body { 0 } else { elastic };
     }
 
-    let mut notes = Vec::new();
     if system.has_damping() && !options.skip_damped {
         if n > DAMPED_LIMIT {
             notes.push(format!(

@@ -11,7 +11,7 @@ use super::engine::RawEngine;
 use super::file::RawValue;
 use super::Model;
 use crate::error::Diagnostic;
-use crate::units::{parse_quantity, Quantity};
+use crate::units::{num, parse_quantity, Quantity};
 
 /// A plausible range of one field, with the unit it is shown in.
 struct Plausible {
@@ -89,16 +89,6 @@ const ENGINE: [Plausible; 8] = [
 ];
 
 const RPM: f64 = crate::units::RPM_TO_RAD_S;
-
-/// Shortest readable form of a number for messages.
-fn num(x: f64) -> String {
-    if x != 0.0 && (x.abs() >= 1e6 || x.abs() < 1e-3) {
-        format!("{x:.3e}")
-    } else {
-        let s = format!("{x:.4}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    }
-}
 
 /// The SI value of a raw value, if it reads.
 fn si(raw: &RawValue, quantity: Quantity) -> Option<f64> {

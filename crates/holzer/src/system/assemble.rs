@@ -63,7 +63,7 @@ impl System {
         check_singular(model, &nodes, &inertia, &topology)?;
         let display_order = display_order(&nodes, &adj, reference);
         let elements = element_table(model, kinds, &nodes, &springs);
-        Ok(System {
+        let system = System {
             nodes,
             inertia,
             damping,
@@ -77,7 +77,9 @@ impl System {
             topology,
             forest,
             display_order,
-        })
+        };
+        super::conditioning::check_range(&system).map_err(|m| fail(model, String::new(), m, None))?;
+        Ok(system)
     }
 }
 

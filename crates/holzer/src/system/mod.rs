@@ -14,6 +14,7 @@
 //! Cost: O(N) in the number of nodes and elements (plus a hash map of node names).
 
 mod assemble;
+pub mod conditioning;
 mod elements;
 mod topology;
 

@@ -100,9 +100,10 @@ impl Forest {
             let up = self.parent[i];
             let mut l = T::ZERO;
             if up != GROUND {
+                // o (o / p), not o^2 / p: the square of a stiffness of 1e155 overflows, the ratio does not.
                 let o = off(i);
-                d[up] -= o * o * inv;
                 l = o * inv;
+                d[up] -= o * l;
             }
             step(Step { dof: i, parent: up, l, inv });
         }

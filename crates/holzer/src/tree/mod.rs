@@ -111,7 +111,8 @@ impl TreeKernel {
 
     /// An upper bound of the largest finite eigenvalue, for bisection: Gershgorin on the massive DOFs
     /// with massless ones condensed bounded by their springs. Found by doubling on the Sturm count.
-    pub fn upper_bound(&self, scratch: &mut [f64]) -> f64 {
+    /// `None` when no finite bound exists (values beyond the floating-point range).
+    pub fn upper_bound(&self, scratch: &mut [f64]) -> Option<f64> {
         let mut s = self
             .kdiag
             .iter()
@@ -122,8 +123,11 @@ impl TreeKernel {
         let finite = self.jdiag.iter().filter(|&&j| j > 0.0).count();
         while self.count_below(s, scratch) < finite {
             s *= 2.0;
+            if !s.is_finite() {
+                return None;
+            }
         }
-        s
+        s.is_finite().then_some(s)
     }
 }
 

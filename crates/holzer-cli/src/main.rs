@@ -155,7 +155,8 @@ pub struct CampbellArgs {
     /// (default: [analysis] orders, else 0.5:12:0.5).
     #[arg(long, value_name = "ORDERS")]
     pub orders: Option<String>,
-    /// Speed range of the reference node, min:max in rpm (default: [analysis] speed_range, else 0:3000).
+    /// Speed range of the reference node, min:max in rpm (default: [analysis] speed_range, else 0:3000);
+    /// min:max:step as forced takes it is accepted too (the step is not needed here).
     #[arg(long, value_name = "MIN:MAX")]
     pub speed: Option<String>,
     /// Draw the Campbell diagram (.svg or .png).

@@ -120,7 +120,10 @@ pub fn campbell(modes: &Modes, orders: &[f64], speed_rpm: (f64, f64)) -> Result<
 /// As [`campbell`].
 pub fn campbell_of(modes: &Modes, orders: Vec<OrderSource>, speed_rpm: (f64, f64)) -> Result<Campbell, Error> {
     let (lo, hi) = speed_rpm;
-    if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
+    if let Some(why) = crate::units::speed_problem(lo).or_else(|| crate::units::speed_problem(hi)) {
+        return Err(Error::Input(format!("speed range: {why}")));
+    }
+    if hi <= lo {
         return Err(Error::Input(format!("speed range {lo}:{hi} rpm: need 0 <= min < max")));
     }
     let order_sources = merge(orders)?;

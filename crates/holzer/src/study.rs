@@ -26,7 +26,7 @@ use std::path::Path;
 use crate::campbell::{self, Campbell, CampbellOptions, OrderSource};
 use crate::error::{Diagnostic, Error};
 use crate::excitation::{order_classes, ExcitationOptions, ExcitationReport};
-use crate::forced::engine::{Combined, EngineExcitation};
+use crate::forced::engine::{Combined, EngineExcitation, OnlyOrders};
 use crate::forced::{self, Excitation, ForcedOptions, ForcedResponse, TorqueSources};
 use crate::modal::{self, ModalOptions, Modes};
 use crate::model::Model;
@@ -38,8 +38,7 @@ use crate::units::RAD_S_TO_RPM;
 /// Speeds of a Campbell diagram when neither the options nor the model give any, rpm.
 pub const DEFAULT_SPEED_RPM: (f64, f64) = (0.0, 3000.0);
 
-/// Speeds of [`Study::forced`] over the model's `[analysis] speed_range` when the options give none.
-pub const DEFAULT_SPEED_STEPS: usize = 200;
+pub use crate::forced::DEFAULT_SPEED_STEPS;
 
 /// A validated model, assembled once, ready for every analysis.
 #[derive(Clone, Debug)]
@@ -139,8 +138,9 @@ impl Study {
         campbell::campbell_of(&modes, orders, speed)
     }
 
-    /// The orders of a Campbell diagram and their sources: those of `options` or `[analysis] orders`,
-    /// else the engine's and every `[[excitation]]`'s in the reference frame, else the default orders.
+    /// The orders of a Campbell diagram and their sources: those of `options` alone, else the engine's
+    /// (`[analysis] orders`, else its default list) and every `[[excitation]]`'s in the reference frame,
+    /// else the default orders.
     fn campbell_orders(&self, options: &CampbellOptions) -> Result<Vec<OrderSource>, Error> {
         let engine = self.model.engine.as_ref();
         // Major orders are the engine's property, so an explicit list on an engine model is classed too.
@@ -148,13 +148,16 @@ impl Study {
             let major = |q: f64| engine.map(|e| order_classes(e, &[q])[0].major);
             orders.into_iter().map(|q| OrderSource { major: major(q), ..OrderSource::new(q, source) }).collect()
         };
-        if let Some(list) = options.orders.clone().or_else(|| self.model.analysis.orders.clone()) {
+        if let Some(list) = options.orders.clone() {
             return Ok(classed(list, "orders"));
         }
-        let mut orders = match engine {
-            Some(e) if e.order_step() > 0.75 => classed((1..=12).map(f64::from).collect(), "engine"),
-            Some(_) => classed(campbell::default_orders(), "engine"),
-            None => Vec::new(),
+        // `[analysis] orders` stands for the engine's orders (as in the forced response); the sources' orders
+        // are added to it.
+        let mut orders = match (engine, self.model.analysis.orders.clone()) {
+            (_, Some(list)) => classed(list, "orders"),
+            (Some(e), None) if e.order_step() > 0.75 => classed((1..=12).map(f64::from).collect(), "engine"),
+            (Some(_), None) => classed(campbell::default_orders(), "engine"),
+            (None, None) => Vec::new(),
         };
         // The forced response's loads carry each source's order converted to the reference frame (the
         // speed 0 only sets amplitudes, which are not used here).
@@ -194,8 +197,10 @@ impl Study {
             .engine
             .as_ref()
             .ok_or_else(|| Error::Input(format!("{}: the model has no [engine]", self.source_name())))?;
-        if !(speed_rpm.is_finite() && speed_rpm > 0.0) {
-            return Err(Error::Input(format!("--speed must be a positive number of rpm, got {speed_rpm}")));
+        if let Some(why) = crate::units::speed_problem(speed_rpm)
+            .or((speed_rpm == 0.0).then(|| "the speed must be above 0 rpm".into()))
+        {
+            return Err(Error::Input(format!("--speed: {why}")));
         }
         let modes = self.modes(modal)?;
         ExcitationReport::new(engine, &modes, speed_rpm, options)
@@ -233,8 +238,16 @@ impl Study {
         let sources = TorqueSources(self.system.sources());
         let engine = model.engine.as_ref().map(|e| EngineExcitation::new(e, options.engine)).transpose()?;
         let mut parts: Vec<&dyn Excitation> = vec![&sources];
-        if let Some(e) = &engine {
-            parts.push(e);
+        // `[analysis] orders` chooses among the engine's harmonics; each source's order is named in the file
+        // (and need not lie on the list's grid, e.g. blade orders through a gear), so it is always kept.
+        let analysed = match (&engine, options.orders.is_none(), &model.analysis.orders) {
+            (Some(e), true, Some(list)) => Some(OnlyOrders { inner: e, orders: list }),
+            _ => None,
+        };
+        match (&analysed, &engine) {
+            (Some(only), _) => parts.push(only),
+            (None, Some(e)) => parts.push(e),
+            (None, None) => {}
         }
         forced::forced_response(&self.system, &Combined(parts), &options)
     }

@@ -21,6 +21,21 @@ pub const RPM_TO_RAD_S: f64 = 2.0 * PI / 60.0;
 /// rad/s to rpm: multiply a speed in rad/s by this (60 / 2 pi).
 pub const RAD_S_TO_RPM: f64 = 60.0 / (2.0 * PI);
 
+/// Highest speed holzer accepts, rpm (1e6 rpm: above the fastest turbomachinery by a factor of three); a
+/// larger value is a typo or an overflow, and its torques would not be finite.
+pub const MAX_SPEED_RPM: f64 = 1e6;
+
+/// Why `rpm` is not a speed holzer accepts (finite, 0 ..= [`MAX_SPEED_RPM`]), or `None` when it is.
+pub fn speed_problem(rpm: f64) -> Option<String> {
+    if !rpm.is_finite() || rpm < 0.0 {
+        Some(format!("a speed must be a finite number >= 0 rpm, got {rpm}"))
+    } else if rpm > MAX_SPEED_RPM {
+        Some(format!("{} rpm is above the {} rpm that any rotating machine reaches", num(rpm), num(MAX_SPEED_RPM)))
+    } else {
+        None
+    }
+}
+
 /// Exponents of kg, m, s and rad.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Dim([i8; 4]);

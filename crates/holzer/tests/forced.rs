@@ -423,3 +423,23 @@ fn requested_orders_that_are_not_excited_are_an_input_error() {
     let err = forced::forced_response(&system, &TorqueSources(&model.excitations), &opts).unwrap_err();
     assert!(err.to_string().contains("orders 1"), "{err}");
 }
+
+/// `[analysis] orders` chooses the engine's harmonics in the forced response as in the Campbell diagram; a
+/// source's order, named in the file, is kept even off the list's grid; `--orders` (options) is exact.
+#[test]
+fn analysis_orders_choose_the_engine_harmonics_and_keep_every_source() {
+    let base =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/two-mass-engine.toml")).unwrap();
+    let text =
+        format!("{base}\n[[excitation]]\nname = \"ripple\"\nat = \"receiver\"\norder = 3.3\namplitude = \"1 N m\"\n");
+    let study = holzer::Study::from_toml(&text, "two-mass-engine+ripple.toml").unwrap();
+    let options = ForcedOptions::default().speeds_rpm(1000.0, 2000.0, 500.0);
+    let orders = study.forced(&options).unwrap().orders;
+    let grid: Vec<f64> = (1..=24).map(|k| 0.5 * k as f64).collect();
+    assert_eq!(orders.len(), 25, "{orders:?}");
+    assert!(orders.iter().all(|q| grid.contains(q) || *q == 3.3), "{orders:?}");
+    let campbell = study.campbell(&holzer::campbell::CampbellOptions::default()).unwrap();
+    assert!(campbell.orders.contains(&3.3) && campbell.orders.contains(&12.0) && !campbell.orders.contains(&12.5));
+    let exact = study.forced(&options.orders(&[1.0, 3.3])).unwrap().orders;
+    assert_eq!(exact, vec![1.0, 3.3]);
+}

@@ -16,23 +16,39 @@ fn to_rpm(w: f64) -> f64 {
     (w * RAD_S_TO_RPM * 1e9).round() / 1e9
 }
 
-/// Parses `min:max` (rpm; a unit may be written, e.g. `0:3000 rpm` is not accepted but `0 rpm:3000 rpm` is).
+/// Parses `MIN:MAX` or `MIN:MAX:STEP` (the step, which forced uses, is accepted and not needed: the lines
+/// are exact), each value rpm when bare or with its unit (`0 rpm:300 rad/s`).
 fn speed_range(text: &str) -> Result<(f64, f64), Failure> {
-    let bad =
-        |why: String| Failure::Input(format!("error: --speed '{text}': {why}; expected min:max in rpm, e.g. 0:3000"));
+    let bad = |why: String| {
+        Failure::Input(format!(
+            "error: --speed '{text}': {why}; expected MIN:MAX (or MIN:MAX:STEP) in rpm, e.g. 0:3000"
+        ))
+    };
     let parts: Vec<&str> = text.split(':').collect();
-    let [a, b] = parts[..] else {
-        return Err(bad("need exactly two values".into()));
+    let (a, b) = match parts[..] {
+        [a, b] => (a, b),
+        [a, b, step] => {
+            let ok = step.trim().parse::<f64>().is_ok_and(|v| v.is_finite() && v > 0.0);
+            if !ok {
+                return Err(bad(format!("step '{}' is not a positive number of rpm", step.trim())));
+            }
+            (a, b)
+        }
+        _ => return Err(bad("need two values".into())),
     };
     let value = |s: &str| -> Result<f64, Failure> {
         let s = s.trim();
-        match s.parse::<f64>() {
-            Ok(v) => Ok(v),
-            Err(_) => parse_quantity(s, Quantity::Speed).map(to_rpm).map_err(|e| bad(e.to_string())),
+        let v = match s.parse::<f64>() {
+            Ok(v) => v,
+            Err(_) => parse_quantity(s, Quantity::Speed).map(to_rpm).map_err(|e| bad(e.to_string()))?,
+        };
+        match holzer::units::speed_problem(v) {
+            Some(why) => Err(bad(why)),
+            None => Ok(v),
         }
     };
     let (lo, hi) = (value(a)?, value(b)?);
-    if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
+    if hi <= lo {
         return Err(bad("need 0 <= min < max".into()));
     }
     Ok((lo, hi))

@@ -15,8 +15,8 @@ pub struct ExcitationArgs {
     pub model: ModelArgs,
     #[command(flatten)]
     pub select: SelectArgs,
-    /// Engine speed, rpm.
-    #[arg(long, value_name = "RPM")]
+    /// Engine speed: rpm when bare, or with its unit (`200 rad/s`).
+    #[arg(long, value_name = "RPM", value_parser = one_speed)]
     pub speed: f64,
     /// Cylinder N (from 1) misfires: its pressure is the motored curve.
     #[arg(long, value_name = "N")]
@@ -133,5 +133,13 @@ impl render::report::Report for ExcitationReport<'_> {
                 .chain([o.major.to_string()])
                 .collect()
         }))
+    }
+}
+
+/// `--speed`: one speed, rpm (a range belongs to `forced` and `campbell`).
+fn one_speed(text: &str) -> Result<f64, String> {
+    match holzer::forced::parse_speeds(text)?[..] {
+        [v] => Ok(v),
+        _ => Err(format!("'{text}' is a range; excitation takes one speed (forced and campbell take ranges)")),
     }
 }

@@ -14,8 +14,8 @@ use crate::{load, render, Failure, ModelArgs};
 pub struct ForcedArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Speeds of the reference node, start:stop:step in rpm, both ends included (default: [analysis]
-    /// speed_range in 200 steps).
+    /// Speeds of the reference node in rpm: start:stop:step (both ends included), min:max (200 equal
+    /// steps) or one speed (default: [analysis] speed_range in 200 steps).
     #[arg(long, value_name = "START:STOP:STEP")]
     pub speed: Option<String>,
     /// Keep only these orders: start:stop:step or a comma list.

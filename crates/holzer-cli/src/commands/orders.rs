@@ -80,8 +80,9 @@ pub struct AngleArgs {
     /// Column with the crank angle (unwrapped, increasing; see --unwrap), e.g. angle@pulley.
     #[arg(long, value_name = "COLUMN", conflicts_with_all = ["speed", "pulses"])]
     pub angle: Option<String>,
-    /// Column with the angular speed, integrated to the angle (trapezoidal rule, 0 at the first row).
-    #[arg(long, value_name = "COLUMN", conflicts_with = "pulses")]
+    /// Column with the angular speed, integrated to the angle (trapezoidal rule, 0 at the first row);
+    /// `--speed` is the same option (its older name).
+    #[arg(long = "speed-column", visible_alias = "speed", value_name = "COLUMN", conflicts_with = "pulses")]
     pub speed: Option<String>,
     /// CSV file of encoder pulse timestamps (s): the angle at the traces' times is interpolated from them
     /// (2 pi / teeth per pulse, 0 at the first pulse; rows outside the pulses are dropped).
@@ -96,7 +97,7 @@ pub struct AngleArgs {
     /// Unit of the --angle column (and of --unwrap).
     #[arg(long, value_enum, value_name = "UNIT", default_value_t = AngleUnit::Rad)]
     pub angle_unit: AngleUnit,
-    /// Unit of the --speed column.
+    /// Unit of the --speed-column column.
     #[arg(long, value_enum, value_name = "UNIT", default_value_t = SpeedUnit::RadPerS)]
     pub speed_unit: SpeedUnit,
     /// The --angle column is wrapped with this period (in the angle unit, e.g. 720 for a crank angle in
@@ -189,7 +190,7 @@ pub fn read_with_angle(
             format!(" (columns there: {})", candidates.iter().map(|c| c.as_str()).collect::<Vec<_>>().join(", "))
         };
         return Err(Failure::Input(format!(
-            "error: give the crank angle: --angle COLUMN, --speed COLUMN, or --pulses FILE --teeth N{hint}"
+            "error: give the crank angle: --angle COLUMN, --speed-column COLUMN, or --pulses FILE --teeth N{hint}"
         )));
     }
     let mut names: Vec<&str> = source.iter().map(String::as_str).collect();

@@ -79,8 +79,8 @@ fn speed_arg(text: &str) -> Result<f64, Failure> {
         Err(_) => parse_quantity(t, Quantity::Speed)
             .map_err(|e| Failure::Input(format!("error: --initial-speed '{text}': {e}")))?,
     };
-    if !v.is_finite() {
-        return Err(Failure::Input(format!("error: --initial-speed must be a finite speed, got '{text}'")));
+    if let Some(why) = holzer::units::speed_problem((v * crate::units::RAD_S_TO_RPM).abs()) {
+        return Err(Failure::Input(format!("error: --initial-speed '{text}': {why}")));
     }
     Ok(v)
 }

@@ -69,3 +69,20 @@ impl Excitation for Combined<'_> {
         Ok(all)
     }
 }
+
+/// The loads of another excitation whose order is in a list (to `ORDER_TOLERANCE`): the model's
+/// `[analysis] orders` applied to the engine's harmonics.
+pub struct OnlyOrders<'a> {
+    /// The excitation filtered.
+    pub inner: &'a dyn Excitation,
+    /// Orders kept, per revolution of the reference.
+    pub orders: &'a [f64],
+}
+
+impl Excitation for OnlyOrders<'_> {
+    fn loads(&self, system: &System, speed: f64) -> Result<Vec<Load>, Error> {
+        let mut loads = self.inner.loads(system, speed)?;
+        loads.retain(|l| self.orders.iter().any(|q| (q - l.order).abs() <= super::ORDER_TOLERANCE * q));
+        Ok(loads)
+    }
+}

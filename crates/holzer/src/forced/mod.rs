@@ -297,6 +297,9 @@ fn probe(system: &System, p: &Place) -> Probe {
     }
 }
 
+/// Steps of a speed range given as MIN:MAX only (the `[analysis] speed_range` default and `--speed MIN:MAX`).
+pub const DEFAULT_SPEED_STEPS: usize = 200;
+
 /// Most speeds in one sweep (results are held in memory: speeds x orders x outputs values).
 pub const MAX_SPEEDS: usize = 20_000;
 
@@ -358,6 +361,9 @@ pub fn forced_response(
             if list.is_empty() { "none".to_string() } else { list.join(", ") }
         )));
     }
+    if let Some(why) = options.speeds_rpm.iter().find_map(|&n| crate::units::speed_problem(n)) {
+        return Err(Error::Input(format!("speeds: {why}")));
+    }
     if options.speeds_rpm.len() > MAX_SPEEDS {
         return Err(Error::Input(format!("{} speeds; at most {MAX_SPEEDS}", options.speeds_rpm.len())));
     }
@@ -416,33 +422,66 @@ pub fn forced_response(
     })
 }
 
-/// Speeds `start:stop:step` in rpm, both ends included.
+/// Speeds of a sweep, rpm, from text: `V` (one speed), `MIN:MAX` ([`DEFAULT_SPEED_STEPS`] equal steps, both
+/// ends included) or `START:STOP:STEP` (STOP included, also when the step does not divide the range). Each
+/// value is rpm when bare, or carries its unit (`1100 rpm`, `200 rad/s`).
 ///
 /// # Errors
-/// A message saying what was expected.
+/// A message naming the text when it does not read, the range is empty or reversed, a speed is above
+/// [`crate::units::MAX_SPEED_RPM`], or there would be more than [`MAX_SPEEDS`] speeds.
 ///
 /// ```
-/// assert_eq!(holzer::forced::parse_speeds("1100:1130:10").unwrap(), vec![1100.0, 1110.0, 1120.0, 1130.0]);
+/// use holzer::forced::parse_speeds;
+/// assert_eq!(parse_speeds("1000:2000:500").unwrap(), vec![1000.0, 1500.0, 2000.0]);
+/// assert_eq!(parse_speeds("0:1000").unwrap().len(), 201);
+/// assert_eq!(parse_speeds("60 rad/s").unwrap().len(), 1);
+/// assert!(parse_speeds("1e160").is_err());
 /// ```
 pub fn parse_speeds(text: &str) -> Result<Vec<f64>, String> {
     let parts: Vec<&str> = text.split(':').collect();
-    let num =
-        |s: &str| s.trim().parse::<f64>().map_err(|_| format!("'{}' is not a number of rpm in '{text}'", s.trim()));
+    let within = if parts.len() > 1 { format!(" in '{text}'") } else { String::new() };
+    let num = |s: &str| -> Result<f64, String> {
+        let s = s.trim();
+        let v = match s.parse::<f64>() {
+            Ok(v) => v,
+            Err(_) => crate::units::parse_quantity(s, crate::units::Quantity::Speed)
+                .map(|w| w * crate::units::RAD_S_TO_RPM)
+                .map_err(|e| format!("'{s}'{within} is not a speed: {e}"))?,
+        };
+        match crate::units::speed_problem(v) {
+            Some(why) => Err(format!("'{s}'{within}: {why}")),
+            None => Ok(v),
+        }
+    };
     let (start, stop, step) = match parts[..] {
         [a] => {
             let v = num(a)?;
             (v, v, 1.0)
         }
-        [a, b, c] => (num(a)?, num(b)?, num(c)?),
-        _ => return Err(format!("speeds '{text}': expected start:stop:step in rpm, e.g. 1100:2400:10")),
+        [a, b] => {
+            let (a, b) = (num(a)?, num(b)?);
+            (a, b, (b - a) / DEFAULT_SPEED_STEPS as f64)
+        }
+        [a, b, c] => (
+            num(a)?,
+            num(b)?,
+            c.trim().parse::<f64>().map_err(|_| format!("step '{}' in '{text}' is not a number of rpm", c.trim()))?,
+        ),
+        _ => {
+            return Err(format!(
+                "speeds '{text}': expected SPEED, MIN:MAX or START:STOP:STEP in rpm, e.g. 1100:2400:10"
+            ))
+        }
     };
-    if !(start >= 0.0 && stop >= start && step > 0.0 && stop.is_finite()) {
-        return Err(format!("speeds '{text}': need 0 <= start <= stop and step > 0"));
+    let single = parts.len() == 1;
+    if !(stop >= start && (single || stop > start) && step > 0.0 && step.is_finite()) {
+        return Err(format!("speeds '{text}': need 0 <= start < stop and step > 0"));
     }
-    let count = ((stop - start) / step + 1e-9).floor() as usize + 1;
-    if count > MAX_SPEEDS {
-        return Err(format!("speeds '{text}' gives {count} speeds; at most {MAX_SPEEDS}"));
+    let count = ((stop - start) / step + 1e-9).floor();
+    if count >= MAX_SPEEDS as f64 {
+        return Err(format!("speeds '{text}' gives {} speeds; at most {MAX_SPEEDS}", count + 1.0));
     }
+    let count = count as usize + 1;
     let mut v: Vec<f64> = (0..count).map(|i| ((start + i as f64 * step) * 1e9).round() / 1e9).collect();
     if (v[count - 1] - stop).abs() > 1e-9 * stop.max(1.0) {
         v.push(stop);

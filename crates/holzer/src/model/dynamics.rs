@@ -255,6 +255,10 @@ pub(super) fn analysis(v: &mut Validator, a: &Spanned<RawAnalysis>, names: &Hash
             v.push(el, "speed_range", "max must be greater than min", span(sr));
             return None;
         }
+        if let Some(why) = crate::units::speed_problem(hi * crate::units::RAD_S_TO_RPM) {
+            v.push(el, "speed_range", why, span(&list[1]));
+            return None;
+        }
         Some((lo, hi))
     });
     let reference = r.reference.as_ref().and_then(|n| {

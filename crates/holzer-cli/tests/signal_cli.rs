@@ -402,3 +402,72 @@ fn run_up_of_the_four_cylinder_shows_the_resonance_in_holzer_orders() {
     assert!(a8[i] > 1.5 * a8[0] && a8[i] > 1.5 * a8[a8.len() - 1], "{a8:?}");
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// A synthetic record at 3000 rpm: time, speed (rad/s), angle (rad) and a torque, `rows` rows 0.1 ms apart.
+fn record(rows: usize, edit: impl Fn(usize, &mut [String; 4])) -> String {
+    let w = 3000.0 * PI / 30.0;
+    let mut t = String::from("time_s,speed@engine,angle@engine,torque@shaft\n");
+    for i in 0..rows {
+        let time = i as f64 * 1e-4;
+        let mut row = [time.to_string(), w.to_string(), (w * time).to_string(), (100.0 * (w * time).sin()).to_string()];
+        edit(i, &mut row);
+        t.push_str(&row.join(","));
+        t.push('\n');
+    }
+    t
+}
+
+/// Non-physical samples are refused with the line and the column before anything is allocated for them
+/// (issue 15: one speed of 1e12 rad/s allocated 27 GB; one cell of 1e308 gave null amplitudes).
+#[test]
+fn non_physical_samples_are_refused_with_line_and_column() {
+    let d = dir("extreme");
+    let speed = d.join("speed.csv");
+    std::fs::write(
+        &speed,
+        record(2000, |i, r| {
+            if i == 1000 {
+                r[1] = "1e12".into()
+            }
+        }),
+    )
+    .unwrap();
+    fails_with(&["orders", s(&speed), "--speed-column", "speed@engine"], &[":1002:", "'speed@engine'", "1000000 rpm"]);
+    let cell = d.join("cell.csv");
+    std::fs::write(
+        &cell,
+        record(2000, |i, r| {
+            if i == 500 {
+                r[3] = "1e308".into()
+            }
+        }),
+    )
+    .unwrap();
+    fails_with(&["orders", s(&cell), "--angle", "angle@engine"], &["line 502", "'torque@shaft'", "physical"]);
+    let jump = d.join("jump.csv");
+    std::fs::write(
+        &jump,
+        record(2000, |i, r| {
+            if i >= 1000 {
+                r[2] = format!("{}", 1e9 + i as f64)
+            }
+        }),
+    )
+    .unwrap();
+    fails_with(&["orders", s(&jump), "--angle", "angle@engine"], &["resampled points", "line 1001", "line 1002"]);
+}
+
+/// A file of 20,000 columns is read in linear time (the columns were looked up by a scan each).
+#[test]
+fn many_columns_read_at_once() {
+    let d = dir("wide");
+    let wide = d.join("wide.csv");
+    let n = 20_000;
+    let mut t =
+        format!("time_s,speed@engine,{}\n", (0..n).map(|i| format!("torque@c{i}")).collect::<Vec<_>>().join(","));
+    for i in 0..3 {
+        t.push_str(&format!("{},314.159,{}\n", i as f64 * 1e-4, vec!["1"; n].join(",")));
+    }
+    std::fs::write(&wide, t).unwrap();
+    fails_with(&["orders", s(&wide), "--speed", "speed@engine"], &["no complete cycle"]);
+}

@@ -443,3 +443,17 @@ fn analysis_orders_choose_the_engine_harmonics_and_keep_every_source() {
     let exact = study.forced(&options.orders(&[1.0, 3.3])).unwrap().orders;
     assert_eq!(exact, vec![1.0, 3.3]);
 }
+
+/// An undamped mode driven exactly at its frequency: the error names the order, the speed and the mode.
+#[test]
+fn an_exact_undamped_resonance_names_the_mode() {
+    let w = 60.0 * holzer::units::RPM_TO_RAD_S;
+    let text = format!(
+        "[[inertia]]\nname = \"m\"\ninertia = 1.0\n[[shaft]]\nbetween = [\"ground\", \"m\"]\nstiffness = {:e}\n\
+         [[excitation]]\nat = \"m\"\norder = 1.0\namplitude = 1.0\n",
+        w * w
+    );
+    let study = holzer::Study::from_toml(&text, "resonance.toml").unwrap();
+    let e = study.forced(&ForcedOptions::default().speed_list_rpm(&[60.0])).unwrap_err().to_string();
+    assert!(e.contains("order 1 at 60 rpm") && e.contains("mode 1") && e.contains("exactly at resonance"), "{e}");
+}

@@ -62,8 +62,13 @@ pub fn read(path: &Path, time: &str, wanted: &[&str]) -> Result<Columns, Failure
             "{file}: the file is empty: expected a header line naming the columns, e.g. time_s,angle@engine"
         )));
     }
+    // One map, not a scan per wanted column: a file of 10^5 columns is read in O(columns).
+    let mut index = std::collections::HashMap::with_capacity(header.len());
+    for (i, h) in header.iter().enumerate() {
+        index.entry(h.as_str()).or_insert(i);
+    }
     let find = |name: &str, what: &str| {
-        header.iter().position(|h| h == name).ok_or_else(|| {
+        index.get(name).copied().ok_or_else(|| {
             input(format!(
                 "{file}:1: no column '{name}'{what}; the columns are: {}",
                 header.iter().map(|h| format!("'{h}'")).collect::<Vec<_>>().join(", ")

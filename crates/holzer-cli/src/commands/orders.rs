@@ -209,6 +209,17 @@ pub fn read_with_angle(
     if let Some(col) = &a.speed {
         let scale = a.speed_unit.to_rad_s();
         let w: Vec<f64> = columns.values[0].iter().map(|v| v * scale).collect();
+        let max = holzer::units::MAX_SPEED_RPM * crate::units::RPM_TO_RAD_S;
+        if let Some(i) = w.iter().position(|v| v.abs() > max) {
+            return Err(Failure::Input(format!(
+                "error: {}:{}: column '{col}': speed {} rad/s is above the {} rpm that any rotating machine reaches \
+                 (is --speed-unit right?)",
+                columns.file,
+                columns.line_of(i),
+                w[i],
+                holzer::units::MAX_SPEED_RPM
+            )));
+        }
         let angle = signal::integrate_speed(&columns.time, &w, 0.0).map_err(|e| locate_error(e, &columns))?;
         columns.values.remove(0);
         return Ok((columns, CrankAngle { angle, from: format!("{col} (integrated)") }));
@@ -348,8 +359,12 @@ pub fn run(a: &OrdersArgs) -> Result<(), Failure> {
     };
     let mut reports = Vec::new();
     for (name, values) in signals.iter().zip(&columns.values) {
-        let analysis = signal::order_analysis(&columns.time, &crank.angle, values, &options)
-            .map_err(|e| locate_error(e, &columns))?;
+        let analysis = signal::order_analysis(&columns.time, &crank.angle, values, &options).map_err(|e| match e {
+            holzer::Error::Input(m) => {
+                locate_error(holzer::Error::Input(m.replacen("signal:", &format!("column '{name}':"), 1)), &columns)
+            }
+            other => locate_error(other, &columns),
+        })?;
         let tracking = analysis.tracking(&track_orders).map_err(|e| Failure::Input(format!("error: --orders: {e}")))?;
         let bin = a.speed_bin.unwrap_or_else(|| default_bin(&analysis));
         let map = analysis.speed_order_map(bin).map_err(|e| Failure::Input(format!("error: --speed-bin: {e}")))?;

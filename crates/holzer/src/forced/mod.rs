@@ -380,7 +380,9 @@ pub fn forced_response(
         let active: Vec<&Load> = loads.iter().filter(|l| l.order * omega != 0.0).collect();
         let ws: Vec<f64> = active.iter().map(|l| l.order * omega).collect();
         let mut xs: Vec<Vec<c64>> = active.iter().map(|l| l.torque.clone()).collect();
-        ds.solve_many(&ws, &mut xs)?;
+        if let Err(e) = ds.solve_many(&ws, &mut xs) {
+            return Err(explain_failure(system, &ds, &active, &ws, options.speeds_rpm[si], e));
+        }
         for ((load, x), &w) in active.iter().zip(&xs).zip(&ws) {
             let qi = orders.iter().position(|q| (q - load.order).abs() <= ORDER_TOLERANCE * load.order).unwrap_or(0);
             for (oi, o) in outs.iter().enumerate() {
@@ -419,6 +421,46 @@ pub fn forced_response(
         speeds_rpm: options.speeds_rpm.clone(),
         orders,
         series,
+    })
+}
+
+/// The failed solve named: which order at which speed, and whether a natural frequency is there (an
+/// undamped resonance) or not (then a value overflowed). Runs only after a failure.
+fn explain_failure(system: &System, ds: &DynamicStiffness, loads: &[&Load], ws: &[f64], rpm: f64, e: Error) -> Error {
+    let mut scratch = vec![c64::new(0.0, 0.0); system.dofs()];
+    let failed = loads.iter().zip(ws).find(|(l, &w)| {
+        let mut t = l.torque.clone();
+        ds.solve(w, &mut t, &mut scratch).is_err()
+    });
+    let Some((load, &w)) = failed else { return e };
+    let f = w / (2.0 * std::f64::consts::PI);
+    let at = format!(
+        "order {} at {} rpm ({} Hz)",
+        crate::units::num(load.order),
+        crate::units::num(rpm),
+        crate::units::num(f)
+    );
+    let modes = crate::modal::modes(system, &crate::modal::ModalOptions::default().skip_damped(true));
+    let nearest = modes.ok().and_then(|m| {
+        m.modes
+            .into_iter()
+            .filter(|m| !m.rigid_body)
+            .min_by(|a, b| (a.frequency_hz - f).abs().total_cmp(&(b.frequency_hz - f).abs()))
+    });
+    Error::Analysis(match nearest {
+        Some(m) if (m.frequency_hz - f).abs() <= 1e-6 * f => format!(
+            "the response is unbounded at {at}: mode {} ({} Hz) has no damping and is excited exactly at \
+             resonance; add damping (loss_factor, [damping] modal_ratio or a damper) or step past this speed",
+            m.number,
+            crate::units::num(m.frequency_hz)
+        ),
+        Some(m) => format!(
+            "the dynamic stiffness cannot be solved at {at}, and this is no resonance: the nearest natural \
+             frequency is {} Hz (mode {}); a value of the model overflows double precision (see the warnings)",
+            crate::units::num(m.frequency_hz),
+            m.number
+        ),
+        None => format!("the dynamic stiffness cannot be solved at {at}: {e}"),
     })
 }
 

@@ -58,11 +58,20 @@ pub const RPM_PER_RAD_S: f64 = 60.0 / (2.0 * std::f64::consts::PI);
 /// # Errors
 /// [`Error::Input`] naming the first sample that is NaN or infinite.
 pub fn check_finite(what: &str, values: &[f64]) -> Result<(), Error> {
-    match values.iter().position(|v| !v.is_finite()) {
+    match values.iter().position(|v| !(v.abs() <= MAX_SAMPLE)) {
+        Some(i) if values[i].is_finite() => Err(Error::Input(format!(
+            "{what}: sample {i} ({:e}) is beyond any physical signal in SI units (|x| <= {MAX_SAMPLE:e}); its sums \
+             would overflow",
+            values[i]
+        ))),
         Some(i) => Err(Error::Input(format!("{what}: sample {i} is not a finite number ({})", values[i]))),
         None => Ok(()),
     }
 }
+
+/// Largest magnitude a measured sample may have (SI): far above any torque, stress or speed a machine has,
+/// far below where a sum of 10^6 samples or their squares would overflow.
+pub const MAX_SAMPLE: f64 = 1e30;
 
 /// Checks that `values` (named `what`) are finite and strictly increasing.
 ///

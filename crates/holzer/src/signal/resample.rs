@@ -212,6 +212,23 @@ pub(crate) fn resample_checked(
         )));
     }
     let n = samples_per_cycle;
+    // An honest record has samples in every cycle; far more resampled points than measured ones means an
+    // angle that jumps (a wrong sample) or a record too coarse to resolve a cycle: refuse before allocating.
+    let budget = 64 * angle.len() + (1 << 22);
+    if cycles.saturating_mul(n) > budget {
+        let i = (1..angle.len()).max_by(|&a, &b| (angle[a] - angle[a - 1]).total_cmp(&(angle[b] - angle[b - 1])));
+        let i = i.unwrap_or(1);
+        return Err(Error::Input(format!(
+            "the angle advances {cycles} cycles of {cycle_revolutions} revolutions over {} samples, {} resampled points \
+             where the data hold at most {budget}: the largest step is {:.4e} rad from sample {} to sample {i} in \
+             {:.4e} s; check that sample (or the angle's unit)",
+            angle.len(),
+            cycles.saturating_mul(n),
+            angle[i] - angle[i - 1],
+            i - 1,
+            time[i] - time[i - 1]
+        )));
+    }
     let step = cycle_angle / n as f64;
     let mut values = Vec::with_capacity(cycles * n);
     let mut cycle_times = Vec::with_capacity(cycles + 1);

@@ -192,3 +192,15 @@ fn springs_too_unequal_to_share_a_node_are_warned_about() {
 fn the_error_type_of_a_refused_value_is_a_located_model_error() {
     assert!(matches!(Study::from_toml(&chain(&[1.0, 1.0], &[1e308]), "x"), Err(Error::Model(_))));
 }
+
+#[test]
+fn a_run_whose_traces_exceed_the_memory_limit_is_refused_before_it_starts() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/two-mass.toml");
+    let s = Study::from_file(path).unwrap();
+    let long = holzer::transient::SimulateOptions::default().duration(5000.0);
+    let e = s.simulate(&long).unwrap_err().to_string();
+    assert!(e.contains("record_every") && e.contains("GB"), "{e}");
+    // Every 10^4th step of the first 0.1 s: 3.3e4 steps, 5 records.
+    let sparse = holzer::transient::SimulateOptions::default().duration(0.1).record_every(10_000);
+    assert_eq!(s.simulate(&sparse).unwrap().time.len(), 5);
+}

@@ -27,6 +27,9 @@ pub struct SimulateArgs {
     /// Record this quantity@place (repeatable; replaces [simulation] record), e.g. torque@coupling.
     #[arg(long, value_name = "QUANTITY@PLACE")]
     pub record: Vec<String>,
+    /// Record every N-th step (and the last; overrides [simulation] record_every).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub record_every: Option<u64>,
     /// Write the traces to this file: .csv for time_s, then one column per quantity@place (as --format csv
     /// prints it), .json for the whole run as --format json prints it.
     #[arg(long, value_name = "FILE")]
@@ -96,6 +99,7 @@ fn simulation_spec(
     options.duration = a.duration.as_deref().map(|d| time_arg(d, "duration")).transpose()?;
     options.step = a.step.as_deref().map(|h| time_arg(h, "step")).transpose()?;
     options.record = a.record.clone();
+    options.record_every = a.record_every.map(|k| k as usize);
     options.initial_speed = a.initial_speed.as_deref().map(speed_arg).transpose()?;
     options.compare = a
         .compare

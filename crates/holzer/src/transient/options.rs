@@ -33,6 +33,8 @@ pub struct SimulateOptions {
     pub cut_out: Option<usize>,
     /// Speed of the reference node at t = 0, rad/s (replaces the file's `initial_speed`).
     pub initial_speed: Option<f64>,
+    /// Record every k-th step (replaces the file's `record_every`), >= 1.
+    pub record_every: Option<usize>,
 }
 
 impl SimulateOptions {
@@ -84,6 +86,12 @@ impl SimulateOptions {
         self
     }
 
+    /// Record every `k`-th step (and the last).
+    pub fn record_every(mut self, k: usize) -> Self {
+        self.record_every = Some(k);
+        self
+    }
+
     /// Start turning at `speed` (rad/s of the reference node).
     pub fn initial_speed(mut self, speed: f64) -> Self {
         self.initial_speed = Some(speed);
@@ -128,6 +136,9 @@ impl SimulateOptions {
 
         if !self.record.is_empty() {
             spec.record = self.record.clone();
+        }
+        if let Some(k) = self.record_every {
+            spec.record_every = k;
         }
         if !self.compare.is_empty() {
             spec.compare = self.compare.clone();

@@ -157,6 +157,24 @@ fn adapt(ad: AdaptiveStep, t: f64, hs: f64, err: f64, h: &mut f64) -> Result<boo
 /// # Errors
 /// [`Error::Analysis`] when a step fails, the adaptive step falls below its minimum or the solution stops
 /// being finite.
+/// Memory the recorded traces of a run may take, bytes (4 GiB); beyond it the run is refused before it
+/// starts (fixed step) or stopped when it gets there (adaptive step), naming the options to change.
+pub const MEMORY_LIMIT_BYTES: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
+
+fn memory_error(spec: &SimulationSpec, records: f64, per_record: f64) -> Error {
+    Error::Input(format!(
+        "the run would record about {records:.3e} samples of {} traces ({:.1} GB; limit {:.0} GB): record fewer \
+         samples (--record-every or [simulation] record_every, now {}), fewer traces (--record), a shorter duration ({} s) or a \
+         longer step ({} s)",
+        (per_record / 8.0) as usize - 1,
+        records * per_record / 1e9,
+        MEMORY_LIMIT_BYTES / 1e9,
+        spec.record_every,
+        crate::units::num(spec.duration),
+        crate::units::num(spec.step)
+    ))
+}
+
 pub(super) fn run(
     system: &System,
     spec: &SimulationSpec,
@@ -168,6 +186,11 @@ pub(super) fn run(
     let n = u.len();
     let reference = system.nodes[system.reference].dof;
     let nl = std::mem::take(&mut setup.nl);
+    let per_record = 8.0 * (setup.outputs.len() + 1) as f64;
+    let records = (spec.duration / spec.step) / spec.record_every as f64 + 2.0;
+    if records * per_record > MEMORY_LIMIT_BYTES {
+        return Err(memory_error(spec, records, per_record));
+    }
     let mut recorder = Recorder::new(&setup, nl.links.len(), spec);
     let mut scratch = vec![0.0; n];
     recorder.record(0.0, &nl, base, &u, &v, &a, &f, &mut scratch);
@@ -213,6 +236,10 @@ pub(super) fn run(
         if last || until_record == 0 {
             recorder.record(t, &stepper.nl, base, &u, &v, &a, &f, &mut scratch);
             until_record = spec.record_every;
+            // An adaptive run can take more steps than duration / step foresaw.
+            if recorder.times.len() as f64 * per_record > MEMORY_LIMIT_BYTES {
+                return Err(memory_error(spec, duration / (t / recorder.times.len() as f64), per_record));
+            }
         }
         if last {
             break;

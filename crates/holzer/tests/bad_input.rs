@@ -115,3 +115,19 @@ fn every_bad_model_is_rejected_with_a_clear_message() {
         failures.join("\n")
     );
 }
+
+/// Unknown fields do not hide each other nor the value errors elsewhere, and each names its element by its
+/// name where the table has one (issue 15).
+#[test]
+fn every_unknown_field_and_value_error_at_once() {
+    let text = "[[inertia]]\nname = \"a\"\ninertia = 1.0\n[[inertia]]\nname = \"b\"\ninertai = 2.0\n\
+                [[shaft]]\nname = \"nose\"\nbetween = [\"a\", \"b\"]\nstifness = 1e4\nlenght = 3\n\
+                [[shaft]]\nbetween = [\"a\", \"b\"]\nstiffness = -4\n";
+    let e = holzer::Model::from_toml(text, "all.toml").unwrap_err();
+    let lines: Vec<String> = e.diagnostics.iter().map(|d| e.render_line(d)).collect();
+    assert_eq!(lines.len(), 4, "{lines:#?}");
+    assert!(lines[0].contains("all.toml:6:1: inertia 'b'") && lines[0].contains("did you mean `inertia`"));
+    assert!(lines[1].contains(":10:1: shaft 'nose'") && lines[1].contains("did you mean `stiffness`"));
+    assert!(lines[2].contains(":11:1: shaft 'nose'") && lines[2].contains("`lenght`"));
+    assert!(lines[3].contains(":14:13: shaft 'a-b'") && lines[3].contains("must be positive"));
+}

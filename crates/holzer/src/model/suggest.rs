@@ -19,13 +19,47 @@ pub(crate) fn enclosing_table(text: &str, offset: usize) -> String {
     let Some(h) = header else {
         return String::new();
     };
-    if let Some(name) = h.strip_prefix("[[").and_then(|r| r.strip_suffix("]]")) {
-        let name = name.trim();
+    if let Some(kind) = h.strip_prefix("[[").and_then(|r| r.strip_suffix("]]")) {
+        let kind = kind.trim();
+        // The element by its name where the table gives one (`shaft 'nose'`), else by its number.
+        let start = before.rfind(h).unwrap_or(0);
+        let end = text[offset..].find("\n[").map_or(text.len(), |i| offset + i);
+        if let Some(name) = table_name(&text[start..end]) {
+            return format!("{kind} '{name}'");
+        }
         let count = before.lines().filter(|l| l.trim().split('#').next().unwrap_or("").trim() == h).count();
-        format!("{name} #{count}")
+        format!("{kind} #{count}")
     } else {
         h.to_string()
     }
+}
+
+/// The `name = "..."` of a table's text (its header line first), if it has one on a line of its own.
+fn table_name(table: &str) -> Option<&str> {
+    table.lines().skip(1).find_map(|l| {
+        let (key, value) = l.split_once('=')?;
+        if key.trim() != "name" {
+            return None;
+        }
+        let v = value.trim();
+        let v = v.strip_prefix('"')?;
+        Some(&v[..v.find('"')?])
+    })
+}
+
+/// `text` with the lines that `span` touches replaced by spaces (newlines kept, so every other offset
+/// stays), or `None` when they are blank already.
+pub(crate) fn blank_lines(text: &str, span: std::ops::Range<usize>) -> Option<String> {
+    let start = text[..span.start.min(text.len())].rfind('\n').map_or(0, |i| i + 1);
+    let end = text[span.end.min(text.len())..].find('\n').map_or(text.len(), |i| span.end + i);
+    if text[start..end].trim().is_empty() {
+        return None;
+    }
+    let mut out = String::with_capacity(text.len());
+    out.push_str(&text[..start]);
+    out.extend(text[start..end].chars().map(|c| if c == '\n' { '\n' } else { ' ' }));
+    out.push_str(&text[end..]);
+    Some(out)
 }
 
 /// The parser's message, with serde's note on the untagged value enums (which names internal types and not

@@ -148,16 +148,56 @@ pub(crate) struct RawModel {
 
 /// Parses and validates model text.
 pub(crate) fn from_toml(text: &str, source_name: &str) -> Result<Model, ModelError> {
+    // Parser errors come first (in file order), then the value checks of what parsed.
+    from_toml_collecting(text, source_name, 0).map_err(|mut e| {
+        e.source_text = text.to_string();
+        let parser = |d: &Diagnostic| d.message.starts_with("unknown field") || d.message.starts_with("invalid type");
+        let (mut first, rest): (Vec<_>, Vec<_>) = e.diagnostics.into_iter().partition(parser);
+        first.sort_by_key(|d| d.span.as_ref().map_or(usize::MAX, |s| s.start));
+        first.extend(rest);
+        e.diagnostics = first;
+        e
+    })
+}
+
+/// Most parser errors collected from one file (each costs a parse of the file).
+const MAX_PARSE_ERRORS: usize = 50;
+
+/// As [`from_toml`]; `depth` parser errors have been collected already and their lines blanked in `text`.
+///
+/// The parser stops at its first error. So that one unknown field does not hide every other problem, the
+/// line of an unknown field or of a value of the wrong type is blanked (same length, so every span stays
+/// valid) and the text parsed again: the next such error, or the value checks of the rest, come out too.
+/// Other parser errors (syntax) end the collection: after a blanked line they may be artefacts of it.
+fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<Model, ModelError> {
     let source = Arc::new(ModelSource { name: source_name.to_string(), text: text.to_string() });
     let fail = |diagnostics: Vec<Diagnostic>| ModelError {
         source_name: source_name.to_string(),
         source_text: text.to_string(),
         diagnostics,
     };
-    let raw: RawModel = toml::from_str(text).map_err(|e| {
-        let element = e.span().map(|sp| super::suggest::enclosing_table(text, sp.start)).unwrap_or_default();
-        fail(vec![Diagnostic::new(element, "", super::suggest::toml_message(e.message())).at(e.span())])
-    })?;
+    let raw: RawModel = match toml::from_str(text) {
+        Ok(raw) => raw,
+        Err(e) => {
+            let local = e.message().starts_with("unknown field") || e.message().starts_with("invalid type");
+            if depth > 0 && !local {
+                return Err(fail(Vec::new()));
+            }
+            let element = e.span().map(|sp| super::suggest::enclosing_table(text, sp.start)).unwrap_or_default();
+            let mut diags = vec![Diagnostic::new(element, "", super::suggest::toml_message(e.message())).at(e.span())];
+            if let (true, Some(sp)) = (local && depth + 1 < MAX_PARSE_ERRORS, e.span()) {
+                if let Some(blanked) = super::suggest::blank_lines(text, sp) {
+                    if let Err(more) = from_toml_collecting(&blanked, source_name, depth + 1) {
+                        // A field reported missing from this element is the blanked line's echo.
+                        let echo = |d: &Diagnostic| d.element == diags[0].element && d.message.contains("missing");
+                        let more: Vec<Diagnostic> = more.diagnostics.into_iter().filter(|d| !echo(d)).collect();
+                        diags.extend(more);
+                    }
+                }
+            }
+            return Err(fail(diags));
+        }
+    };
     let mut v = Validator { diags: Vec::new(), text: text.to_string() };
 
     let inertias = inertias(&mut v, &raw.inertia);

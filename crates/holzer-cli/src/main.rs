@@ -140,9 +140,12 @@ pub struct ModesArgs {
     pub model: ModelArgs,
     #[command(flatten)]
     pub select: SelectArgs,
-    /// Draw the mode shapes along the driveline (.svg or .png).
+    /// Draw the mode shapes along the driveline, one panel per mode, branches as branches (.svg or .png).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    /// The modes to draw, by number, e.g. 1,2,5 or 1:6 (default: the first six elastic modes; at most 16).
+    #[arg(long, value_name = "LIST", requires = "plot")]
+    pub plot_modes: Option<String>,
 }
 
 #[derive(Args)]

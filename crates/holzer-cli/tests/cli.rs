@@ -141,6 +141,28 @@ fn plots_are_written_whole_as_svg_and_png() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The geared branch is drawn as a branch: its nodes are named where they are drawn, the caption names the
+/// branch point; --plot-modes chooses the panels (issue 15).
+#[test]
+fn mode_shapes_draw_branches_and_the_chosen_modes() {
+    let dir = std::env::temp_dir().join(format!("holzer-cli-branch-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("gb.svg");
+    let p = path.to_str().unwrap();
+    let out = holzer(&["modes", "examples/geared-branch.toml", "--plot", p, "--plot-modes", "1,3:4"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let svg = std::fs::read_to_string(&path).unwrap();
+    assert!(svg.contains("branches: red from &apos;pinion&apos;") || svg.contains("branches: red from 'pinion'"));
+    for text in ["mode 1: 19.81 Hz", "mode 3:", "mode 4:", "pto_gear", "generator", "propeller"] {
+        assert!(svg.contains(text), "{text} not in the picture");
+    }
+    assert!(!svg.contains("mode 2:"), "only the chosen modes");
+    let out = holzer(&["modes", "examples/geared-branch.toml", "--plot", p, "--plot-modes", "99"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no mode 99"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn bad_input_exits_2_with_file_and_line() {
     let dir = std::env::temp_dir().join(format!("holzer-cli-bad-{}", std::process::id()));

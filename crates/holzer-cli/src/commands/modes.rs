@@ -19,7 +19,8 @@ pub fn run(a: &ModesArgs) -> Result<(), Failure> {
     let modes = study.modes(&options)?;
     render::report::emit(a.model.format, &ModesReport { modes: &modes, model, system })?;
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
-        render::plot::modes(model, system, &modes, path, kind)?;
+        let chosen = a.plot_modes.as_deref().map(render::mode_plot::parse_mode_list).transpose()?;
+        render::mode_plot::modes(model, system, &modes, chosen.as_deref(), path, kind)?;
     }
     Ok(())
 }

@@ -2,6 +2,7 @@
 
 pub mod campbell_plot;
 pub mod chart;
+pub mod mode_plot;
 pub mod orders_plot;
 pub mod output;
 pub mod plot;

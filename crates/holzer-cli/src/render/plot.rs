@@ -1,12 +1,11 @@
-//! Plots of the model analyses: mode shapes along the driveline, the forced order response, the engine torque over a cycle and time-domain traces, as SVG or PNG.
+//! Plots of the model analyses (the mode shapes are in `mode_plot.rs`): the forced order response, the engine torque over a cycle and time-domain traces, as SVG or PNG.
 //!
 //! Plotters clamps points outside the axis ranges instead of clipping them, so every line is clipped to the
 //! plot area here before it is drawn.
 
 use std::path::Path;
 
-use holzer::modal::Modes;
-use holzer::{Model, System};
+use holzer::Model;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -14,72 +13,12 @@ use super::chart::{
     axes, axis_number, legend, legend_styled, line, line_key, palette, render, DrawResult, Figure, Frame, FONT,
 };
 use super::output::PlotKind;
-use crate::render::table::{mode_name, order_label};
+use crate::render::table::order_label;
 use crate::Failure;
 
 /// The title of a picture: the model's, else what the picture shows.
 pub(crate) fn title(model: &Model, otherwise: &str) -> String {
     model.title.clone().unwrap_or_else(|| otherwise.into())
-}
-
-struct ModeShapes<'a> {
-    title: String,
-    system: &'a System,
-    modes: &'a Modes,
-}
-
-/// Draws the mode shapes (elastic modes, at most 6) along the driveline.
-pub fn modes(model: &Model, system: &System, modes: &Modes, path: &Path, kind: PlotKind) -> Result<(), Failure> {
-    render(path, kind, &ModeShapes { title: title(model, "Mode shapes"), system, modes })
-}
-
-impl Figure for ModeShapes<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
-    where
-        DB::ErrorType: 'static,
-    {
-        let (system, modes) = (self.system, self.modes);
-        let order = &system.display_order;
-        let n = order.len();
-        let shown: Vec<_> = {
-            let elastic: Vec<_> = modes.modes.iter().filter(|m| !m.rigid_body).take(6).collect();
-            if elastic.is_empty() {
-                modes.modes.iter().take(1).collect()
-            } else {
-                elastic
-            }
-        };
-        let names: Vec<String> = order.iter().map(|&i| modes.nodes[i].clone()).collect();
-        let label_area = 30 + 7 * names.iter().map(|s| s.chars().count()).max().unwrap_or(4).min(24) as u32;
-        let mut chart = Frame::titled(format!("Mode shapes: {}", self.title), 70)
-            .caption_size(26)
-            .x_area(label_area)
-            .build(root, -0.5f64..(n as f64 - 0.5).max(0.5), -1.15f64..1.15f64)?;
-        axes(&mut chart, "node along the driveline", "relative angle (own speed frame), -")
-            .x_labels(n.max(2))
-            .x_label_formatter(&move |x| {
-                let i = x.round();
-                if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
-                    names[i as usize].clone()
-                } else {
-                    String::new()
-                }
-            })
-            .x_label_style(TextStyle::from((FONT, 13).into_font()).transform(FontTransform::Rotate90))
-            .y_label_formatter(&|y| format!("{:.1}", if y.abs() < 1e-9 { 0.0 } else { *y }))
-            .light_line_style(WHITE.mix(0.0))
-            .draw()?;
-        chart.draw_series(LineSeries::new([(-0.5, 0.0), (n as f64 - 0.5, 0.0)], BLACK.mix(0.4)))?;
-        for (k, m) in shown.iter().enumerate() {
-            let colour = palette(k);
-            let pts: Vec<(f64, f64)> = order.iter().enumerate().map(|(x, &i)| (x as f64, m.shape[i])).collect();
-            let name = mode_name(modes, m);
-            let label = if m.rigid_body { name } else { format!("{name}: {:.2} Hz", m.frequency_hz) };
-            line(&mut chart, pts.clone(), colour, label)?;
-            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
-        }
-        legend_styled(&mut chart, SeriesLabelPosition::UpperRight, 15, 0.85)
-    }
 }
 
 struct OrderResponse<'a> {

@@ -127,6 +127,12 @@ fn plots_are_written_whole_as_svg_and_png() {
             let text = String::from_utf8(bytes).unwrap();
             assert!(text.contains("<svg"));
             assert!(text.contains("Hz"), "axis label with unit");
+            // Drawn 4x larger and shown at 1280 x 760: coordinates keep a quarter pixel.
+            assert!(
+                text.starts_with("<svg width=\"1280\" height=\"760\" viewBox=\"0 0 5120 3040\""),
+                "{}",
+                &text[..120]
+            );
         }
     }
     // No temporary files left behind.

@@ -40,6 +40,9 @@ pub struct ForcedArgs {
     /// Place to plot (node, shaft, damper or a twist pair `a-b`).
     #[arg(long, value_name = "PLACE")]
     pub plot_at: Option<String>,
+    /// Unit of angles and twists in the plot (tables, JSON and CSV stay in rad).
+    #[arg(long, value_enum, value_name = "UNIT", default_value_t = crate::render::chart::PlotAngle::Rad)]
+    pub angle_unit: crate::render::chart::PlotAngle,
 }
 
 /// Runs the command.
@@ -72,7 +75,7 @@ pub fn run(a: &ForcedArgs) -> Result<(), Failure> {
     render::report::emit(a.model.format, &ForcedReport { response: &response, heading })?;
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
         let (quantity, at) = plot_choice(a, model, &twists, &response)?;
-        render::plot::order_response(model, &response, &quantity, &at, path, kind)?;
+        render::plot::order_response(model, &response, &quantity, &at, a.angle_unit, path, kind)?;
     }
     Ok(())
 }

@@ -27,6 +27,9 @@ pub struct SimulateArgs {
     /// Record this quantity@place (repeatable; replaces [simulation] record), e.g. torque@coupling.
     #[arg(long, value_name = "QUANTITY@PLACE")]
     pub record: Vec<String>,
+    /// Unit of angles and twists in the plot (speeds are drawn in rpm; CSV and JSON stay SI).
+    #[arg(long, value_enum, value_name = "UNIT", default_value_t = crate::render::chart::PlotAngle::Rad)]
+    pub angle_unit: crate::render::chart::PlotAngle,
     /// Record every N-th step (and the last; overrides [simulation] record_every).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     pub record_every: Option<u64>,
@@ -181,7 +184,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
             traces.series.iter().position(|s| s.quantity == q.trim() && s.at == at.trim())
         };
         let overlays = spec.compare.iter().filter_map(|(x, y)| Some((index(x)?, index(y)?))).collect();
-        let opts = render::plot::TracePlot { overlays, crank_angle: crank.clone() };
+        let opts = render::plot::TracePlot { overlays, crank_angle: crank.clone(), angle: a.angle_unit };
         render::plot::traces(model, &traces, path, kind, &opts)?;
     }
     Ok(())

@@ -9,7 +9,7 @@ use holzer::Model;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::chart::{axes, legend, line, line_key, palette, render, DrawResult, Figure, Frame, Plane, FONT};
+use super::chart::{axes, legend, line, line_key, palette, px, pxi, render, DrawResult, Figure, Frame, Plane, FONT};
 use super::output::PlotKind;
 use super::plot::title;
 use crate::render::table::order_label;
@@ -94,12 +94,12 @@ impl CampbellDiagram<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let style = g.colour.mix(if g.dashed { 0.45 } else { 0.6 }).stroke_width(if g.dashed { 1 } else { 2 });
+        let style = g.colour.mix(if g.dashed { 0.45 } else { 0.6 }).stroke_width(px(if g.dashed { 1 } else { 2 }));
         for (k, &q) in g.orders.iter().enumerate() {
             let x_end = xmax.min(60.0 * ymax / q);
             let end = (x_end, q * x_end / 60.0);
             let series = if g.dashed {
-                chart.draw_series(DashedLineSeries::new([(0.0, 0.0), end], 6, 4, style))?
+                chart.draw_series(DashedLineSeries::new([(0.0, 0.0), end], px(6), px(4), style))?
             } else {
                 chart.draw_series(LineSeries::new([(0.0, 0.0), end], style))?
             };
@@ -112,7 +112,7 @@ impl CampbellDiagram<'_> {
                 // width per character at 13 px).
                 let width = if x_end < xmax { 0.012 } else { 0.012 + 0.006 * text.len() as f64 };
                 let pos = (end.0 - xmax * width, (end.1 - ymax * 0.035).max(ymax * 0.01));
-                let font = (FONT, 13).into_font().color(&g.colour.mix(0.9));
+                let font = (FONT, px(13)).into_font().color(&g.colour.mix(0.9));
                 chart.draw_series([Text::new(text, pos, font)])?;
             }
         }
@@ -145,7 +145,7 @@ impl Figure for CampbellDiagram<'_> {
         chart
             .draw_series([Rectangle::new([(c.speed_min_rpm, 0.0), (c.speed_max_rpm, ymax)], band.filled())])?
             .label(format!("speed range {}..{} rpm", c.speed_min_rpm, c.speed_max_rpm))
-            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], band.filled()));
+            .legend(move |(x, y)| Rectangle::new([(x, y - pxi(6)), (x + pxi(20), y + pxi(6))], band.filled()));
         for g in groups(&c.order_sources) {
             self.draw_group(&mut chart, &g, (xmax, ymax))?;
         }
@@ -156,10 +156,12 @@ impl Figure for CampbellDiagram<'_> {
         let red = RGBColor(200, 0, 0);
         chart
             .draw_series(
-                c.critical_speeds.iter().map(|k| Circle::new((k.speed_rpm, k.frequency_hz), 5, red.stroke_width(2))),
+                c.critical_speeds
+                    .iter()
+                    .map(|k| Circle::new((k.speed_rpm, k.frequency_hz), 5, red.stroke_width(px(2)))),
             )?
             .label("critical speeds")
-            .legend(move |(x, y)| Circle::new((x + 10, y), 5, red.stroke_width(2)));
+            .legend(move |(x, y)| Circle::new((x + 10, y), 5, red.stroke_width(px(2))));
         legend(&mut chart, SeriesLabelPosition::UpperLeft)
     }
 }

@@ -4,7 +4,9 @@
 //!
 //! The font (DejaVu Sans, bundled) is registered once, so PNG text does not depend on system fonts.
 
+use std::cell::Cell;
 use std::error::Error;
+use std::io::Write;
 use std::ops::Range;
 use std::path::Path;
 use std::sync::Once;
@@ -62,12 +64,41 @@ pub trait Figure {
         DB::ErrorType: 'static;
 }
 
+/// SVG pictures are drawn this many times larger and shown at [`SIZE`] through their viewBox: plotters
+/// rounds coordinates to whole pixels, so curves keep a quarter pixel instead of stair-stepping.
+const SVG_SCALE: u32 = 4;
+
+thread_local! {
+    static SCALE: Cell<u32> = const { Cell::new(1) };
+}
+
+/// `v` pixels of the picture as shown, in the pixels it is drawn in (every size a figure uses passes here).
+pub fn px(v: u32) -> u32 {
+    v * SCALE.get()
+}
+
+/// As [`px`] for offsets.
+pub fn pxi(v: i32) -> i32 {
+    v * SCALE.get() as i32
+}
+
 /// Draws `figure` into `path` (SVG or PNG by `kind`), written whole or not at all, and says so on standard
 /// error.
 pub fn render(path: &Path, kind: PlotKind, figure: &impl Figure) -> Result<(), Failure> {
     register_font();
-    write_via_temporary(path, |tmp, _| match kind {
-        PlotKind::Svg => paint(&SVGBackend::new(tmp, SIZE).into_drawing_area(), figure),
+    write_via_temporary(path, |tmp, file| match kind {
+        PlotKind::Svg => {
+            let (w, h) = (SIZE.0 * SVG_SCALE, SIZE.1 * SVG_SCALE);
+            let mut svg = String::new();
+            SCALE.set(SVG_SCALE);
+            let drawn = paint(&SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area(), figure);
+            SCALE.set(1);
+            drawn?;
+            let shown = format!("<svg width=\"{}\" height=\"{}\"", SIZE.0, SIZE.1);
+            let svg = svg.replacen(&format!("<svg width=\"{w}\" height=\"{h}\""), &shown, 1);
+            let _ = tmp;
+            file.write_all(svg.as_bytes()).map_err(|e| e.to_string())
+        }
         PlotKind::Png => paint(&BitMapBackend::new(tmp, SIZE).into_drawing_area(), figure),
     })?;
     eprintln!("wrote {}", path.display());
@@ -132,9 +163,9 @@ impl Frame {
     {
         let mut builder = ChartBuilder::on(area);
         if let Some((text, size)) = &self.caption {
-            builder.caption(text, (FONT, *size));
+            builder.caption(text, (FONT, px(*size)));
         }
-        builder.margin(self.margin).x_label_area_size(self.x_area).y_label_area_size(self.y_area);
+        builder.margin(px(self.margin)).x_label_area_size(px(self.x_area)).y_label_area_size(px(self.y_area));
         Ok(builder.build_cartesian_2d(x, y)?)
     }
 }
@@ -149,9 +180,12 @@ pub fn axes<'a, 'b, DB: DrawingBackend>(
     let mut mesh = chart.configure_mesh();
     mesh.x_desc(x_desc)
         .y_desc(y_desc)
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 17))
-        .light_line_style(BLACK.mix(0.05));
+        .label_style((FONT, px(15)))
+        .axis_desc_style((FONT, px(17)))
+        .light_line_style(BLACK.mix(0.05).stroke_width(px(1)))
+        .bold_line_style(BLACK.mix(0.2).stroke_width(px(1)))
+        .axis_style(BLACK.stroke_width(px(1)))
+        .set_all_tick_mark_size(px(5));
     mesh
 }
 
@@ -176,8 +210,10 @@ where
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(background))
-        .border_style(BLACK.mix(0.5))
-        .label_font((FONT, font_px))
+        .border_style(BLACK.mix(0.5).stroke_width(px(1)))
+        .label_font((FONT, px(font_px)))
+        .margin(px(10))
+        .legend_area_size(px(30))
         .position(position)
         .draw()?;
     Ok(())
@@ -186,7 +222,7 @@ where
 /// The legend's key of a line: a 20 px stroke in `style`.
 pub fn line_key(style: impl Into<ShapeStyle>) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
     let style = style.into();
-    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)
+    move |(x, y)| PathElement::new(vec![(x, y), (x + pxi(20), y)], style)
 }
 
 /// A labelled series line: 2 px in `colour`, keyed in the legend by a 3 px stroke.
@@ -200,9 +236,9 @@ where
     DB::ErrorType: 'static,
 {
     chart
-        .draw_series(LineSeries::new(points, colour.stroke_width(2)))?
+        .draw_series(LineSeries::new(points, colour.stroke_width(px(2))))?
         .label(label)
-        .legend(line_key(colour.stroke_width(3)));
+        .legend(line_key(colour.stroke_width(px(3))));
     Ok(())
 }
 
@@ -217,4 +253,108 @@ pub fn axis_number(y: f64, top: f64) -> String {
     }
     let decimals = (2 - top.log10().floor() as i32).max(0) as usize;
     format!("{y:.decimals$}")
+}
+
+/// The unit angles (and twists) are drawn in (`--angle-unit`); data stay in rad.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlotAngle {
+    /// rad, with mrad or urad for small values.
+    #[default]
+    Rad,
+    /// Degrees.
+    Deg,
+    /// Milliradians.
+    Mrad,
+}
+
+/// How an axis shows a quantity: the values times `factor`, in `unit`.
+pub struct AxisUnit {
+    pub factor: f64,
+    pub unit: String,
+}
+
+/// The unit an axis shows an SI `unit` in when its largest magnitude is `top`: angles as `angle` asks,
+/// speeds in rpm, torques, stresses and powers with the SI prefix that puts `top` between 1 and 1000
+/// (`0.0090 rad` reads `9.0 mrad`, `2.3e7 Pa` reads `23 MPa`); anything else as it is.
+pub fn axis_unit(unit: &str, top: f64, angle: PlotAngle) -> AxisUnit {
+    let top = top.abs();
+    let plain = |factor: f64, unit: &str| AxisUnit { factor, unit: unit.to_string() };
+    match unit {
+        "rad" => match angle {
+            PlotAngle::Deg => plain(180.0 / std::f64::consts::PI, "deg"),
+            PlotAngle::Mrad => plain(1e3, "mrad"),
+            PlotAngle::Rad if top > 0.0 && top < 1e-3 => plain(1e6, "urad"),
+            PlotAngle::Rad if top > 0.0 && top < 1.0 => plain(1e3, "mrad"),
+            PlotAngle::Rad => plain(1.0, "rad"),
+        },
+        "rad/s" => plain(crate::units::RAD_S_TO_RPM, "rpm"),
+        "N m" | "Pa" | "W" | "N" | "J" => {
+            let prefixes = [(-6, "u"), (-3, "m"), (0, ""), (3, "k"), (6, "M"), (9, "G")];
+            let e = if top > 0.0 { (top.log10() / 3.0).floor() as i32 * 3 } else { 0 };
+            let (e, p) = prefixes.iter().copied().find(|&(x, _)| x == e.clamp(-6, 9)).unwrap_or((0, ""));
+            plain(10f64.powi(-e), &format!("{p}{unit}"))
+        }
+        other => plain(1.0, other),
+    }
+}
+
+/// The corner of the plot area where a legend box of `width` x `height` (fractions of the area) covers
+/// the fewest of `points` (data coordinates in `x` by `y`); upper right on a tie.
+pub fn quiet_corner(
+    points: &[(f64, f64)],
+    x: Range<f64>,
+    y: Range<f64>,
+    width: f64,
+    height: f64,
+) -> SeriesLabelPosition {
+    let (sx, sy) = ((x.end - x.start).max(f64::MIN_POSITIVE), (y.end - y.start).max(f64::MIN_POSITIVE));
+    let corners = [
+        (SeriesLabelPosition::UpperRight, 1.0 - width, 1.0 - height),
+        (SeriesLabelPosition::UpperLeft, 0.0, 1.0 - height),
+        (SeriesLabelPosition::LowerRight, 1.0 - width, 0.0),
+        (SeriesLabelPosition::LowerLeft, 0.0, 0.0),
+    ];
+    let covered = |(u0, v0): (f64, f64)| {
+        points
+            .iter()
+            .map(|&(px, py)| ((px - x.start) / sx, (py - y.start) / sy))
+            .filter(|&(u, v)| u >= u0 && u <= u0 + width && v >= v0 && v <= v0 + height)
+            .count()
+    };
+    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
+    for (pos, u0, v0) in corners {
+        let n = covered((u0, v0));
+        if n < best.0 {
+            best = (n, pos);
+        }
+    }
+    best.1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axis_units_put_the_top_between_1_and_1000() {
+        let u = axis_unit("rad", 0.009, PlotAngle::Rad);
+        assert_eq!((u.factor, u.unit.as_str()), (1e3, "mrad"));
+        let u = axis_unit("Pa", 2.3e7, PlotAngle::Rad);
+        assert_eq!((u.factor, u.unit.as_str()), (1e-6, "MPa"));
+        let u = axis_unit("N m", 450.0, PlotAngle::Rad);
+        assert_eq!((u.factor, u.unit.as_str()), (1.0, "N m"));
+        let u = axis_unit("N m", 4500.0, PlotAngle::Rad);
+        assert_eq!(u.unit, "kN m");
+        assert_eq!(axis_unit("rad", 0.009, PlotAngle::Deg).unit, "deg");
+        assert_eq!(axis_unit("rad/s", 300.0, PlotAngle::Rad).unit, "rpm");
+        assert_eq!(axis_unit("-", 3.0, PlotAngle::Rad).unit, "-");
+    }
+
+    #[test]
+    fn the_legend_goes_where_the_data_are_not() {
+        // A rising line: empty at the upper left and the lower right; upper left is found first.
+        let pts: Vec<(f64, f64)> = (0..=100).map(|i| (i as f64, i as f64)).collect();
+        let corner = quiet_corner(&pts, 0.0..100.0, 0.0..100.0, 0.2, 0.2);
+        assert!(matches!(corner, SeriesLabelPosition::UpperLeft));
+    }
 }

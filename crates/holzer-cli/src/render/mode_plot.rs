@@ -16,7 +16,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::chart::{axes, palette, render, DrawResult, Figure, Frame, FONT};
+use super::chart::{axes, palette, px, pxi, render, DrawResult, Figure, Frame, FONT};
 use super::output::PlotKind;
 use super::plot::title;
 use crate::render::table::mode_name;
@@ -207,8 +207,8 @@ impl Figure for ModeShapes<'_> {
                 .collect();
             subtitle.push_str(&format!("; main line blue, branches: {}", list.join(", ")));
         }
-        let root = root.titled(&format!("Mode shapes: {}", self.title), (FONT, 24))?;
-        let root = root.titled(&subtitle, (FONT, 14))?;
+        let root = root.titled(&format!("Mode shapes: {}", self.title), (FONT, px(24)))?;
+        let root = root.titled(&subtitle, (FONT, px(14)))?;
         let (rows, cols) = grid(self.shown.len());
         let areas = root.split_evenly((rows, cols));
         let main_names: Vec<(f64, String)> = layout
@@ -226,42 +226,43 @@ impl Figure for ModeShapes<'_> {
             } else {
                 format!("{}: {:.2} Hz", mode_name(self.modes, m), m.frequency_hz)
             };
-            let area = area.titled(&heading, (FONT, 16))?;
+            let area = area.titled(&heading, (FONT, px(16)))?;
             let x_area = if bottom { 12 + 6 * longest } else { 8 };
             let mut chart = Frame::panel(46).x_area(x_area).build(&area, -0.3..width + 0.3, -1.2f64..1.2f64)?;
             axes(&mut chart, "", "")
                 .x_labels((width as usize + 1).min(60))
                 .x_label_formatter(&|_| String::new())
-                .label_style((FONT, 11))
+                .label_style((FONT, px(11)))
                 .y_labels(5)
                 .y_label_formatter(&|y| format!("{:.1}", if y.abs() < 1e-9 { 0.0 } else { *y }))
                 .light_line_style(WHITE.mix(0.0))
                 .draw()?;
-            chart.draw_series(LineSeries::new([(-0.3, 0.0), (width + 0.3, 0.0)], BLACK.mix(0.4)))?;
+            chart
+                .draw_series(LineSeries::new([(-0.3, 0.0), (width + 0.3, 0.0)], BLACK.mix(0.4).stroke_width(px(1))))?;
             if bottom {
                 // Written downward from just below the axis, so that no name crosses it.
                 let base = area.get_base_pixel();
-                let style = TextStyle::from((FONT, 11).into_font())
+                let style = TextStyle::from((FONT, px(11)).into_font())
                     .transform(FontTransform::Rotate90)
                     .pos(Pos::new(HPos::Left, VPos::Center));
                 for (x, name) in &main_names {
-                    let (px, py) = chart.backend_coord(&(*x, -1.2));
-                    area.draw(&Text::new(name.clone(), (px - base.0, py - base.1 + 6), style.clone()))?;
+                    let (bx, by) = chart.backend_coord(&(*x, -1.2));
+                    area.draw(&Text::new(name.clone(), (bx - base.0, by - base.1 + pxi(6)), style.clone()))?;
                 }
             }
             let y = |u: usize| m.shape[u];
             for &(a, b) in &layout.edges {
                 let l = layout.line[a].max(layout.line[b]);
-                let style = palette(l).stroke_width(2);
+                let style = palette(l).stroke_width(px(2));
                 chart.draw_series(LineSeries::new([(layout.x[a], y(a)), (layout.x[b], y(b))], style))?;
             }
             for (u, name) in names.iter().enumerate() {
                 let colour = palette(layout.line[u]);
-                let r = if self.system.nodes[u].inertia > 0.0 { 3 } else { 2 };
+                let r = px(if self.system.nodes[u].inertia > 0.0 { 3 } else { 2 });
                 chart.draw_series([Circle::new((layout.x[u], y(u)), r, colour.filled())])?;
                 // Branch nodes are named where they are drawn; main-line nodes on the x axis.
                 if layout.line[u] != 0 && !name.contains('#') {
-                    let style = TextStyle::from((FONT, 11).into_font()).color(&colour);
+                    let style = TextStyle::from((FONT, px(11)).into_font()).color(&colour);
                     let dy = if y(u) >= 0.0 { 0.12 } else { -0.06 };
                     chart.draw_series([Text::new(name.to_string(), (layout.x[u] + 0.08, y(u) + dy), style)])?;
                 }

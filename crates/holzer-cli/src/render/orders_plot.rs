@@ -7,7 +7,7 @@ use holzer::signal::{OrderTracking, Reconstruction, Spectrum, SpeedOrderMap};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::chart::{axes, axis_number, legend, line, palette, render, DrawResult, Figure, Frame, FONT};
+use super::chart::{axes, axis_number, legend, line, palette, px, render, DrawResult, Figure, Frame, FONT};
 use super::output::PlotKind;
 use crate::render::table::order_label;
 use crate::Failure;
@@ -41,7 +41,7 @@ impl Figure for MapFigure<'_> {
     {
         let map = self.map;
         let (w, _) = root.dim_in_pixel();
-        let (left, right) = root.split_horizontally(w.saturating_sub(150));
+        let (left, right) = root.split_horizontally(w.saturating_sub(px(150)));
         let top = map.amplitude.iter().flatten().flatten().copied().fold(0.0_f64, f64::max);
         let scale = if top > 0.0 { top } else { 1.0 };
         let res = if map.orders.len() > 1 {
@@ -78,18 +78,20 @@ where
     DB::ErrorType: 'static,
 {
     let mut bar = ChartBuilder::on(area)
-        .margin_top(60)
-        .margin_bottom(70)
-        .margin_right(16)
-        .y_label_area_size(80)
+        .margin_top(px(60))
+        .margin_bottom(px(70))
+        .margin_right(px(16))
+        .y_label_area_size(px(80))
         .build_cartesian_2d(0f64..1f64, 0f64..scale)?;
     bar.configure_mesh()
         .disable_x_axis()
         .disable_mesh()
         .y_desc("amplitude")
         .y_label_formatter(&|y| axis_number(*y, scale))
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 15))
+        .label_style((FONT, px(13)))
+        .axis_desc_style((FONT, px(15)))
+        .axis_style(BLACK.stroke_width(px(1)))
+        .set_all_tick_mark_size(px(5))
         .draw()?;
     let steps = 100;
     bar.draw_series((0..steps).map(|i| {
@@ -121,7 +123,7 @@ impl Figure for TrackingFigure<'_> {
         let ymax = if top > 0.0 { 1.1 * top } else { 1.0 };
         let caption = format!("Order tracking of {}", self.signal);
         let mut chart = Frame::titled(caption, 90).build(root, lo..hi, 0f64..ymax)?;
-        axes(&mut chart, "speed (mean of the window), rpm", "amplitude")
+        axes(&mut chart, "speed (mean of the window), rpm", format!("amplitude{}", unit_of(self.signal)))
             .x_label_formatter(&|x| format!("{x:.0}"))
             .y_label_formatter(&|y| axis_number(*y, ymax))
             .draw()?;
@@ -156,7 +158,7 @@ impl Figure for SpectrumFigure<'_> {
         let caption =
             format!("Order spectrum of {} (mean {})", self.signal, axis_number(s.mean, s.mean.abs().max(1e-300)));
         let mut chart = Frame::titled(caption, 90).build(root, 0f64..qmax, 0f64..ymax)?;
-        axes(&mut chart, "order (per revolution)", "amplitude (coherent average over the windows)")
+        axes(&mut chart, "order (per revolution)", format!("amplitude (coherent average){}", unit_of(self.signal)))
             .x_label_formatter(&|x| order_label(*x))
             .y_label_formatter(&|y| axis_number(*y, ymax))
             .draw()?;
@@ -202,4 +204,11 @@ impl Figure for ReconstructionFigure<'_> {
         }
         legend(&mut chart, SeriesLabelPosition::UpperRight)
     }
+}
+
+/// `, <unit>` of a signal named `quantity@place` as holzer writes it (`torque@coupling`: N m), or nothing for
+/// a column of another name (its unit is the file's).
+fn unit_of(signal: &str) -> String {
+    let quantity = signal.split('@').next().unwrap_or("");
+    holzer::places::Quantity::parse(quantity).map_or(String::new(), |q| format!(", {}", q.unit()))
 }

@@ -10,7 +10,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::chart::{
-    axes, axis_number, legend, legend_styled, line, line_key, palette, render, DrawResult, Figure, Frame, FONT,
+    axes, axis_number, axis_unit, legend, legend_styled, line, line_key, palette, px, quiet_corner, render, DrawResult,
+    Figure, Frame, PlotAngle, FONT,
 };
 use super::output::PlotKind;
 use crate::render::table::order_label;
@@ -26,6 +27,7 @@ struct OrderResponse<'a> {
     r: &'a holzer::forced::ForcedResponse,
     quantity: &'a str,
     at: &'a str,
+    angle: PlotAngle,
 }
 
 /// Draws one quantity at one place against speed: the synthesis (half-range) and the significant orders
@@ -35,10 +37,11 @@ pub fn order_response(
     r: &holzer::forced::ForcedResponse,
     quantity: &str,
     at: &str,
+    angle: PlotAngle,
     path: &Path,
     kind: PlotKind,
 ) -> Result<(), Failure> {
-    render(path, kind, &OrderResponse { title: title(model, "Forced response"), r, quantity, at })
+    render(path, kind, &OrderResponse { title: title(model, "Forced response"), r, quantity, at, angle })
 }
 
 impl Figure for OrderResponse<'_> {
@@ -49,9 +52,10 @@ impl Figure for OrderResponse<'_> {
         use holzer::forced::OrderKey;
         let (r, quantity, at) = (self.r, self.quantity, self.at);
         let synth = r.find(quantity, at, OrderKey::Synthesis).ok_or("no such series")?;
-        // Stress in MPa reads better than Pa.
-        let (scale, unit) = if synth.unit == "Pa" { (1e-6, "MPa") } else { (1.0, synth.unit) };
-        let top = synth.values.iter().fold(0.0_f64, |a, &b| a.max(b)) * scale;
+        let raw_top = synth.values.iter().fold(0.0_f64, |a, &b| a.max(b));
+        let shown = axis_unit(synth.unit, raw_top, self.angle);
+        let (scale, unit) = (shown.factor, shown.unit.as_str());
+        let top = raw_top * scale;
         let mut orders: Vec<(&holzer::forced::Series, f64)> = r
             .series
             .iter()
@@ -75,9 +79,9 @@ impl Figure for OrderResponse<'_> {
             r.speeds_rpm.iter().zip(&s.values).map(|(&n, &v)| (n, v * scale)).collect()
         };
         chart
-            .draw_series(LineSeries::new(pts(synth), BLACK.stroke_width(3)))?
+            .draw_series(LineSeries::new(pts(synth), BLACK.stroke_width(px(3))))?
             .label(if quantity == "damper_power" { "total" } else { "synthesis" })
-            .legend(line_key(BLACK.stroke_width(3)));
+            .legend(line_key(BLACK.stroke_width(px(3))));
         for (k, (s, _)) in orders.iter().enumerate() {
             let label = match s.order {
                 OrderKey::Order(q) => format!("order {}", order_label(q)),
@@ -85,7 +89,9 @@ impl Figure for OrderResponse<'_> {
             };
             line(&mut chart, pts(s), palette(k), label)?;
         }
-        legend(&mut chart, SeriesLabelPosition::UpperLeft)
+        let all: Vec<(f64, f64)> = orders.iter().flat_map(|(s, _)| pts(s)).chain(pts(synth)).collect();
+        let corner = quiet_corner(&all, x0..x1, 0.0..ymax, 0.18, 0.05 + 0.035 * (orders.len() + 1) as f64);
+        legend(&mut chart, corner)
     }
 }
 
@@ -117,24 +123,33 @@ impl Figure for TorqueCurves<'_> {
         let pad = 0.05 * (hi - lo).max(1.0);
         let xmax = c.crank_angle_deg.last().copied().unwrap_or(720.0);
         let caption = format!("Engine torque at {} rpm: {}", self.speed_rpm, self.title);
-        let mut chart = Frame::titled(caption, 85).build(root, 0f64..xmax, (lo - pad)..(hi + pad))?;
-        axes(&mut chart, "crank angle from cylinder 1 firing TDC, deg", "torque, N m")
+        let shown = axis_unit("N m", lo.abs().max(hi.abs()), PlotAngle::Rad);
+        let f = shown.factor;
+        let (y0, y1) = ((lo - pad) * f, (hi + pad) * f);
+        let mut chart = Frame::titled(caption, 85).build(root, 0f64..xmax, y0..y1)?;
+        axes(&mut chart, "crank angle from cylinder 1 firing TDC, deg", format!("torque, {}", shown.unit))
             .x_label_formatter(&|x| format!("{x:.0}"))
-            .y_label_formatter(&|y| format!("{y:.0}"))
+            .y_label_formatter(&|y| axis_number(*y, (y1 - y0).abs()))
             .draw()?;
         let angles = || c.crank_angle_deg.iter().copied();
+        let mut all = Vec::new();
         for (j, cyl) in c.cylinders.iter().enumerate() {
             let colour = palette(j);
+            let pts: Vec<(f64, f64)> = angles().zip(cyl.iter().map(|v| v * f)).collect();
+            all.extend_from_slice(&pts);
             chart
-                .draw_series(LineSeries::new(angles().zip(cyl.iter().copied()), colour.stroke_width(1)))?
+                .draw_series(LineSeries::new(pts, colour.stroke_width(px(1))))?
                 .label(format!("cylinder {}", j + 1))
-                .legend(line_key(colour.stroke_width(2)));
+                .legend(line_key(colour.stroke_width(px(2))));
         }
+        let total: Vec<(f64, f64)> = angles().zip(c.total.iter().map(|v| v * f)).collect();
+        all.extend_from_slice(&total);
         chart
-            .draw_series(LineSeries::new(angles().zip(c.total.iter().copied()), BLACK.stroke_width(3)))?
+            .draw_series(LineSeries::new(total, BLACK.stroke_width(px(3))))?
             .label("engine total")
-            .legend(line_key(BLACK.stroke_width(3)));
-        legend(&mut chart, SeriesLabelPosition::UpperRight)
+            .legend(line_key(BLACK.stroke_width(px(3))));
+        let entries = c.cylinders.len() + 1;
+        legend(&mut chart, quiet_corner(&all, 0.0..xmax, y0..y1, 0.16, 0.05 + 0.035 * entries as f64))
     }
 }
 
@@ -145,6 +160,8 @@ pub struct TracePlot {
     pub overlays: Vec<(usize, usize)>,
     /// Abscissa in crank-angle degrees (one per recorded time) instead of the time.
     pub crank_angle: Option<Vec<f64>>,
+    /// Unit of angles and twists (speeds are drawn in rpm).
+    pub angle: PlotAngle,
 }
 
 struct TracePanels<'a> {
@@ -165,13 +182,13 @@ pub fn traces(
 }
 
 impl TracePanels<'_> {
-    /// The panels: (label of the y axis, series in it); units differ between quantities.
+    /// The panels: (name of the y axis without its unit, series in it); units differ between quantities.
     fn panels(&self) -> Vec<(String, Vec<&holzer::transient::Trace>)> {
         let t = self.t;
         let mut panels: Vec<(String, Vec<&holzer::transient::Trace>)> = Vec::new();
         for &(a, b) in &self.opts.overlays {
             let (sa, sb) = (&t.series[a], &t.series[b]);
-            panels.push((format!("{} and {}, {}", sa.quantity, sb.quantity, sa.unit), vec![sa, sb]));
+            panels.push((format!("{} and {}", sa.quantity, sb.quantity), vec![sa, sb]));
         }
         let mut quantities: Vec<&str> = Vec::new();
         for s in &t.series {
@@ -181,8 +198,7 @@ impl TracePanels<'_> {
         }
         for q in quantities {
             let series: Vec<_> = t.series.iter().filter(|s| s.quantity == q).take(8).collect();
-            let unit = series.first().map_or("", |s| s.unit);
-            panels.push((format!("{q}, {unit}"), series));
+            panels.push((q.to_string(), series));
         }
         panels.truncate(4);
         panels
@@ -195,7 +211,7 @@ impl Figure for TracePanels<'_> {
         DB::ErrorType: 'static,
     {
         let panels = self.panels();
-        let root = root.titled(&format!("Time-domain run: {}", self.title), (FONT, 24))?;
+        let root = root.titled(&format!("Time-domain run: {}", self.title), (FONT, px(24)))?;
         let areas = root.split_evenly((panels.len().max(1), 1));
         let (xs, x_desc): (Vec<f64>, &str) = match &self.opts.crank_angle {
             Some(deg) => (deg.clone(), "crank angle, deg"),
@@ -203,23 +219,30 @@ impl Figure for TracePanels<'_> {
         };
         let (x0, x1) = xs.iter().fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
         let (x0, x1) = if x1 > x0 { (x0, x1) } else { (x0, x0 + 1e-9) };
-        for (area, (label, series)) in areas.iter().zip(&panels) {
+        for (area, (name, series)) in areas.iter().zip(&panels) {
             let (lo, hi) = series
                 .iter()
                 .flat_map(|s| s.values.iter())
                 .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+            let shown = axis_unit(series.first().map_or("", |s| s.unit), lo.abs().max(hi.abs()), self.opts.angle);
+            let (lo, hi) = (lo * shown.factor, hi * shown.factor);
             let pad = 0.05 * (hi - lo).abs().max(hi.abs().max(lo.abs()) * 1e-6).max(1e-12);
-            let mut chart = Frame::panel(90).build(area, x0..x1, (lo - pad)..(hi + pad))?;
+            let (y0, y1) = (lo - pad, hi + pad);
+            let mut chart = Frame::panel(90).build(area, x0..x1, y0..y1)?;
+            let label = format!("{name}, {}", shown.unit);
             axes(&mut chart, x_desc, label.as_str())
                 .y_label_formatter(&|y| axis_number(*y, (hi - lo).abs().max(1e-300)))
-                .label_style((FONT, 13))
-                .axis_desc_style((FONT, 15))
+                .label_style((FONT, px(13)))
+                .axis_desc_style((FONT, px(15)))
                 .draw()?;
+            let mut all = Vec::new();
             for (k, s) in series.iter().enumerate() {
-                let pts: Vec<(f64, f64)> = xs.iter().copied().zip(s.values.iter().copied()).collect();
+                let pts: Vec<(f64, f64)> = xs.iter().copied().zip(s.values.iter().map(|v| v * shown.factor)).collect();
+                all.extend(pts.iter().step_by((pts.len() / 2000).max(1)).copied());
                 line(&mut chart, pts, palette(k), format!("{}@{}", s.quantity, s.at))?;
             }
-            legend_styled(&mut chart, SeriesLabelPosition::UpperRight, 13, 0.9)?;
+            let corner = quiet_corner(&all, x0..x1, y0..y1, 0.2, 0.12 + 0.12 * series.len() as f64);
+            legend_styled(&mut chart, corner, 13, 0.9)?;
         }
         Ok(())
     }

@@ -72,8 +72,8 @@ fn table(engine: &Engine, r: &Report) -> String {
     }
     out.push_str(&t.render());
     if !r.vector_sums.is_empty() {
-        let modes: Vec<usize> = {
-            let mut m: Vec<usize> = r.vector_sums.iter().map(|v| v.mode).collect();
+        let modes: Vec<(usize, usize)> = {
+            let mut m: Vec<(usize, usize)> = r.vector_sums.iter().map(|v| (v.mode, v.number)).collect();
             m.dedup();
             m.into_iter().take(5).collect()
         };
@@ -81,11 +81,11 @@ fn table(engine: &Engine, r: &Report) -> String {
             "\nVector sums |sum_j a_j exp(-i q alpha_j)| (a_j: mode amplitude at throw j, largest throw = 1):\n",
         );
         let mut head = vec!["order".to_string()];
-        head.extend(modes.iter().map(|m| format!("mode {m}")));
+        head.extend(modes.iter().map(|(_, number)| format!("mode {number}")));
         let mut t = Table::new(head);
         for o in &r.orders {
             let mut row = vec![order_label(o.order)];
-            for m in &modes {
+            for (m, _) in &modes {
                 let v = r.vector_sums.iter().find(|v| v.mode == *m && (v.order - o.order).abs() < 1e-9);
                 row.push(v.map_or("-".into(), |v| format!("{:.3}", v.value)));
             }

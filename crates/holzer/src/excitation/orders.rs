@@ -251,6 +251,9 @@ enum Part {
 pub struct VectorSum {
     /// Mode index (as given).
     pub mode: usize,
+    /// Mode number, 1 = the first elastic mode (as [`crate::modal::Mode::number`]); [`vector_sums`] sets it to
+    /// the index given, [`crate::excitation::ExcitationReport`] to the modal analysis' number.
+    pub number: usize,
     /// Order q, per revolution.
     pub order: f64,
     /// |sum_j a_j exp(-i q alpha_j)|, with a_j the mode amplitude at cylinder j's node relative to the largest
@@ -284,7 +287,7 @@ pub fn vector_sums(engine: &Engine, modes: &[(usize, &[f64])], orders: &[f64]) -
             } else {
                 0.0
             };
-            out.push(VectorSum { mode, order: q, value });
+            out.push(VectorSum { mode, number: mode, order: q, value });
         }
     }
     out

@@ -90,7 +90,10 @@ impl ExcitationReport {
             mean_torque_nm: eo.total.mean,
             mean_power_w: eo.total.mean * w,
             orders,
-            vector_sums: vector_sums(engine, &shapes, &eo.orders),
+            vector_sums: vector_sums(engine, &shapes, &eo.orders)
+                .into_iter()
+                .map(|v| VectorSum { number: modes.modes[v.mode].number, ..v })
+                .collect(),
             curves: engine.torque_curves(w, options)?,
         };
         // Valid but extreme values (a stroke of 1e-300 m) overflow or underflow inside the slider-crank: a

@@ -1,7 +1,8 @@
 //! A mutation fuzzer for the model loader and the analyses: the bundled examples, each mutated in one to
 //! three places (a number replaced by an extreme value, a line dropped, doubled or swapped, a character of a
-//! string changed), go through `Study::from_toml`, the modes, the Campbell diagram, the excitation at 2000 rpm
-//! and the forced response at five speeds. Nothing may panic; what an accepted model gives must be finite.
+//! string changed), go through `Study::from_toml`, the modes, the Campbell diagram, the excitation at 2000 rpm,
+//! the forced response at five speeds and, where the file has one, its `[simulation]` cut to 300 steps.
+//! Nothing may panic; what an accepted model gives must be finite.
 //!
 //! CI runs `HOLZER_FUZZ_CASES` (default 400) cases; the long run is
 //! `HOLZER_FUZZ_CASES=100000 cargo test --release -p holzer --test fuzz -- --nocapture`. A failing input is
@@ -91,6 +92,15 @@ fn run(text: &str, name: &str) -> Result<(), String> {
         if let Ok(r) = study.forced(&forced) {
             if let Some(s) = r.series.iter().find(|s| s.values.iter().any(|v| !v.is_finite())) {
                 return Err(format!("accepted, but {}@{} is not finite", s.quantity, s.at));
+            }
+        }
+        // The time domain: the file's run, cut to 300 steps.
+        if let Some(spec) = &study.model().simulation {
+            let short = holzer::transient::SimulateOptions::default().duration(300.0 * spec.step).step(spec.step);
+            if let Ok(t) = study.simulate(&short) {
+                if let Some(s) = t.series.iter().find(|s| s.values.iter().any(|v| !v.is_finite())) {
+                    return Err(format!("accepted, but the trace {}@{} is not finite", s.quantity, s.at));
+                }
             }
         }
         Ok(())

@@ -164,7 +164,7 @@ fn vector_sums_of_a_mode_shape_by_node() {
         assert!((v.value - 0.4).abs() < 1e-14, "{v:?}");
     }
     let json = serde_json::to_string(&s[0]).unwrap();
-    assert!(json.starts_with("{\"mode\":1,\"order\":1.0,\"value\":"), "{json}");
+    assert!(json.starts_with("{\"mode\":1,\"number\":1,\"order\":1.0,\"value\":"), "{json}");
 }
 
 #[test]

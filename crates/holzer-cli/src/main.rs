@@ -76,6 +76,8 @@ enum Command {
     Orders(commands::orders::OrdersArgs),
     /// Engine torque from a measured shaft torque and the speeds of both shaft ends.
     Reconstruct(commands::reconstruct::ReconstructArgs),
+    /// Main bearings: loads from the crank mechanism, journal orbits, eccentricity, film thickness.
+    Bearings(commands::bearings::BearingsArgs),
 }
 
 /// Output format of results on standard output.
@@ -204,6 +206,7 @@ fn main() -> ExitCode {
         Command::Check(a) => commands::check::run(&a),
         Command::Orders(a) => commands::orders::run(&a),
         Command::Reconstruct(a) => commands::reconstruct::run(&a),
+        Command::Bearings(a) => commands::bearings::run(&a),
     };
     let result = result.and_then(|()| {
         if STDOUT_STATE.load(std::sync::atomic::Ordering::Relaxed) == 2 {

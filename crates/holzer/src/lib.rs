@@ -23,6 +23,7 @@
 //! Units: SI everywhere inside (kg m^2, N m/rad, N m s/rad, rad, rad/s, Hz for frequencies, rpm only where
 //! a name says `_rpm`).
 
+pub mod bearings;
 pub mod campbell;
 pub mod error;
 pub mod excitation;

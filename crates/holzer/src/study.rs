@@ -23,6 +23,7 @@
 
 use std::path::Path;
 
+use crate::bearings::{self, BearingOptions, BearingReport};
 use crate::campbell::{self, Campbell, CampbellOptions, OrderSource};
 use crate::error::{Diagnostic, Error};
 use crate::excitation::{order_classes, ExcitationOptions, ExcitationReport};
@@ -39,6 +40,10 @@ use crate::units::RAD_S_TO_RPM;
 pub const DEFAULT_SPEED_RPM: (f64, f64) = (0.0, 3000.0);
 
 pub use crate::forced::DEFAULT_SPEED_STEPS;
+
+/// Steps of the `[analysis] speed_range` for [`Study::bearings`] when no speeds are given (each speed costs
+/// a periodic orbit per bearing).
+pub const BEARING_SPEED_STEPS: usize = 13;
 
 /// A validated model, assembled once, ready for every analysis.
 #[derive(Clone, Debug)]
@@ -250,6 +255,26 @@ impl Study {
             (None, None) => {}
         }
         forced::forced_response(&self.system, &Combined(parts), &options)
+    }
+
+    /// The main bearings ([`bearings::main_bearings`]); without speeds in `options`, the model's
+    /// `[analysis] speed_range` in [`BEARING_SPEED_STEPS`] steps.
+    ///
+    /// # Errors
+    /// As [`bearings::main_bearings`]; [`Error::Input`] without speeds and without a speed range.
+    pub fn bearings(&self, options: &BearingOptions) -> Result<BearingReport, Error> {
+        let mut options = options.clone();
+        if options.speeds_rpm.is_empty() {
+            let Some((lo, hi)) = self.model.analysis.speed_range else {
+                return Err(Error::Input("give --speed START:STOP:STEP (rpm) or [analysis] speed_range".into()));
+            };
+            let (lo, hi) = (lo * RAD_S_TO_RPM, hi * RAD_S_TO_RPM);
+            let n = BEARING_SPEED_STEPS;
+            options.speeds_rpm =
+                (0..=n).map(|i| ((lo + (hi - lo) * i as f64 / n as f64) * 1e6).round() / 1e6).collect();
+            options.speeds_rpm.retain(|&s| s > 0.0);
+        }
+        bearings::main_bearings(&self.model, &options)
     }
 
     /// A time-domain run of the model's `[simulation]` with the changes of `options`.

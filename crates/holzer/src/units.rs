@@ -89,6 +89,8 @@ pub enum Quantity {
     AngularAcceleration,
     /// N m s^2/rad^2: the c of a load T = -c w|w|
     QuadraticDrag,
+    /// Pa s (dynamic viscosity; `mPa s` accepted)
+    Viscosity,
     /// a plain number
     Dimensionless,
 }
@@ -111,6 +113,7 @@ impl Quantity {
             Quantity::Angle => Dim([0, 0, 0, 1]),
             Quantity::AngularAcceleration => Dim([0, 0, -2, 1]),
             Quantity::QuadraticDrag => Dim([1, 2, 0, -2]),
+            Quantity::Viscosity => Dim([1, -1, -1, 0]),
             Quantity::Dimensionless => Dim::NONE,
         }
     }
@@ -134,6 +137,7 @@ impl Quantity {
             Quantity::Angle => "an angle",
             Quantity::AngularAcceleration => "an angular acceleration",
             Quantity::QuadraticDrag => "a quadratic drag coefficient",
+            Quantity::Viscosity => "a dynamic viscosity",
             Quantity::Dimensionless => "a plain number",
         }
     }
@@ -156,6 +160,7 @@ impl Quantity {
             Quantity::Angle => "rad",
             Quantity::AngularAcceleration => "rad/s^2",
             Quantity::QuadraticDrag => "N m s^2/rad^2",
+            Quantity::Viscosity => "Pa s",
             Quantity::Dimensionless => "",
         }
     }
@@ -179,6 +184,7 @@ impl Quantity {
             Quantity::Angle => "\"90 deg\", \"1.57 rad\"",
             Quantity::AngularAcceleration => "\"100 rpm/s\", \"10 rad/s^2\"",
             Quantity::QuadraticDrag => "\"0.002 N m s^2/rad^2\"",
+            Quantity::Viscosity => "\"0.01 Pa s\", \"10 mPa s\"",
             Quantity::Dimensionless => "\"3.2\"",
         }
     }
@@ -278,6 +284,8 @@ fn symbol(s: &str) -> Option<(f64, Dim)> {
         "kPa" => (1e3, PA),
         "MPa" => (1e6, PA),
         "GPa" => (1e9, PA),
+        "mPa" => (1e-3, PA),
+        "cP" => (1e-3, PA.mul(S)),
         "bar" => (1e5, PA),
         "mbar" => (1e2, PA),
         "Hz" => (1.0, HZ),

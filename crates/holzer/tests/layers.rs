@@ -15,6 +15,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("system", 3),
     ("places", 4),
     ("modal", 5),
+    ("bearings", 6),
     ("campbell", 6),
     ("excitation", 6),
     ("signal", 6),

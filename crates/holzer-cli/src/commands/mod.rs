@@ -1,5 +1,6 @@
 //! One module per command.
 
+pub mod bearings;
 pub mod campbell;
 pub mod check;
 pub mod excitation;

@@ -238,12 +238,21 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
     };
 
     let r = rigid.len();
+    let limit_s = options.max_frequency_hz.map(|f| (2.0 * std::f64::consts::PI * f).powi(2));
+    let mut method = method;
     let pairs: Vec<(f64, Vec<f64>)> = match method {
-        Method::Bisection => {
-            let limit_s = options.max_frequency_hz.map(|f| (2.0 * std::f64::consts::PI * f).powi(2));
-            bisection::lowest(system, &rigid, wanted_total.saturating_sub(r), limit_s)?
-        }
-        Method::Tridiagonal => dense::tridiagonal(system, r)?,
+        Method::Bisection => bisection::lowest(system, &rigid, wanted_total.saturating_sub(r), limit_s)?,
+        Method::Tridiagonal => match dense::tridiagonal(system, r) {
+            Ok(pairs) => pairs,
+            // QR can fail to converge on values that span many orders of magnitude; Sturm bisection
+            // on the same chain has no iteration to fail.
+            Err(Error::Analysis(why)) if options.method == Method::Auto => {
+                notes.push(format!("{why}; bisection used instead"));
+                method = Method::Bisection;
+                bisection::lowest(system, &rigid, wanted_total.saturating_sub(r), limit_s)?
+            }
+            Err(e) => return Err(e),
+        },
         _ => dense::dense(system, r)?,
     };
 

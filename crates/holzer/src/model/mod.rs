@@ -6,6 +6,7 @@
 //! into a [`crate::System`], and what only the assembled system can tell (record places, drives) when a
 //! [`crate::Study`] is made: `Study::from_file` does all three.
 
+pub mod bearing;
 pub mod coupling;
 mod dynamics;
 pub mod engine;
@@ -329,6 +330,8 @@ pub struct Model {
     /// Values that are valid but implausible (a bare number probably meant in another unit), located like
     /// errors; see [`Model::warning_report`].
     pub warnings: Vec<Diagnostic>,
+    /// The engine's hydrodynamic main bearings (`[[main_bearing]]`).
+    pub main_bearings: Vec<bearing::MainBearing>,
 }
 
 impl Model {

@@ -144,6 +144,8 @@ pub(crate) struct RawModel {
     pub engine: Option<Spanned<super::engine::RawEngine>>,
     pub simulation: Option<Spanned<RawSimulation>>,
     pub analysis: Option<Spanned<RawAnalysis>>,
+    #[serde(default)]
+    pub main_bearing: Vec<Spanned<super::bearing::RawMainBearing>>,
 }
 
 /// Parses and validates model text.
@@ -240,6 +242,8 @@ fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<M
         sim.engine = None;
     }
     let analysis = raw.analysis.as_ref().map(|a| super::dynamics::analysis(&mut v, a, &names)).unwrap_or_default();
+    let journals = engine.as_ref().map(|e| e.throw_nodes().len() + 1);
+    let main_bearings = super::bearing::main_bearings(&mut v, &raw.main_bearing, journals, &mut warnings);
 
     if !v.diags.is_empty() {
         v.diags.sort_by_key(|d| d.span.as_ref().map_or(usize::MAX, |s| s.start));
@@ -257,6 +261,7 @@ fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<M
         engine,
         simulation,
         analysis,
+        main_bearings,
         source: Some(source),
         warnings: Vec::new(),
     };

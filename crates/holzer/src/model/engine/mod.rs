@@ -299,6 +299,18 @@ impl Engine {
         self.clearance_volume().map(|vc| vc + self.piston_area() * self.piston_displacement(theta))
     }
 
+    /// The throw nodes along the crankshaft, front to rear: each cylinder's node in cylinder order, a node
+    /// shared by the cylinders of a V engine's throw once.
+    pub fn throw_nodes(&self) -> Vec<usize> {
+        let mut out: Vec<usize> = Vec::new();
+        for &n in &self.spec.cylinders {
+            if !out.contains(&n) {
+                out.push(n);
+            }
+        }
+        out
+    }
+
     /// Bank offset of each cylinder, rad: bank index times the bank angle (0 for an in-line engine).
     pub fn bank_offsets(&self) -> Vec<f64> {
         match &self.spec.banks {

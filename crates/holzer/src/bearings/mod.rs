@@ -1,0 +1,214 @@
+//! Main bearings of a rigid crankshaft: loads from the crank mechanism, the journal's orbit in its oil film
+//! (short bearing, Booker's mobility method) and what follows from it, at every speed of a range.
+//!
+//! - `loads.rs`: pin forces through the exact slider crank, the statically determinate split to the mains;
+//! - `short.rs`: the short-bearing film force for any journal motion and the squeeze that carries a load;
+//! - `orbit.rs`: the periodic orbit over the engine cycle.
+//!
+//! Cost per bearing and speed: 2880 load samples, then O(cycles x 720 x 4) film solves of a few closed-form
+//! evaluations each.
+
+pub mod loads;
+pub mod orbit;
+pub mod short;
+
+use serde::Serialize;
+
+use crate::error::Error;
+use crate::model::Model;
+use crate::units::RPM_TO_RAD_S;
+
+/// Reported points over one engine cycle (0.5 deg for a four-stroke); the loads are tabulated twice as
+/// densely, for the orbit's half steps.
+pub const SAMPLES_PER_CYCLE: usize = 1440;
+
+/// How the loads are split between the mains.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LoadSplit {
+    /// Statically determinate: each throw's force half to each of its two mains.
+    #[default]
+    Static,
+}
+
+/// What to compute.
+#[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub struct BearingOptions {
+    /// Crank speeds, rpm.
+    pub speeds_rpm: Vec<f64>,
+    /// The load split.
+    pub loads: LoadSplit,
+    /// Keep the cycle (loads, eccentricity, orbit) of every bearing; the command asks for it at one speed.
+    pub cycles: bool,
+}
+
+impl BearingOptions {
+    /// Speeds, rpm.
+    pub fn speeds_rpm(mut self, speeds: &[f64]) -> Self {
+        self.speeds_rpm = speeds.to_vec();
+        self
+    }
+
+    /// Keep each bearing's cycle.
+    pub fn cycles(mut self, keep: bool) -> Self {
+        self.cycles = keep;
+        self
+    }
+}
+
+/// One bearing's cycle at one speed.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BearingCycle {
+    /// Crank angle from cylinder 1's firing TDC, deg.
+    pub crank_angle_deg: Vec<f64>,
+    /// Load on the bearing, block frame (x along bank A's cylinder axis toward the head), N.
+    pub load_x_n: Vec<f64>,
+    /// Load on the bearing, block frame (y in the direction the pin moves at TDC), N.
+    pub load_y_n: Vec<f64>,
+    /// 2 e / (D_bore - D) at each angle.
+    pub relative_eccentricity: Vec<f64>,
+    /// Journal centre, block frame, units of the radial clearance.
+    pub orbit_x: Vec<f64>,
+    /// Journal centre, block frame, units of the radial clearance.
+    pub orbit_y: Vec<f64>,
+    /// Peak film pressure, Pa.
+    pub peak_pressure_pa: Vec<f64>,
+}
+
+/// One bearing over the speeds (arrays aligned with [`BearingReport::speeds_rpm`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BearingResult {
+    /// The bearing's name.
+    pub name: String,
+    /// Its main journal, from 1 (front).
+    pub journal: usize,
+    /// Largest relative eccentricity over the cycle.
+    pub max_relative_eccentricity: Vec<f64>,
+    /// Smallest film thickness over the cycle, C (1 - eps_max), m.
+    pub min_film_thickness_m: Vec<f64>,
+    /// Largest load magnitude over the cycle, N.
+    pub max_load_n: Vec<f64>,
+    /// Mean load magnitude over the cycle, N.
+    pub mean_load_n: Vec<f64>,
+    /// Largest film pressure over the cycle, Pa.
+    pub peak_pressure_pa: Vec<f64>,
+    /// Crank angle of the largest eccentricity, deg.
+    pub max_eccentricity_angle_deg: Vec<f64>,
+    /// The cycle at each speed, when asked for ([`BearingOptions::cycles`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cycle: Option<Vec<BearingCycle>>,
+}
+
+/// Every main bearing over the speeds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BearingReport {
+    /// Crank speeds, rpm.
+    pub speeds_rpm: Vec<f64>,
+    /// One per `[[main_bearing]]`, in file order.
+    pub bearings: Vec<BearingResult>,
+    /// How loads and films were computed.
+    pub method: String,
+    /// Remarks: orbits that did not become periodic, films that collapsed, what is not modelled.
+    pub notes: Vec<String>,
+}
+
+/// The main bearings of `model` at `options.speeds_rpm`.
+///
+/// # Errors
+/// [`Error::Input`] when the model has no `[engine]` or no `[[main_bearing]]`, or a speed is not a positive
+/// number of rpm up to [`crate::units::MAX_SPEED_RPM`].
+pub fn main_bearings(model: &Model, options: &BearingOptions) -> Result<BearingReport, Error> {
+    let engine = model
+        .engine
+        .as_ref()
+        .ok_or_else(|| Error::Input("main bearings need an [engine] (its crank mechanism)".into()))?;
+    if model.main_bearings.is_empty() {
+        return Err(Error::Input("the model has no [[main_bearing]] (see docs/model-format.md)".into()));
+    }
+    if options.speeds_rpm.is_empty() {
+        return Err(Error::Input("no speeds to compute".into()));
+    }
+    if let Some(why) = options
+        .speeds_rpm
+        .iter()
+        .find_map(|&n| crate::units::speed_problem(n).or((n == 0.0).then(|| "a speed must be above 0 rpm".to_string())))
+    {
+        return Err(Error::Input(format!("speeds: {why}")));
+    }
+    let mut results: Vec<BearingResult> = model
+        .main_bearings
+        .iter()
+        .map(|b| BearingResult {
+            name: b.name.clone(),
+            journal: b.journal + 1,
+            max_relative_eccentricity: Vec::new(),
+            min_film_thickness_m: Vec::new(),
+            max_load_n: Vec::new(),
+            mean_load_n: Vec::new(),
+            peak_pressure_pa: Vec::new(),
+            max_eccentricity_angle_deg: Vec::new(),
+            cycle: options.cycles.then(Vec::new),
+        })
+        .collect();
+    let mut notes =
+        vec!["rigid crankshaft; loads split statically (each throw half to each of its mains); no counterweights, no \
+         overhung pulley or flywheel loads; steady speed"
+            .to_string()];
+    let mut starts = vec![[0.0, 0.0]; model.main_bearings.len()];
+    for &rpm in &options.speeds_rpm {
+        let omega = rpm * RPM_TO_RAD_S;
+        let cycle = loads::cycle_loads(engine, omega, 2 * SAMPLES_PER_CYCLE);
+        let angles: Vec<f64> = cycle.crank_angle.iter().step_by(2).copied().collect();
+        for (i, b) in model.main_bearings.iter().enumerate() {
+            let table = &cycle.journals[b.journal];
+            let o = orbit::periodic_orbit(b, table, engine.cycle_angle(), omega, starts[i]);
+            let w: Vec<[f64; 2]> = table.iter().step_by(2).copied().collect();
+            starts[i] = o.eps[0];
+            if !o.periodic {
+                notes.push(format!(
+                    "{} at {rpm} rpm: the orbit did not repeat to {:e} of the clearance within {} cycles",
+                    b.name,
+                    orbit::PERIODIC_TOLERANCE,
+                    o.cycles
+                ));
+            }
+            if o.touched {
+                notes.push(format!(
+                    "{} at {rpm} rpm: the journal reached {} of the clearance (the short-bearing film cannot carry \
+                     the load there); values at that limit",
+                    b.name,
+                    orbit::MAX_ECCENTRICITY
+                ));
+            }
+            let rel: Vec<f64> = o.eps.iter().map(|e| e[0].hypot(e[1])).collect();
+            let (imax, emax) =
+                rel.iter().copied().enumerate().fold((0, 0.0), |a, (k, e)| if e > a.1 { (k, e) } else { a });
+            let magnitude: Vec<f64> = w.iter().map(|f| f[0].hypot(f[1])).collect();
+            let r = &mut results[i];
+            r.max_relative_eccentricity.push(emax);
+            r.min_film_thickness_m.push(b.clearance * (1.0 - emax));
+            r.max_load_n.push(magnitude.iter().copied().fold(0.0, f64::max));
+            r.mean_load_n.push(magnitude.iter().sum::<f64>() / magnitude.len() as f64);
+            r.peak_pressure_pa.push(o.peak_pressure.iter().copied().fold(0.0, f64::max));
+            r.max_eccentricity_angle_deg.push(loads::degrees(angles[imax]));
+            if let Some(cycles) = &mut r.cycle {
+                cycles.push(BearingCycle {
+                    crank_angle_deg: angles.iter().map(|&p| loads::degrees(p)).collect(),
+                    load_x_n: w.iter().map(|f| f[0]).collect(),
+                    load_y_n: w.iter().map(|f| f[1]).collect(),
+                    relative_eccentricity: rel,
+                    orbit_x: o.eps.iter().map(|e| e[0]).collect(),
+                    orbit_y: o.eps.iter().map(|e| e[1]).collect(),
+                    peak_pressure_pa: o.peak_pressure.clone(),
+                });
+            }
+        }
+    }
+    Ok(BearingReport {
+        speeds_rpm: options.speeds_rpm.clone(),
+        bearings: results,
+        method: "short bearing (Ocvirk, half-Sommerfeld), Booker mobility, static load split".into(),
+        notes,
+    })
+}

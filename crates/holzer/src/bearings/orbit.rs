@@ -1,0 +1,95 @@
+//! The journal's path in its bearing over the cycle: Booker's quasi-static mobility method.
+//!
+//! d eps/dt = nu(eps, W(t)) + w_bar z x eps (w_bar = w / 2: journal at the crank speed, bearing fixed), with nu
+//! the squeeze velocity at which the film carries the load (`short::squeeze_for_load`). Classical RK4 in
+//! the crank angle, 0.5 deg steps (the loads are tabulated at 0.25 deg), cycle after cycle from the last
+//! state until the start of a cycle repeats to [`PERIODIC_TOLERANCE`].
+
+use super::short::{peak_pressure, squeeze_for_load};
+use crate::model::bearing::MainBearing;
+
+/// Periodicity: the start of two successive cycles agree to this, in units of the radial clearance.
+pub const PERIODIC_TOLERANCE: f64 = 1e-6;
+/// Most cycles integrated before the orbit is reported as not periodic.
+pub const MAX_CYCLES: usize = 60;
+/// Largest eccentricity the integration lets the journal reach (the film is then 0.1 % of the clearance);
+/// beyond it the short-bearing film cannot carry the load.
+pub const MAX_ECCENTRICITY: f64 = 0.999;
+
+/// One bearing's periodic orbit over a cycle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Orbit {
+    /// eps at every second load sample's crank angle (units of the radial clearance, block frame).
+    pub eps: Vec<[f64; 2]>,
+    /// Peak film pressure at each sample, Pa.
+    pub peak_pressure: Vec<f64>,
+    /// Cycles integrated.
+    pub cycles: usize,
+    /// Whether the start of the last two cycles agreed to [`PERIODIC_TOLERANCE`].
+    pub periodic: bool,
+    /// Whether the journal reached [`MAX_ECCENTRICITY`] (and was held there).
+    pub touched: bool,
+}
+
+/// The periodic orbit of `bearing` under `loads` (N, block frame, equally spaced over `cycle` rad of crank
+/// angle; an even number) at crank speed `omega` (rad/s), from `start`. The orbit is reported at every
+/// second load sample (the integration's steps; the samples between are its half steps).
+pub fn periodic_orbit(bearing: &MainBearing, loads: &[[f64; 2]], cycle: f64, omega: f64, start: [f64; 2]) -> Orbit {
+    let r = bearing.diameter / 2.0;
+    let scale = bearing.viscosity * r * bearing.length.powi(3) / bearing.clearance.powi(2);
+    let w_bar = 0.5 * omega;
+    let n = loads.len();
+    // Steps span two samples; the middle sample is the RK4 half step.
+    let h = 2.0 * cycle / n as f64 / omega;
+    let mut guess = 0.0;
+    let mut touched = false;
+    let rate = |e: [f64; 2], w: [f64; 2], guess: &mut f64| {
+        let nu = squeeze_for_load(e, w, scale, guess);
+        [nu[0] - w_bar * e[1], nu[1] + w_bar * e[0]]
+    };
+    let mut eps = start;
+    let mut path = Vec::with_capacity(n / 2);
+    let mut cycles = 0;
+    let mut periodic = false;
+    while cycles < MAX_CYCLES {
+        let first = eps;
+        path.clear();
+        for k in 0..n / 2 {
+            path.push(eps);
+            let (w0, w1, w2) = (loads[2 * k], loads[2 * k + 1], loads[(2 * k + 2) % n]);
+            let k1 = rate(eps, w0, &mut guess);
+            let k2 = rate(add(eps, k1, h / 2.0), w1, &mut guess);
+            let k3 = rate(add(eps, k2, h / 2.0), w1, &mut guess);
+            let k4 = rate(add(eps, k3, h), w2, &mut guess);
+            let next = [
+                eps[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+                eps[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            ];
+            let size = next[0].hypot(next[1]);
+            eps = if size > MAX_ECCENTRICITY {
+                touched = true;
+                [next[0] * MAX_ECCENTRICITY / size, next[1] * MAX_ECCENTRICITY / size]
+            } else {
+                next
+            };
+        }
+        cycles += 1;
+        if (eps[0] - first[0]).hypot(eps[1] - first[1]) < PERIODIC_TOLERANCE {
+            periodic = true;
+            break;
+        }
+    }
+    let pressure = path
+        .iter()
+        .enumerate()
+        .map(|(k, &e)| {
+            let nu = squeeze_for_load(e, loads[2 * k], scale, &mut guess);
+            peak_pressure(e, nu, bearing.viscosity, bearing.length, bearing.clearance)
+        })
+        .collect();
+    Orbit { eps: path, peak_pressure: pressure, cycles, periodic, touched }
+}
+
+fn add(a: [f64; 2], b: [f64; 2], t: f64) -> [f64; 2] {
+    [a[0] + t * b[0], a[1] + t * b[1]]
+}

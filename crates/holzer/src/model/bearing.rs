@@ -1,0 +1,196 @@
+//! `[[main_bearing]]`: a hydrodynamic main bearing of the engine's crankshaft (the journal between two
+//! throws, or at an end), read into [`MainBearing`] in SI units.
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::file::RawValue;
+use super::validate::{span, Rule, Validator};
+use crate::error::Diagnostic;
+use crate::units::Quantity;
+
+/// `[[main_bearing]]` as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawMainBearing {
+    pub name: Option<Spanned<String>>,
+    pub journal: Option<Spanned<i64>>,
+    pub diameter: Option<Spanned<RawValue>>,
+    pub length: Option<Spanned<RawValue>>,
+    pub clearance: Option<Spanned<RawValue>>,
+    pub diametral_clearance: Option<Spanned<RawValue>>,
+    pub viscosity: Option<Spanned<RawValue>>,
+    pub model: Option<Spanned<String>>,
+}
+
+/// How the oil film's force is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BearingModel {
+    /// The short (Ocvirk) bearing with half-Sommerfeld cavitation, exact for arbitrary journal motion.
+    Short,
+}
+
+impl BearingModel {
+    /// The name as the model file writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            BearingModel::Short => "short",
+        }
+    }
+}
+
+/// A main bearing, SI units.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MainBearing {
+    /// Unique among the main bearings; default `mb<journal>`.
+    pub name: String,
+    /// The main journal it carries, from 0 (journal 1 in the file: in front of the first throw); an engine
+    /// with n throws has n + 1.
+    pub journal: usize,
+    /// Journal diameter D, m.
+    pub diameter: f64,
+    /// Bearing length L (axial), m.
+    pub length: f64,
+    /// Radial clearance C = (D_bore - D) / 2, m.
+    pub clearance: f64,
+    /// Dynamic viscosity of the oil at the film's effective temperature, Pa s.
+    pub viscosity: f64,
+    /// The film model.
+    pub model: BearingModel,
+    /// Where it is written in the model file.
+    pub span: Option<std::ops::Range<usize>>,
+}
+
+/// L/D above which the short-bearing theory over-predicts the load capacity by more than ~20 % at
+/// moderate eccentricity (Butenschoen's exact tables: ratio 1.20 at eps 0.5, L/D 0.5).
+pub const SHORT_BEARING_MAX_L_OVER_D: f64 = 0.5;
+
+/// Reads the main bearings; `journals` is the engine's number of main journals (throws + 1), `None` without
+/// an engine. Value rules go to `v`, the short-bearing validity warning to `warnings`.
+pub(super) fn main_bearings(
+    v: &mut Validator,
+    raw: &[Spanned<RawMainBearing>],
+    journals: Option<usize>,
+    warnings: &mut Vec<Diagnostic>,
+) -> Vec<MainBearing> {
+    let mut out: Vec<MainBearing> = Vec::new();
+    for (k, b) in raw.iter().enumerate() {
+        let r = b.get_ref();
+        let el = match &r.name {
+            Some(n) => format!("main_bearing '{}'", n.get_ref()),
+            None => format!("main_bearing #{}", k + 1),
+        };
+        let at = span(b);
+        let journal = match (&r.journal, journals) {
+            (None, _) => {
+                v.push(&el, "journal", "missing; expected the main journal it carries, 1 .. throws + 1", at.clone());
+                None
+            }
+            (Some(_), None) => {
+                v.push(
+                    &el,
+                    "journal",
+                    "a main bearing needs an [engine]: its journals lie between the throws",
+                    at.clone(),
+                );
+                None
+            }
+            (Some(j), Some(n)) => {
+                let i = *j.get_ref();
+                if i >= 1 && (i as usize) <= n {
+                    Some(i as usize - 1)
+                } else {
+                    v.push(
+                        &el,
+                        "journal",
+                        format!("must be 1 .. {n} (the engine has {} throws), got {i}", n - 1),
+                        span(j),
+                    );
+                    None
+                }
+            }
+        };
+        let diameter = v.required(&r.diameter, Quantity::Length, Rule::Positive, &el, "diameter", at.clone());
+        let length = v.required(&r.length, Quantity::Length, Rule::Positive, &el, "length", at.clone());
+        let clearance = match (&r.clearance, &r.diametral_clearance) {
+            (Some(_), Some(d)) => {
+                v.push(
+                    &el,
+                    "diametral_clearance",
+                    "give `clearance` (radial) or `diametral_clearance`, not both",
+                    span(d),
+                );
+                None
+            }
+            (Some(c), None) => v.quantity(c, Quantity::Length, Rule::Positive, &el, "clearance"),
+            (None, Some(d)) => {
+                v.quantity(d, Quantity::Length, Rule::Positive, &el, "diametral_clearance").map(|s| s / 2.0)
+            }
+            (None, None) => {
+                v.push(
+                    &el,
+                    "clearance",
+                    "missing; give `clearance` (radial, m) or `diametral_clearance` (m)",
+                    at.clone(),
+                );
+                None
+            }
+        };
+        if let (Some(c), Some(d)) = (clearance, diameter) {
+            if c >= d / 2.0 {
+                let (field, given) = match (&r.clearance, &r.diametral_clearance) {
+                    (Some(c), _) => ("clearance", span(c)),
+                    (None, d) => ("diametral_clearance", d.as_ref().and_then(span_of)),
+                };
+                let msg = format!("the radial clearance {c} m must be smaller than the journal radius {} m", d / 2.0);
+                v.push(&el, field, msg, given);
+            }
+        }
+        let viscosity = v.required(&r.viscosity, Quantity::Viscosity, Rule::Positive, &el, "viscosity", at.clone());
+        let model = match r.model.as_ref().map(|m| (m.get_ref().as_str(), span(m))) {
+            None | Some(("short", _)) => Some(BearingModel::Short),
+            Some((other @ ("mobility" | "table"), sp)) => {
+                v.push(&el, "model", format!("the {other} model is not built yet; \"short\" is"), sp);
+                None
+            }
+            Some((other, sp)) => {
+                v.push(&el, "model", format!("unknown model '{other}'; expected \"short\""), sp);
+                None
+            }
+        };
+        if let (Some(l), Some(d), Some(BearingModel::Short)) = (length, diameter, model) {
+            if l / d > SHORT_BEARING_MAX_L_OVER_D {
+                warnings.push(
+                    Diagnostic::new(
+                        &el,
+                        "length",
+                        format!(
+                            "L/D = {:.2} is above {SHORT_BEARING_MAX_L_OVER_D}, where the short-bearing theory \
+                             over-predicts the load capacity (by 1.4x at eps 0.5, 2.4x at 0.9 for L/D = 1), so \
+                             the eccentricities come out too small",
+                            l / d
+                        ),
+                    )
+                    .at(span(r.length.as_ref().expect("length read"))),
+                );
+            }
+        }
+        let name = r.name.as_ref().map(|n| n.get_ref().clone());
+        if let (Some(journal), Some(diameter), Some(length), Some(clearance), Some(viscosity), Some(model)) =
+            (journal, diameter, length, clearance, viscosity, model)
+        {
+            let name = name.unwrap_or_else(|| format!("mb{}", journal + 1));
+            if out.iter().any(|b| b.name == name) {
+                v.push(&el, "name", format!("'{name}' is used by another main bearing"), at.clone());
+                continue;
+            }
+            out.push(MainBearing { name, journal, diameter, length, clearance, viscosity, model, span: at });
+        }
+    }
+    out
+}
+
+fn span_of(v: &Spanned<RawValue>) -> Option<std::ops::Range<usize>> {
+    span(v)
+}

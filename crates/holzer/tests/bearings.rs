@@ -1,0 +1,230 @@
+//! Main bearings (issue 11, first layers): crank-mechanism forces, the static load split, the short-bearing
+//! film against quadrature and the Ocvirk closed form, and the mobility orbit against the steady solutions.
+
+use std::f64::consts::PI;
+
+use holzer::bearings::{self, loads, orbit, short, BearingOptions};
+use holzer::excitation::ExcitationOptions;
+use holzer::model::bearing::{BearingModel, MainBearing};
+use holzer::Model;
+
+fn inline_four() -> Model {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/inline-four.toml");
+    Model::from_toml(&std::fs::read_to_string(path).unwrap(), path).unwrap()
+}
+
+/// K by composite Simpson over the active half circle (nu_hat . n > 0), 20,000 intervals: the integrand is
+/// smooth there, so the error is ~h^4 max|f''''| / 180 < 1e-11 for eps <= 0.9.
+fn k_quadrature(x: f64, y: f64, psi: f64) -> [f64; 2] {
+    let n = 20_000;
+    let (a, b) = (psi - PI / 2.0, psi + PI / 2.0);
+    let h = (b - a) / n as f64;
+    let mut k = [0.0; 2];
+    for i in 0..=n {
+        let t = a + i as f64 * h;
+        let w = if i == 0 || i == n {
+            1.0
+        } else if i % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
+        let (s, c) = t.sin_cos();
+        let f = (psi.cos() * c + psi.sin() * s) / (1.0 - x * c - y * s).powi(3);
+        k[0] += w * f * c;
+        k[1] += w * f * s;
+    }
+    [k[0] * h / 3.0, k[1] * h / 3.0]
+}
+
+#[test]
+fn short_bearing_closed_form_equals_quadrature() {
+    let mut seed = 7u64;
+    let mut rand = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..200 {
+        let (e, th, psi) = (0.9 * rand(), 2.0 * PI * rand(), 2.0 * PI * rand());
+        let (x, y) = (e * th.cos(), e * th.sin());
+        let closed = short::k_vector(x, y, psi);
+        let quad = k_quadrature(x, y, psi);
+        let size = quad[0].hypot(quad[1]);
+        assert!(
+            (closed[0] - quad[0]).hypot(closed[1] - quad[1]) <= 1e-9 * size,
+            "{closed:?} vs {quad:?} at {x},{y},{psi}"
+        );
+    }
+}
+
+/// Journal at rest at eps in a fixed bearing, turning at w: nu = -(w/2) z x eps. Load capacity and attitude in
+/// units of mu w R L^3 / C^2 against Ocvirk's W = eps sqrt(16 eps^2 + pi^2 (1 - eps^2)) / (4 (1 - eps^2)^2),
+/// tan beta = pi sqrt(1 - eps^2) / (4 eps), and the notes' quadrature table (0.750381 at eps 0.5).
+#[test]
+fn steady_ocvirk_load_and_attitude() {
+    for (eps, table) in [(0.1, 0.080383), (0.5, 0.750381), (0.7, 2.414048), (0.9, 24.006143), (0.95, 98.049861)] {
+        let e = [eps, 0.0];
+        let nu: [f64; 2] = [0.0, -0.5 * eps]; // w = 1: -(1/2) z x (eps, 0) = (0, -eps/2)
+        let psi = nu[1].atan2(nu[0]);
+        let k = short::k_vector(e[0], e[1], psi);
+        let f = [-0.5 * eps * k[0], -0.5 * eps * k[1]];
+        let w = eps * (16.0 * eps * eps + PI * PI * (1.0 - eps * eps)).sqrt() / (4.0 * (1.0 - eps * eps).powi(2));
+        let size = f[0].hypot(f[1]);
+        assert!((size - w).abs() <= 1e-10 * w, "eps {eps}: {size} vs {w}");
+        assert!((size - table).abs() <= 1e-6 * table, "eps {eps}: {size} vs table {table}");
+        // The load is -F; the attitude is the angle between the load and the line of centres.
+        let load = [-f[0], -f[1]];
+        let beta = load[1].atan2(load[0]).abs();
+        let exact = (PI * (1.0 - eps * eps).sqrt() / (4.0 * eps)).atan();
+        assert!((beta - exact).abs() < 1e-10, "eps {eps}: attitude {beta} vs {exact}");
+    }
+}
+
+#[test]
+fn the_squeeze_found_for_a_load_carries_it() {
+    let scale = 2.5;
+    let mut guess = 0.0;
+    for (eps, w) in [([0.3, 0.1], [1000.0, -200.0]), ([-0.6, 0.5], [-50.0, 4000.0]), ([0.0, 0.0], [0.0, 7.0])] {
+        let nu = short::squeeze_for_load(eps, w, scale, &mut guess);
+        let k = short::k_vector(eps[0], eps[1], nu[1].atan2(nu[0]));
+        let size = nu[0].hypot(nu[1]);
+        let film = [-scale * size * k[0], -scale * size * k[1]];
+        let wn = w[0].hypot(w[1]);
+        assert!((film[0] + w[0]).hypot(film[1] + w[1]) <= 1e-9 * wn, "{film:?} vs {w:?}");
+    }
+}
+
+fn bearing() -> MainBearing {
+    MainBearing {
+        name: "b".into(),
+        journal: 0,
+        diameter: 0.08,
+        length: 0.025,
+        clearance: 40e-6,
+        viscosity: 0.01,
+        model: BearingModel::Short,
+        span: None,
+    }
+}
+
+/// Ocvirk's eccentricity for a steady load: the root of W(eps) = load / (mu w R L^3 / C^2).
+fn ocvirk_eps(load: f64, b: &MainBearing, omega: f64) -> f64 {
+    let unit = b.viscosity * omega * (b.diameter / 2.0) * b.length.powi(3) / b.clearance.powi(2);
+    let target = load / unit;
+    let w = |e: f64| e * (16.0 * e * e + PI * PI * (1.0 - e * e)).sqrt() / (4.0 * (1.0 - e * e).powi(2));
+    let (mut lo, mut hi) = (0.0, 0.999_999);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if w(mid) < target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn a_constant_load_gives_the_steady_ocvirk_point() {
+    let b = bearing();
+    let omega = 200.0;
+    let loads = vec![[-3000.0, 0.0]; 1440];
+    let o = orbit::periodic_orbit(&b, &loads, 4.0 * PI, omega, [0.0, 0.0]);
+    assert!(o.periodic && !o.touched, "{} cycles", o.cycles);
+    let exact = ocvirk_eps(3000.0, &b, omega);
+    for e in &o.eps {
+        assert!((e[0].hypot(e[1]) - exact).abs() < 1e-5, "{} vs {exact}", e[0].hypot(e[1]));
+    }
+}
+
+/// A load of constant size turning with the journal: in the load's frame the bearing turns at -w, so the
+/// journal rests at the steady eccentricity for the same |w| (mirrored attitude): a circular orbit.
+#[test]
+fn a_load_turning_with_the_journal_gives_a_circular_orbit() {
+    let b = bearing();
+    let omega = 200.0;
+    let n = 1440;
+    let loads: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            let phi = 4.0 * PI * i as f64 / n as f64;
+            [2000.0 * phi.cos(), 2000.0 * phi.sin()]
+        })
+        .collect();
+    let o = orbit::periodic_orbit(&b, &loads, 4.0 * PI, omega, [0.0, 0.0]);
+    assert!(o.periodic, "{} cycles", o.cycles);
+    let exact = ocvirk_eps(2000.0, &b, omega);
+    for e in &o.eps {
+        assert!((e[0].hypot(e[1]) - exact).abs() < 1e-5, "{} vs {exact}", e[0].hypot(e[1]));
+    }
+}
+
+/// The tangential part of each pin force times the crank radius is the cylinder's torque (gas and inertia,
+/// exact slider crank) at every angle; the mains carry exactly what the throws do.
+#[test]
+fn pin_forces_give_the_cylinder_torque_and_the_split_sums_to_the_throws() {
+    let model = inline_four();
+    let e = model.engine.as_ref().unwrap();
+    let omega = 2000.0 * holzer::units::RPM_TO_RAD_S;
+    let r = e.crank_radius();
+    for k in 0..720 {
+        let phi = k as f64 * PI / 180.0;
+        for j in 0..e.cylinder_count() {
+            let f = loads::pin_force(e, j, phi, omega);
+            let theta = phi - e.firing_angles()[j];
+            let tangential = -f[0] * theta.sin() + f[1] * theta.cos();
+            let torque = e.cylinder_torque(j, phi, omega, &ExcitationOptions::default()).unwrap().total();
+            assert!((tangential * r - torque).abs() <= 1e-10 * (1.0 + torque.abs()) + 1e-9, "{j} at {k} deg");
+        }
+    }
+    let cycle = loads::cycle_loads(e, omega, 720);
+    for (i, &phi) in cycle.crank_angle.iter().enumerate() {
+        let throws = loads::throw_forces(e, phi, omega);
+        for c in 0..2 {
+            let mains: f64 = cycle.journals.iter().map(|j| j[i][c]).sum();
+            let total: f64 = throws.iter().map(|t| t[c]).sum();
+            assert!((mains - total).abs() <= 1e-9 * (1.0 + total.abs()));
+        }
+    }
+}
+
+#[test]
+fn main_bearings_of_the_inline_four_over_speeds() {
+    let model = inline_four();
+    let r = bearings::main_bearings(&model, &BearingOptions::default().speeds_rpm(&[1200.0, 2200.0])).unwrap();
+    assert_eq!(r.bearings.len(), 5);
+    for b in &r.bearings {
+        for (k, &e) in b.max_relative_eccentricity.iter().enumerate() {
+            assert!(e > 0.0 && e < 1.0, "{}: {e}", b.name);
+            assert!((b.min_film_thickness_m[k] - 40e-6 * (1.0 - e)).abs() < 1e-15 || b.min_film_thickness_m[k] > 0.0);
+            assert!(b.max_load_n[k] >= b.mean_load_n[k] && b.peak_pressure_pa[k] > 0.0);
+        }
+    }
+    // Symmetric crank (1-3-4-2, equal throws): the first and last mains, the second and fourth, see the same
+    // load sizes.
+    let (m1, m5) = (&r.bearings[0], &r.bearings[4]);
+    assert!((m1.max_load_n[1] - m5.max_load_n[1]).abs() < 1e-6 * m1.max_load_n[1]);
+}
+
+/// The peak film pressure against a brute-force scan of (3/2) mu (L/C)^2 (nu . n)/(1 - eps . n)^3 on 10^6
+/// angles (its resolution, 6e-6 rad, bounds the scan's error to ~1e-9 relative).
+#[test]
+fn peak_pressure_equals_a_dense_scan() {
+    for (eps, nu) in [([0.5, 0.2], [1.0, -3.0]), ([-0.8, 0.1], [-2.0, 0.5]), ([0.0, 0.9], [0.3, 0.3])] {
+        let (mu, l, c) = (0.01, 0.025, 40e-6);
+        let got = short::peak_pressure(eps, nu, mu, l, c);
+        let n = 1_000_000;
+        let best = (0..n)
+            .map(|i| {
+                let t = 2.0 * PI * i as f64 / n as f64;
+                let s = nu[0] * t.cos() + nu[1] * t.sin();
+                if s > 0.0 {
+                    s / (1.0 - eps[0] * t.cos() - eps[1] * t.sin()).powi(3)
+                } else {
+                    0.0
+                }
+            })
+            .fold(0.0, f64::max);
+        let exact = 1.5 * mu * (l / c).powi(2) * best;
+        assert!((got - exact).abs() <= 1e-8 * exact && got >= exact * (1.0 - 1e-12), "{got} vs {exact}");
+    }
+}

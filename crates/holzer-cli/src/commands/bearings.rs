@@ -38,11 +38,17 @@ pub struct BearingsArgs {
     /// The film model of every bearing (default: each bearing's `model`).
     #[arg(long = "model", value_enum, value_name = "MODEL")]
     pub film: Option<BearingModelArg>,
+    /// Draw the largest eccentricity against speed, or at one speed the orbits and polar load diagrams
+    /// (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<std::path::PathBuf>,
 }
 
 /// Runs the command.
 pub fn run(a: &BearingsArgs) -> Result<(), Failure> {
     let study = load::study(&a.model)?;
+    let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
+    load::check_outputs(&a.model, &study, &[a.plot.as_deref()], Vec::new())?;
     let mut options = BearingOptions::default();
     if let Some(text) = &a.speed {
         options.speeds_rpm =
@@ -51,7 +57,11 @@ pub fn run(a: &BearingsArgs) -> Result<(), Failure> {
     }
     let report = study.bearings(&options)?;
     let heading = render::table::header(study.model(), study.system(), &a.model.model);
-    render::report::emit(a.model.format, &BearingsReport { report: &report, heading })
+    render::report::emit(a.model.format, &BearingsReport { report: &report, heading })?;
+    if let (Some(path), Some(kind)) = (&a.plot, kind) {
+        render::bearings_plot::bearings(study.model(), &report, path, kind)?;
+    }
+    Ok(())
 }
 
 #[derive(Serialize)]

@@ -1,5 +1,6 @@
 //! Turning results into text, CSV and pictures.
 
+pub mod bearings_plot;
 pub mod campbell_plot;
 pub mod chart;
 pub mod mode_plot;

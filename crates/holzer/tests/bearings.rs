@@ -176,7 +176,7 @@ fn pin_forces_give_the_cylinder_torque_and_the_split_sums_to_the_throws() {
             assert!((tangential * r - torque).abs() <= 1e-10 * (1.0 + torque.abs()) + 1e-9, "{j} at {k} deg");
         }
     }
-    let cycle = loads::cycle_loads(e, omega, 720);
+    let cycle = loads::cycle_loads(e, omega, 720, bearings::LoadSplit::Static);
     for (i, &phi) in cycle.crank_angle.iter().enumerate() {
         let throws = loads::throw_forces(e, phi, omega);
         for c in 0..2 {
@@ -227,4 +227,28 @@ fn peak_pressure_equals_a_dense_scan() {
         let exact = 1.5 * mu * (l / c).powi(2) * best;
         assert!((got - exact).abs() <= 1e-8 * exact && got >= exact * (1.0 - 1e-12), "{got} vs {exact}");
     }
+}
+
+/// Continuous beam on rigid supports, unit load at mid-span: two spans 13/32, 22/32, -3/32 (closed form);
+/// four spans against the notes' Euler-Bernoulli values (4 digits given); every column sums to 1.
+#[test]
+fn continuous_beam_reactions() {
+    let two = bearings::beam::continuous_beam_shares(2);
+    for (got, exact) in two.iter().map(|r| r[0]).zip([13.0 / 32.0, 22.0 / 32.0, -3.0 / 32.0]) {
+        assert!((got - exact).abs() < 1e-12, "{got} vs {exact}");
+    }
+    let four = bearings::beam::continuous_beam_shares(4);
+    let span1 = [0.3996, 0.7277, -0.1607, 0.0402, -0.0067];
+    let span2 = [-0.0737, 0.5670, 0.6071, -0.1205, 0.0201];
+    for j in 0..5 {
+        assert!((four[j][0] - span1[j]).abs() < 6e-5, "R{} = {}", j + 1, four[j][0]);
+        assert!((four[j][1] - span2[j]).abs() < 6e-5, "R{} = {}", j + 1, four[j][1]);
+    }
+    for t in 0..4 {
+        assert!(((0..5).map(|j| four[j][t]).sum::<f64>() - 1.0).abs() < 1e-12);
+    }
+    let model = inline_four();
+    let options = BearingOptions::default().speeds_rpm(&[2200.0]).loads(bearings::LoadSplit::Beam);
+    let r = bearings::main_bearings(&model, &options).unwrap();
+    assert!(r.method.contains("beam") && r.bearings.iter().all(|b| b.max_relative_eccentricity[0] < 1.0));
 }

@@ -14,6 +14,8 @@ use crate::{load, render, Failure, ModelArgs};
 pub enum LoadsArg {
     /// Each throw's force half to each of its two mains.
     Static,
+    /// A continuous beam of uniform section on rigid, equally spaced mains.
+    Beam,
 }
 
 /// The film model (`--model`; overrides the file's).
@@ -49,7 +51,10 @@ pub fn run(a: &BearingsArgs) -> Result<(), Failure> {
     let study = load::study(&a.model)?;
     let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
     load::check_outputs(&a.model, &study, &[a.plot.as_deref()], Vec::new())?;
-    let mut options = BearingOptions::default();
+    let mut options = BearingOptions::default().loads(match a.loads {
+        LoadsArg::Static => holzer::bearings::LoadSplit::Static,
+        LoadsArg::Beam => holzer::bearings::LoadSplit::Beam,
+    });
     if let Some(text) = &a.speed {
         options.speeds_rpm =
             holzer::forced::parse_speeds(text).map_err(|e| Failure::Input(format!("error: --speed: {e}")))?;

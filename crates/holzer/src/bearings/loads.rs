@@ -12,8 +12,9 @@
 //! the crank radius, the cylinder's torque. Each throw adds its rotating mass' centrifugal force
 //! m_rot r omega^2 along the crank, once (a V engine's two cylinders share it).
 //!
-//! Split (statically determinate, each throw midway between its two mains): main j carries half of throw
-//! j - 1 and half of throw j. No counterweights and no overhung loads are modelled.
+//! Split: statically determinate (each throw midway between its two mains: main j carries half of throw
+//! j - 1 and half of throw j), or the continuous beam of `beam.rs`. No counterweights and no overhung loads
+//! are modelled.
 
 use std::f64::consts::PI;
 
@@ -76,9 +77,20 @@ pub fn throw_forces(engine: &Engine, phi: f64, omega: f64) -> Vec<[f64; 2]> {
     out
 }
 
-/// The loads of every main journal over one cycle at `steps` equal crank-angle steps.
-pub fn cycle_loads(engine: &Engine, omega: f64, steps: usize) -> CycleLoads {
+/// The loads of every main journal over one cycle at `steps` equal crank-angle steps, split as `split` says.
+pub fn cycle_loads(engine: &Engine, omega: f64, steps: usize, split: super::LoadSplit) -> CycleLoads {
     let n = engine.throw_nodes().len();
+    let shares = match split {
+        super::LoadSplit::Static => {
+            let mut s = vec![vec![0.0; n]; n + 1];
+            for t in 0..n {
+                s[t][t] = 0.5;
+                s[t + 1][t] = 0.5;
+            }
+            s
+        }
+        super::LoadSplit::Beam => super::beam::continuous_beam_shares(n),
+    };
     let cycle = engine.cycle_angle();
     let crank_angle: Vec<f64> = (0..steps).map(|i| cycle * i as f64 / steps as f64).collect();
     let mut journals = vec![Vec::with_capacity(steps); n + 1];
@@ -86,11 +98,9 @@ pub fn cycle_loads(engine: &Engine, omega: f64, steps: usize) -> CycleLoads {
         let throws = throw_forces(engine, phi, omega);
         for (j, journal) in journals.iter_mut().enumerate() {
             let mut w = [0.0; 2];
-            for t in [j.wrapping_sub(1), j] {
-                if let Some(f) = throws.get(t) {
-                    w[0] += 0.5 * f[0];
-                    w[1] += 0.5 * f[1];
-                }
+            for (t, f) in throws.iter().enumerate() {
+                w[0] += shares[j][t] * f[0];
+                w[1] += shares[j][t] * f[1];
             }
             journal.push(w);
         }

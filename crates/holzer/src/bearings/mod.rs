@@ -8,6 +8,7 @@
 //! Cost per bearing and speed: 2880 load samples, then O(cycles x 720 x 4) film solves of a few closed-form
 //! evaluations each.
 
+pub mod beam;
 pub mod loads;
 pub mod orbit;
 pub mod short;
@@ -29,6 +30,8 @@ pub enum LoadSplit {
     /// Statically determinate: each throw's force half to each of its two mains.
     #[default]
     Static,
+    /// A continuous beam of uniform section on rigid supports at the mains (statically indeterminate).
+    Beam,
 }
 
 /// What to compute.
@@ -47,6 +50,12 @@ impl BearingOptions {
     /// Speeds, rpm.
     pub fn speeds_rpm(mut self, speeds: &[f64]) -> Self {
         self.speeds_rpm = speeds.to_vec();
+        self
+    }
+
+    /// How the loads are split between the mains.
+    pub fn loads(mut self, split: LoadSplit) -> Self {
+        self.loads = split;
         self
     }
 
@@ -151,14 +160,17 @@ pub fn main_bearings(model: &Model, options: &BearingOptions) -> Result<BearingR
             cycle: options.cycles.then(Vec::new),
         })
         .collect();
-    let mut notes =
-        vec!["rigid crankshaft; loads split statically (each throw half to each of its mains); no counterweights, no \
-         overhung pulley or flywheel loads; steady speed"
-            .to_string()];
+    let split = match options.loads {
+        LoadSplit::Static => "loads split statically (each throw half to each of its mains)",
+        LoadSplit::Beam => "loads split by a continuous beam of uniform section on rigid, equally spaced mains",
+    };
+    let mut notes = vec![format!(
+        "rigid crankshaft; {split}; no counterweights, no overhung pulley or flywheel loads; steady speed"
+    )];
     let mut starts = vec![[0.0, 0.0]; model.main_bearings.len()];
     for &rpm in &options.speeds_rpm {
         let omega = rpm * RPM_TO_RAD_S;
-        let cycle = loads::cycle_loads(engine, omega, 2 * SAMPLES_PER_CYCLE);
+        let cycle = loads::cycle_loads(engine, omega, 2 * SAMPLES_PER_CYCLE, options.loads);
         let angles: Vec<f64> = cycle.crank_angle.iter().step_by(2).copied().collect();
         for (i, b) in model.main_bearings.iter().enumerate() {
             let table = &cycle.journals[b.journal];
@@ -208,7 +220,13 @@ pub fn main_bearings(model: &Model, options: &BearingOptions) -> Result<BearingR
     Ok(BearingReport {
         speeds_rpm: options.speeds_rpm.clone(),
         bearings: results,
-        method: "short bearing (Ocvirk, half-Sommerfeld), Booker mobility, static load split".into(),
+        method: format!(
+            "short bearing (Ocvirk, half-Sommerfeld), Booker mobility, {} load split",
+            match options.loads {
+                LoadSplit::Static => "static",
+                LoadSplit::Beam => "beam",
+            }
+        ),
         notes,
     })
 }

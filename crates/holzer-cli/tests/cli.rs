@@ -574,3 +574,37 @@ fn a_run_at_rest_says_so_and_initial_speed_sets_it_turning() {
     let w0 = speed["values"][0].as_f64().unwrap();
     assert!((w0 - 1500.0 * std::f64::consts::PI / 30.0).abs() < 1e-9, "{w0}");
 }
+
+/// `holzer bearings`: the contract's JSON keys (arrays aligned with the speeds), one speed adds each cycle,
+/// plots over speed and at one speed, a model without bearings is refused (issue 11).
+#[test]
+fn bearings_contract() {
+    let v = json(&["bearings", "examples/inline-four.toml", "--speed", "1100:2400:100", "--format", "json"]);
+    let speeds = v["speeds_rpm"].as_array().unwrap().len();
+    assert_eq!(speeds, 14);
+    assert!(v["method"].as_str().unwrap().contains("short"));
+    assert!(v["notes"].is_array());
+    let b = &v["bearings"][0];
+    assert_eq!(b["name"], "mb1");
+    for key in ["max_relative_eccentricity", "min_film_thickness_m", "max_load_n", "mean_load_n", "peak_pressure_pa"] {
+        assert_eq!(b[key].as_array().unwrap().len(), speeds, "{key}");
+    }
+    assert!(b.get("cycle").is_none());
+    let one = json(&["bearings", "examples/inline-four.toml", "--speed", "2200", "--format", "json"]);
+    let c = &one["bearings"][2]["cycle"][0];
+    let n = c["crank_angle_deg"].as_array().unwrap().len();
+    for key in ["load_x_n", "load_y_n", "relative_eccentricity", "orbit_x", "orbit_y"] {
+        assert_eq!(c[key].as_array().unwrap().len(), n, "{key}");
+    }
+    let dir = std::env::temp_dir().join(format!("holzer-cli-bearings-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (speed, name) in [("1100:2400:100", "e.svg"), ("2200", "o.png")] {
+        let path = dir.join(name);
+        let out = holzer(&["bearings", "examples/inline-four.toml", "--speed", speed, "--plot", path.to_str().unwrap()]);
+        assert!(out.status.success() && path.exists(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    let out = holzer(&["bearings", "examples/two-mass-engine.toml", "--speed", "2000"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("[[main_bearing]]"));
+}

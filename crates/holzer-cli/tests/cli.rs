@@ -600,7 +600,8 @@ fn bearings_contract() {
     std::fs::create_dir_all(&dir).unwrap();
     for (speed, name) in [("1100:2400:100", "e.svg"), ("2200", "o.png")] {
         let path = dir.join(name);
-        let out = holzer(&["bearings", "examples/inline-four.toml", "--speed", speed, "--plot", path.to_str().unwrap()]);
+        let out =
+            holzer(&["bearings", "examples/inline-four.toml", "--speed", speed, "--plot", path.to_str().unwrap()]);
         assert!(out.status.success() && path.exists(), "{}", String::from_utf8_lossy(&out.stderr));
     }
     std::fs::remove_dir_all(&dir).ok();

@@ -252,3 +252,54 @@ fn continuous_beam_reactions() {
     let r = bearings::main_bearings(&model, &options).unwrap();
     assert!(r.method.contains("beam") && r.bearings.iter().all(|b| b.max_relative_eccentricity[0] < 1.0));
 }
+
+/// Butenschoen's fits against the values the notes computed from MBDyn's formulas (given to 6 decimals, 4 for
+/// beta: half a unit of the last decimal).
+#[test]
+fn butenschoen_fit_values() {
+    use holzer::bearings::finite;
+    for (b, eps, so_d, beta_deg, so_v_plus, so_v_minus) in [
+        (1.0, 0.5, 0.866984, 57.8527, 9.579070, 0.949181),
+        (1.0, 0.9, 8.836883, 26.0492, 166.753668, 0.553754),
+        (0.5, 0.8, 1.784463, 31.1505, 27.334213, 0.167350),
+        (1.0 / 3.0, 0.9, 3.370889, 21.5841, 70.256323, 0.065616),
+    ] {
+        let (so, beta) = finite::rotation(b, eps);
+        assert!((so - so_d).abs() < 6e-7, "So_D({b}, {eps}) = {so}");
+        assert!((beta.to_degrees() - beta_deg).abs() < 6e-5, "beta({b}, {eps}) = {}", beta.to_degrees());
+        assert!((finite::squeeze(b, eps) - so_v_plus).abs() < 6e-7, "So_V {}", finite::squeeze(b, eps));
+        assert!((finite::squeeze(b, -eps) - so_v_minus).abs() < 6e-7, "So_V- {}", finite::squeeze(b, -eps));
+    }
+}
+
+/// The explicit balance: the film force of the returned motion (rotation part at w_res, squeeze part at the
+/// radial rate) is the load; a constant load gives the steady point So_D(eps) B d eta w / psi^2 = |W|.
+#[test]
+fn finite_bearing_balance_and_steady_point() {
+    use holzer::bearings::finite;
+    let (b, k, omega) = (0.3, 2.0e5, 200.0);
+    for (eps, w) in [([0.4, 0.2], [-3000.0, 500.0]), ([-0.1, 0.7], [800.0, -4000.0])] {
+        let rate = finite::rate_for_load(eps, w, omega, k, b);
+        let (e, delta) = (eps[0].hypot(eps[1]), eps[1].atan2(eps[0]));
+        let (sd, cd) = delta.sin_cos();
+        let e_dot = rate[0] * cd + rate[1] * sd;
+        let delta_dot = (-rate[0] * sd + rate[1] * cd) / e;
+        let w_res = omega - 2.0 * delta_dot;
+        let (so_d, beta) = finite::rotation(b, e);
+        let f_d = so_d * k * w_res.abs();
+        let angle = delta - beta * w_res.signum();
+        let f_v = finite::squeeze(b, e.copysign(e_dot)) * k * e_dot;
+        let f = [f_d * angle.cos() + f_v * cd, f_d * angle.sin() + f_v * sd];
+        assert!((f[0] - w[0]).hypot(f[1] - w[1]) < 1e-9 * w[0].hypot(w[1]), "{f:?} vs {w:?}");
+    }
+    let mut bearing = bearing();
+    bearing.model = BearingModel::Mobility;
+    let loads = vec![[-3000.0, 0.0]; 1440];
+    let o = orbit::periodic_orbit(&bearing, &loads, 4.0 * PI, omega, [0.0, 0.0]);
+    assert!(o.periodic, "{} cycles", o.cycles);
+    let e = o.eps[0][0].hypot(o.eps[0][1]);
+    let psi = 2.0 * bearing.clearance / bearing.diameter;
+    let kk = bearing.length * bearing.diameter * bearing.viscosity / (psi * psi);
+    let (so_d, _) = finite::rotation(bearing.length / bearing.diameter, e);
+    assert!((so_d * kk * omega - 3000.0).abs() < 1e-4 * 3000.0, "{}", so_d * kk * omega);
+}

@@ -23,6 +23,8 @@ pub enum LoadsArg {
 pub enum BearingModelArg {
     /// Short (Ocvirk) bearing, half-Sommerfeld cavitation.
     Short,
+    /// Finite length: Butenschoen's closed-form fits (L/D 1/8 .. 1).
+    Mobility,
 }
 
 /// Options of `holzer bearings`.
@@ -54,6 +56,10 @@ pub fn run(a: &BearingsArgs) -> Result<(), Failure> {
     let mut options = BearingOptions::default().loads(match a.loads {
         LoadsArg::Static => holzer::bearings::LoadSplit::Static,
         LoadsArg::Beam => holzer::bearings::LoadSplit::Beam,
+    });
+    options.model = a.film.map(|m| match m {
+        BearingModelArg::Short => holzer::model::bearing::BearingModel::Short,
+        BearingModelArg::Mobility => holzer::model::bearing::BearingModel::Mobility,
     });
     if let Some(text) = &a.speed {
         options.speeds_rpm =

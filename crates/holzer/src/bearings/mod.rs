@@ -9,6 +9,7 @@
 //! evaluations each.
 
 pub mod beam;
+pub mod finite;
 pub mod loads;
 pub mod orbit;
 pub mod short;
@@ -44,6 +45,8 @@ pub struct BearingOptions {
     pub loads: LoadSplit,
     /// Keep the cycle (loads, eccentricity, orbit) of every bearing; the command asks for it at one speed.
     pub cycles: bool,
+    /// The film model of every bearing instead of each bearing's own.
+    pub model: Option<crate::model::bearing::BearingModel>,
 }
 
 impl BearingOptions {
@@ -167,12 +170,17 @@ pub fn main_bearings(model: &Model, options: &BearingOptions) -> Result<BearingR
     let mut notes = vec![format!(
         "rigid crankshaft; {split}; no counterweights, no overhung pulley or flywheel loads; steady speed"
     )];
-    let mut starts = vec![[0.0, 0.0]; model.main_bearings.len()];
+    let chosen: Vec<crate::model::bearing::MainBearing> = model
+        .main_bearings
+        .iter()
+        .map(|b| crate::model::bearing::MainBearing { model: options.model.unwrap_or(b.model), ..b.clone() })
+        .collect();
+    let mut starts = vec![[0.0, 0.0]; chosen.len()];
     for &rpm in &options.speeds_rpm {
         let omega = rpm * RPM_TO_RAD_S;
         let cycle = loads::cycle_loads(engine, omega, 2 * SAMPLES_PER_CYCLE, options.loads);
         let angles: Vec<f64> = cycle.crank_angle.iter().step_by(2).copied().collect();
-        for (i, b) in model.main_bearings.iter().enumerate() {
+        for (i, b) in chosen.iter().enumerate() {
             let table = &cycle.journals[b.journal];
             let o = orbit::periodic_orbit(b, table, engine.cycle_angle(), omega, starts[i]);
             let w: Vec<[f64; 2]> = table.iter().step_by(2).copied().collect();
@@ -221,7 +229,8 @@ pub fn main_bearings(model: &Model, options: &BearingOptions) -> Result<BearingR
         speeds_rpm: options.speeds_rpm.clone(),
         bearings: results,
         method: format!(
-            "short bearing (Ocvirk, half-Sommerfeld), Booker mobility, {} load split",
+            "{}, Booker's quasi-static orbit, {} load split",
+            film_method(&chosen),
             match options.loads {
                 LoadSplit::Static => "static",
                 LoadSplit::Beam => "beam",
@@ -229,4 +238,20 @@ pub fn main_bearings(model: &Model, options: &BearingOptions) -> Result<BearingR
         ),
         notes,
     })
+}
+
+/// The film models used, for the report.
+fn film_method(bearings: &[crate::model::bearing::MainBearing]) -> String {
+    use crate::model::bearing::BearingModel;
+    let mut names: Vec<&str> = Vec::new();
+    for b in bearings {
+        let name = match b.model {
+            BearingModel::Short => "short bearing (Ocvirk, half-Sommerfeld)",
+            BearingModel::Mobility => "finite length (Butenschoen's fits, rotation and squeeze superposed)",
+        };
+        if !names.contains(&name) {
+            names.push(name);
+        }
+    }
+    names.join(" and ")
 }

@@ -1,12 +1,14 @@
 //! The journal's path in its bearing over the cycle: Booker's quasi-static mobility method.
 //!
 //! d eps/dt = nu(eps, W(t)) + w_bar z x eps (w_bar = w / 2: journal at the crank speed, bearing fixed), with nu
-//! the squeeze velocity at which the film carries the load (`short::squeeze_for_load`). Classical RK4 in
+//! the squeeze velocity at which the film carries the load (`short::squeeze_for_load`); for the finite-length
+//! model the balance is explicit (`finite::rate_for_load`). The peak pressure is the short bearing's at the
+//! orbit's eccentricity and load (the finite model has no pressure field). Classical RK4 in
 //! the crank angle, 0.5 deg steps (the loads are tabulated at 0.25 deg), cycle after cycle from the last
 //! state until the start of a cycle repeats to [`PERIODIC_TOLERANCE`].
 
 use super::short::{peak_pressure, squeeze_for_load};
-use crate::model::bearing::MainBearing;
+use crate::model::bearing::{BearingModel, MainBearing};
 
 /// Periodicity: the start of two successive cycles agree to this, in units of the radial clearance.
 pub const PERIODIC_TOLERANCE: f64 = 1e-6;
@@ -43,9 +45,14 @@ pub fn periodic_orbit(bearing: &MainBearing, loads: &[[f64; 2]], cycle: f64, ome
     let h = 2.0 * cycle / n as f64 / omega;
     let mut guess = 0.0;
     let mut touched = false;
-    let rate = |e: [f64; 2], w: [f64; 2], guess: &mut f64| {
-        let nu = squeeze_for_load(e, w, scale, guess);
-        [nu[0] - w_bar * e[1], nu[1] + w_bar * e[0]]
+    let (b, psi) = (bearing.length / bearing.diameter, 2.0 * bearing.clearance / bearing.diameter);
+    let k = bearing.length * bearing.diameter * bearing.viscosity / (psi * psi);
+    let rate = |e: [f64; 2], w: [f64; 2], guess: &mut f64| match bearing.model {
+        BearingModel::Short => {
+            let nu = squeeze_for_load(e, w, scale, guess);
+            [nu[0] - w_bar * e[1], nu[1] + w_bar * e[0]]
+        }
+        BearingModel::Mobility => super::finite::rate_for_load(e, w, omega, k, b),
     };
     let mut eps = start;
     let mut path = Vec::with_capacity(n / 2);

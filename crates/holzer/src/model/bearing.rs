@@ -29,6 +29,9 @@ pub(super) struct RawMainBearing {
 pub enum BearingModel {
     /// The short (Ocvirk) bearing with half-Sommerfeld cavitation, exact for arbitrary journal motion.
     Short,
+    /// Finite length: Butenschoen's closed-form fits of rotation and squeeze (valid for L/D 1/8 .. 1),
+    /// with Booker's quasi-static orbit.
+    Mobility,
 }
 
 impl BearingModel {
@@ -36,6 +39,7 @@ impl BearingModel {
     pub fn name(self) -> &'static str {
         match self {
             BearingModel::Short => "short",
+            BearingModel::Mobility => "mobility",
         }
     }
 }
@@ -65,6 +69,9 @@ pub struct MainBearing {
 /// L/D above which the short-bearing theory over-predicts the load capacity by more than ~20 % at
 /// moderate eccentricity (Butenschoen's exact tables: ratio 1.20 at eps 0.5, L/D 0.5).
 pub const SHORT_BEARING_MAX_L_OVER_D: f64 = 0.5;
+
+/// The L/D range of Butenschoen's fits (the mobility model).
+pub const MOBILITY_L_OVER_D: (f64, f64) = (0.125, 1.0);
 
 /// Reads the main bearings; `journals` is the engine's number of main journals (throws + 1), `None` without
 /// an engine. Value rules go to `v`, the short-bearing validity warning to `warnings`.
@@ -150,15 +157,33 @@ pub(super) fn main_bearings(
         let viscosity = v.required(&r.viscosity, Quantity::Viscosity, Rule::Positive, &el, "viscosity", at.clone());
         let model = match r.model.as_ref().map(|m| (m.get_ref().as_str(), span(m))) {
             None | Some(("short", _)) => Some(BearingModel::Short),
-            Some((other @ ("mobility" | "table"), sp)) => {
-                v.push(&el, "model", format!("the {other} model is not built yet; \"short\" is"), sp);
+            Some(("mobility", _)) => Some(BearingModel::Mobility),
+            Some(("table", sp)) => {
+                v.push(&el, "model", "the table model is not built yet; \"short\" and \"mobility\" are", sp);
                 None
             }
             Some((other, sp)) => {
-                v.push(&el, "model", format!("unknown model '{other}'; expected \"short\""), sp);
+                v.push(&el, "model", format!("unknown model '{other}'; expected \"short\" or \"mobility\""), sp);
                 None
             }
         };
+        if let (Some(l), Some(d), Some(BearingModel::Mobility)) = (length, diameter, model) {
+            if !(MOBILITY_L_OVER_D.0..=MOBILITY_L_OVER_D.1).contains(&(l / d)) {
+                warnings.push(
+                    Diagnostic::new(
+                        &el,
+                        "length",
+                        format!(
+                            "L/D = {:.3} is outside {} .. {}, where Butenschoen's fits of the mobility model hold",
+                            l / d,
+                            MOBILITY_L_OVER_D.0,
+                            MOBILITY_L_OVER_D.1
+                        ),
+                    )
+                    .at(span(r.length.as_ref().expect("length read"))),
+                );
+            }
+        }
         if let (Some(l), Some(d), Some(BearingModel::Short)) = (length, diameter, model) {
             if l / d > SHORT_BEARING_MAX_L_OVER_D {
                 warnings.push(

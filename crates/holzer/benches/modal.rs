@@ -113,6 +113,8 @@ fn main() {
         let name = format!("modes/all/{kind}-10000");
         if run(&name) {
             let s = build(10_000);
+            // Explicitly all: without a count, models above 2000 DOFs get their lowest 50 modes.
+            let all = ModalOptions::default().modes(10_000);
             let mut method = None;
             once(&name, || method = Some(modal::modes(&s, &all).unwrap().method));
             println!("{:<48} {:>12}", "", format!("({:?})", method.unwrap()).to_lowercase());
@@ -122,7 +124,7 @@ fn main() {
     let name = "modes/all/chain-10000 (bisection)";
     if run(name) {
         let s = chain(10_000);
-        let opts = ModalOptions::default().method(modal::Method::Bisection);
+        let opts = ModalOptions::default().method(modal::Method::Bisection).modes(10_000);
         once(name, || {
             black_box(modal::modes(&s, &opts).unwrap());
         });

@@ -5,8 +5,8 @@
 //! - `short.rs`: the short-bearing film force for any journal motion and the squeeze that carries a load;
 //! - `orbit.rs`: the periodic orbit over the engine cycle.
 //!
-//! Cost per bearing and speed: 2880 load samples, then O(cycles x 720 x 4) film solves of a few closed-form
-//! evaluations each.
+//! Cost per bearing and speed: 1440 load samples, then O(cycles x 720 x 4) film solves of a few closed-form
+//! evaluations each (two or three cycles).
 
 pub mod beam;
 pub mod finite;
@@ -20,9 +20,9 @@ use crate::error::Error;
 use crate::model::Model;
 use crate::units::RPM_TO_RAD_S;
 
-/// Reported points over one engine cycle (0.5 deg for a four-stroke); the loads are tabulated twice as
-/// densely, for the orbit's half steps.
-pub const SAMPLES_PER_CYCLE: usize = 1440;
+/// Reported points over one engine cycle (1 deg for a four-stroke: the orbit's steps; halving them moves the
+/// example's largest eccentricity by 3e-6); the loads are tabulated twice as densely, for the half steps.
+pub const SAMPLES_PER_CYCLE: usize = 720;
 
 /// How the loads are split between the mains.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]

@@ -126,7 +126,8 @@ pub fn peak_pressure(eps: [f64; 2], nu: [f64; 2], mu: f64, length: f64, clearanc
     let r = 0.5 * (5f64.sqrt() - 1.0);
     let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
     let (mut gc, mut gd) = (g(c), g(d));
-    for _ in 0..40 {
+    // 24 golden steps narrow the 15 deg bracket to 1e-5 rad: the peak's value to ~1e-9.
+    for _ in 0..24 {
         if gc > gd {
             (b, d, gd) = (d, c, gc);
             c = b - r * (b - a);

@@ -9,7 +9,9 @@ use holzer::Model;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::chart::{axes, legend, line, line_key, palette, px, pxi, render, DrawResult, Figure, Frame, Plane, FONT};
+use super::chart::{
+    axes, legend, line, line_key, palette, px, pxi, quiet_corner, render, DrawResult, Figure, Frame, Plane, FONT,
+};
 use super::output::PlotKind;
 use super::plot::title;
 use crate::render::table::order_label;
@@ -158,10 +160,24 @@ impl Figure for CampbellDiagram<'_> {
             .draw_series(
                 c.critical_speeds
                     .iter()
-                    .map(|k| Circle::new((k.speed_rpm, k.frequency_hz), 5, red.stroke_width(px(2)))),
+                    .map(|k| Circle::new((k.speed_rpm, k.frequency_hz), px(5), red.stroke_width(px(2)))),
             )?
             .label("critical speeds")
-            .legend(move |(x, y)| Circle::new((x + 10, y), 5, red.stroke_width(px(2))));
-        legend(&mut chart, SeriesLabelPosition::UpperLeft)
+            .legend(move |(x, y)| Circle::new((x + pxi(10), y), px(5), red.stroke_width(px(2))));
+        // The legend where the fewest order and mode lines run.
+        let mut pts: Vec<(f64, f64)> = Vec::new();
+        for &q in &c.orders {
+            let x_end = xmax.min(60.0 * ymax / q);
+            pts.extend((0..=40).map(|i| {
+                let x = x_end * i as f64 / 40.0;
+                (x, q * x / 60.0)
+            }));
+        }
+        for m in c.modes.iter().filter(|m| m.frequency_hz <= ymax) {
+            pts.extend((0..=40).map(|i| (xmax * i as f64 / 40.0, m.frequency_hz)));
+        }
+        let entries = 2 + c.modes.len() + 4;
+        let corner = quiet_corner(&pts, 0.0..xmax, 0.0..ymax, 0.25, (0.05 + 0.03 * entries as f64).min(0.9));
+        legend(&mut chart, corner)
     }
 }

@@ -3,8 +3,8 @@
 //! d eps/dt = nu(eps, W(t)) + w_bar z x eps (w_bar = w / 2: journal at the crank speed, bearing fixed), with nu
 //! the squeeze velocity at which the film carries the load (`short::squeeze_for_load`); for the finite-length
 //! model the balance is explicit (`finite::rate_for_load`). The peak pressure is the short bearing's at the
-//! orbit's eccentricity and load (the finite model has no pressure field). Classical RK4 in
-//! the crank angle, 0.5 deg steps (the loads are tabulated at 0.25 deg), cycle after cycle from the last
+//! orbit's eccentricity and load (the finite model has no pressure field). Classical RK4 in the crank
+//! angle, each step two load samples (1 deg with the loads at 0.5 deg), cycle after cycle from the last
 //! state until the start of a cycle repeats to [`PERIODIC_TOLERANCE`].
 
 use super::short::{peak_pressure, squeeze_for_load};

@@ -14,6 +14,7 @@ pub(crate) mod file;
 pub mod material;
 pub mod orders;
 mod plausible;
+mod shaft;
 pub mod simulation;
 mod suggest;
 mod validate;

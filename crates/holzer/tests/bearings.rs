@@ -195,7 +195,7 @@ fn main_bearings_of_the_inline_four_over_speeds() {
     for b in &r.bearings {
         for (k, &e) in b.max_relative_eccentricity.iter().enumerate() {
             assert!(e > 0.0 && e < 1.0, "{}: {e}", b.name);
-            assert!((b.min_film_thickness_m[k] - 40e-6 * (1.0 - e)).abs() < 1e-15 || b.min_film_thickness_m[k] > 0.0);
+            assert!((b.min_film_thickness_m[k] - 40e-6 * (1.0 - e)).abs() < 1e-15, "h_min = C (1 - e_max)");
             assert!(b.max_load_n[k] >= b.mean_load_n[k] && b.peak_pressure_pa[k] > 0.0);
         }
     }

@@ -225,6 +225,21 @@ pub fn main_bearings(model: &Model, options: &BearingOptions) -> Result<BearingR
             }
         }
     }
+    // Values that are valid but extreme can still overflow inside the film formulas: refuse, never print NaN.
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    if let Some(b) = results.iter().find(|b| {
+        !(finite(&b.max_relative_eccentricity)
+            && finite(&b.min_film_thickness_m)
+            && finite(&b.max_load_n)
+            && finite(&b.mean_load_n)
+            && finite(&b.peak_pressure_pa))
+    }) {
+        return Err(Error::Analysis(format!(
+            "main bearing '{}': a load, eccentricity or pressure is not finite; check the bearing's and the \
+             engine's values (see the plausibility warnings)",
+            b.name
+        )));
+    }
     Ok(BearingReport {
         speeds_rpm: options.speeds_rpm.clone(),
         bearings: results,

@@ -28,6 +28,7 @@ pub mod campbell;
 pub mod error;
 pub mod excitation;
 pub mod forced;
+pub mod frame;
 pub mod modal;
 pub mod model;
 pub mod places;

@@ -11,6 +11,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("units", 0),
     ("error", 0),
     ("tree", 1),
+    ("frame", 1),
     ("model", 2),
     ("system", 3),
     ("places", 4),

@@ -93,6 +93,10 @@ pub enum Quantity {
     Viscosity,
     /// a plain number
     Dimensionless,
+    /// N/m (a translational spring: a bearing's radial or axial stiffness)
+    LinearStiffness,
+    /// N s/m (a translational dashpot)
+    LinearDamping,
 }
 
 impl Quantity {
@@ -115,6 +119,8 @@ impl Quantity {
             Quantity::QuadraticDrag => Dim([1, 2, 0, -2]),
             Quantity::Viscosity => Dim([1, -1, -1, 0]),
             Quantity::Dimensionless => Dim::NONE,
+            Quantity::LinearStiffness => Dim([1, 0, -2, 0]),
+            Quantity::LinearDamping => Dim([1, 0, -1, 0]),
         }
     }
 
@@ -139,6 +145,8 @@ impl Quantity {
             Quantity::QuadraticDrag => "a quadratic drag coefficient",
             Quantity::Viscosity => "a dynamic viscosity",
             Quantity::Dimensionless => "a plain number",
+            Quantity::LinearStiffness => "a translational stiffness",
+            Quantity::LinearDamping => "a translational damping coefficient",
         }
     }
 
@@ -162,6 +170,8 @@ impl Quantity {
             Quantity::QuadraticDrag => "N m s^2/rad^2",
             Quantity::Viscosity => "Pa s",
             Quantity::Dimensionless => "",
+            Quantity::LinearStiffness => "N/m",
+            Quantity::LinearDamping => "N s/m",
         }
     }
 
@@ -186,6 +196,8 @@ impl Quantity {
             Quantity::QuadraticDrag => "\"0.002 N m s^2/rad^2\"",
             Quantity::Viscosity => "\"0.01 Pa s\", \"10 mPa s\"",
             Quantity::Dimensionless => "\"3.2\"",
+            Quantity::LinearStiffness => "\"1e9 N/m\", \"500 kN/mm\"",
+            Quantity::LinearDamping => "\"2000 N s/m\"",
         }
     }
 }

@@ -20,6 +20,10 @@ pub(crate) struct RawInertia {
     pub name: Option<Spanned<String>>,
     pub inertia: Option<Spanned<RawValue>>,
     pub damping: Option<Spanned<RawValue>>,
+    /// Mass, kg: read only for a `[crankshaft]`'s front and rear (they move laterally and axially there).
+    pub mass: Option<Spanned<RawValue>>,
+    /// Mass moment about a diameter, kg m^2 (rocking): read only for a `[crankshaft]`'s front and rear.
+    pub tilt_inertia: Option<Spanned<RawValue>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -65,6 +69,8 @@ pub(crate) struct RawMaterial {
     pub name: Option<Spanned<String>>,
     pub shear_modulus: Option<Spanned<RawValue>>,
     pub density: Option<Spanned<RawValue>>,
+    pub youngs_modulus: Option<Spanned<RawValue>>,
+    pub poisson_ratio: Option<Spanned<RawValue>>,
 }
 
 /// `[[damper]]`: a ring coupled to a hub node.

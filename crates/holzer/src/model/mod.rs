@@ -8,6 +8,7 @@
 
 pub mod bearing;
 pub mod coupling;
+pub mod crankshaft;
 mod dynamics;
 pub mod engine;
 pub(crate) mod file;
@@ -333,6 +334,10 @@ pub struct Model {
     pub warnings: Vec<Diagnostic>,
     /// The engine's hydrodynamic main bearings (`[[main_bearing]]`).
     pub main_bearings: Vec<bearing::MainBearing>,
+    /// The crankshaft from geometry (`[crankshaft]`). Its equivalent torsional chain is part of
+    /// `inertias` (nodes `<name>:journal<k>`, `<name>:pin<k>`) and `shafts` (`<name>:front`,
+    /// `<name>:throw<k>a`, `<name>:throw<k>b`, `<name>:rear`), so every torsional analysis runs on it.
+    pub crankshaft: Option<crankshaft::Crankshaft>,
 }
 
 impl Model {

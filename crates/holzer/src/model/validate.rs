@@ -146,6 +146,7 @@ pub(crate) struct RawModel {
     pub analysis: Option<Spanned<RawAnalysis>>,
     #[serde(default)]
     pub main_bearing: Vec<Spanned<super::bearing::RawMainBearing>>,
+    pub crankshaft: Option<Spanned<super::crankshaft::RawCrankshaft>>,
 }
 
 /// Parses and validates model text.
@@ -202,17 +203,21 @@ fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<M
     };
     let mut v = Validator { diags: Vec::new(), text: text.to_string() };
 
-    let inertias = inertias(&mut v, &raw.inertia);
-    let names: HashMap<&str, usize> = inertias.iter().enumerate().map(|(i, n)| (n.name.as_str(), i)).collect();
+    let mut inertias = inertias(&mut v, &raw.inertia);
     if raw.inertia.is_empty() {
         v.push("", "inertia", "the model has no [[inertia]]; at least one is needed", None);
     }
     let materials = user_materials(&mut v, &raw);
+    let crank = raw.crankshaft.as_ref().and_then(|c| crank_and_chain(&mut v, &raw, c, &mut inertias, &materials));
+    let names: HashMap<&str, usize> = inertias.iter().enumerate().map(|(i, n)| (n.name.as_str(), i)).collect();
     let mut shafts = Vec::new();
     for (k, s) in raw.shaft.iter().enumerate() {
-        if let Some(sh) = super::shaft::shaft(&mut v, s, k, &names, &materials) {
+        if let Some(sh) = super::shaft::shaft(&mut v, s, k, &names, &materials.torsion) {
             shafts.push(sh);
         }
+    }
+    if let Some((_, generated)) = &crank {
+        shafts.extend(generated.iter().cloned());
     }
     let mut gears = Vec::new();
     for (k, g) in raw.gear.iter().enumerate() {
@@ -233,9 +238,13 @@ fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<M
         std::fs::read_to_string(&path).map_err(|err| format!("{err} (looked for {})", path.display()))
     };
     let mut warnings = raw.engine.as_ref().map(|e| super::plausible::engine(e.get_ref())).unwrap_or_default();
+    warnings.extend(unused_bodies(&raw, crank.as_ref().map(|(c, _)| c), &inertias));
     let engine = raw.engine.as_ref().and_then(|e| {
         let index = |n: &str| names.get(n).copied();
-        super::engine::validate_engine(e, &index, &load).map_err(|d| v.diags.extend(d)).ok()
+        let pins = crank.as_ref().map(|(c, _)| {
+            (0..c.throw_count()).filter_map(|k| names.get(c.pin_name(k).as_str()).copied()).collect::<Vec<_>>()
+        });
+        super::engine::validate_engine(e, &index, &load, pins.as_deref()).map_err(|d| v.diags.extend(d)).ok()
     });
     let mut simulation = raw.simulation.as_ref().and_then(|s| super::simulation::simulation(&mut v, s, &names, &load));
     if let (Some(sim), None) = (&mut simulation, &engine) {
@@ -262,6 +271,7 @@ fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<M
         simulation,
         analysis,
         main_bearings,
+        crankshaft: crank.map(|(c, _)| c),
         source: Some(source),
         warnings: Vec::new(),
     };
@@ -269,6 +279,122 @@ fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<M
     warnings.sort_by_key(|d| d.span.as_ref().map_or(usize::MAX, |s| s.start));
     model.warnings = warnings;
     Ok(model)
+}
+
+/// Reads `[crankshaft]`, forms its equivalent chain, and adds the chain's nodes to `inertias`; returns the
+/// crankshaft and the chain's shafts.
+fn crank_and_chain(
+    v: &mut Validator,
+    raw: &RawModel,
+    c: &Spanned<super::crankshaft::RawCrankshaft>,
+    inertias: &mut Vec<Inertia>,
+    materials: &UserMaterials,
+) -> Option<(super::crankshaft::Crankshaft, Vec<Shaft>)> {
+    let bodies = bodies(v, &raw.inertia);
+    let engine = raw.engine.as_ref().map(|e| e.get_ref());
+    let stroke = engine.and_then(|e| e.stroke.as_ref()).and_then(|s| match s.get_ref() {
+        RawValue::Number(x) => Some(*x),
+        RawValue::Text(t) => parse_quantity(t, Quantity::Length).ok(),
+    });
+    let cylinders = engine.and_then(|e| e.cylinders.as_ref()).map(|c| {
+        let mut names: Vec<&str> = c.get_ref().iter().map(|n| n.get_ref().as_str()).collect();
+        names.sort_unstable();
+        names.dedup();
+        names.len()
+    });
+    let crank = {
+        let names: HashMap<&str, usize> = inertias.iter().enumerate().map(|(i, n)| (n.name.as_str(), i)).collect();
+        super::crankshaft::crankshaft(v, c, &names, &bodies, &materials.elastic, stroke, cylinders)?
+    };
+    let chain = match crank.equivalent_chain() {
+        Ok(chain) => chain,
+        Err(e) => {
+            v.push("[crankshaft]", "", format!("the crankshaft's frame gives no torsional chain: {e:?}"), span(c));
+            return None;
+        }
+    };
+    let front = inertias[crank.front].name.clone();
+    let rear = inertias[crank.rear].name.clone();
+    let points = crank.point_names(&front, &rear);
+    let first_new = inertias.len();
+    let mut index = vec![crank.front];
+    for (p, name) in points.iter().enumerate().skip(1).take(points.len() - 2) {
+        if inertias.iter().any(|i| &i.name == name) {
+            v.push(
+                "[crankshaft]",
+                "name",
+                format!("'{name}' is a node of the crankshaft and also an [[inertia]]; rename one"),
+                span(c),
+            );
+            return None;
+        }
+        index.push(inertias.len());
+        inertias.push(Inertia { name: name.clone(), inertia: chain.inertias[p], damping: 0.0, span: span(c) });
+    }
+    index.push(crank.rear);
+    debug_assert_eq!(index.len(), points.len());
+    let _ = first_new;
+    let shafts = crank
+        .segment_names()
+        .into_iter()
+        .enumerate()
+        .map(|(s, name)| Shaft {
+            name,
+            ends: [End::Node(index[s]), End::Node(index[s + 1])],
+            stiffness: chain.stiffness[s],
+            damping: 0.0,
+            own_inertia: 0.0,
+            geometry: None,
+            segments: 1,
+            loss_factor: crank.loss_factor,
+            span: span(c),
+        })
+        .collect();
+    Some((crank, shafts))
+}
+
+/// The `mass` and `tilt_inertia` of each inertia that gives them.
+fn bodies(v: &mut Validator, raw: &[Spanned<RawInertia>]) -> HashMap<String, super::crankshaft::Attachment> {
+    let mut out = HashMap::new();
+    for r in raw {
+        let ri = r.get_ref();
+        let Some(name) = &ri.name else { continue };
+        if ri.mass.is_none() && ri.tilt_inertia.is_none() {
+            continue;
+        }
+        let el = format!("inertia '{}'", name.get_ref());
+        let mass = v.optional(&ri.mass, Quantity::Mass, Rule::NonNegative, &el, "mass").unwrap_or(0.0);
+        let tilt =
+            v.optional(&ri.tilt_inertia, Quantity::Inertia, Rule::NonNegative, &el, "tilt_inertia").unwrap_or(0.0);
+        out.insert(name.get_ref().clone(), super::crankshaft::Attachment { mass, tilt_inertia: tilt });
+    }
+    out
+}
+
+/// Warnings for `mass` / `tilt_inertia` on an inertia that is not a crankshaft's front or rear: they are
+/// read nowhere else.
+fn unused_bodies(
+    raw: &RawModel,
+    crank: Option<&super::crankshaft::Crankshaft>,
+    inertias: &[Inertia],
+) -> Vec<Diagnostic> {
+    let ends: Vec<&str> =
+        crank.map(|c| vec![inertias[c.front].name.as_str(), inertias[c.rear].name.as_str()]).unwrap_or_default();
+    let mut out = Vec::new();
+    for r in &raw.inertia {
+        let ri = r.get_ref();
+        let Some(name) = &ri.name else { continue };
+        if ends.contains(&name.get_ref().as_str()) {
+            continue;
+        }
+        for (field, value) in [("mass", &ri.mass), ("tilt_inertia", &ri.tilt_inertia)] {
+            if let Some(x) = value {
+                let msg = "used only by a [crankshaft]'s front or rear (the torsional model needs only `inertia`); ignored here";
+                out.push(Diagnostic::new(format!("inertia '{}'", name.get_ref()), field, msg).at(span(x)));
+            }
+        }
+    }
+    out
 }
 
 pub(super) fn name_ok(v: &mut Validator, name: &Spanned<String>, element: &str) -> bool {
@@ -326,8 +452,15 @@ fn inertias(v: &mut Validator, raw: &[Spanned<RawInertia>]) -> Vec<Inertia> {
     out
 }
 
-fn user_materials(v: &mut Validator, raw: &RawModel) -> HashMap<String, Material> {
-    let mut out = HashMap::new();
+/// The user's `[[material]]` entries: for shafts (G and density), and with their Young's modulus for beams
+/// (any two of E, G, nu give the third).
+pub(super) struct UserMaterials {
+    pub torsion: HashMap<String, Material>,
+    pub elastic: HashMap<String, super::material::Elastic>,
+}
+
+fn user_materials(v: &mut Validator, raw: &RawModel) -> UserMaterials {
+    let mut out = UserMaterials { torsion: HashMap::new(), elastic: HashMap::new() };
     for (k, m) in raw.material.iter().enumerate() {
         let rm = m.get_ref();
         let Some(name) = &rm.name else {
@@ -335,14 +468,56 @@ fn user_materials(v: &mut Validator, raw: &RawModel) -> HashMap<String, Material
             continue;
         };
         let el = format!("material '{}'", name.get_ref());
-        if out.contains_key(name.get_ref()) {
+        if out.torsion.contains_key(name.get_ref()) {
             v.push(&el, "name", "duplicate name", span(name));
             continue;
         }
-        let g = v.required(&rm.shear_modulus, Quantity::Modulus, Rule::Positive, &el, "shear_modulus", span(m));
+        let g = v.optional(&rm.shear_modulus, Quantity::Modulus, Rule::Positive, &el, "shear_modulus");
+        let e = v.optional(&rm.youngs_modulus, Quantity::Modulus, Rule::Positive, &el, "youngs_modulus");
+        let nu = v.optional(&rm.poisson_ratio, Quantity::Dimensionless, Rule::Any, &el, "poisson_ratio");
+        if let (Some(nu), Some(p)) = (nu, &rm.poisson_ratio) {
+            if !(-1.0 < nu && nu <= 0.5) {
+                v.push(&el, "poisson_ratio", format!("must lie in (-1, 0.5], got {nu}"), span(p));
+                continue;
+            }
+        }
         let rho = v.required(&rm.density, Quantity::Density, Rule::Positive, &el, "density", span(m));
+        let (g, e) = match (g, e, nu) {
+            (Some(g), Some(e), Some(nu)) => {
+                let implied = e / (2.0 * (1.0 + nu));
+                if (implied - g).abs() > 0.01 * g {
+                    let at = rm.poisson_ratio.as_ref().and_then(span);
+                    let msg = format!(
+                        "E = {e:.4e} Pa and nu = {nu} give G = {implied:.4e} Pa, not the shear_modulus {g:.4e} Pa; \
+                         give two of the three"
+                    );
+                    v.push(&el, "poisson_ratio", msg, at);
+                    continue;
+                }
+                (Some(g), Some(e))
+            }
+            (Some(g), Some(e), None) => (Some(g), Some(e)),
+            (Some(g), None, Some(nu)) => (Some(g), Some(2.0 * g * (1.0 + nu))),
+            (None, Some(e), Some(nu)) => (Some(e / (2.0 * (1.0 + nu))), Some(e)),
+            (Some(g), None, None) => (Some(g), None),
+            (None, e, nu) => {
+                // A value that failed to parse was reported already.
+                let failed = rm.shear_modulus.is_some()
+                    || (rm.youngs_modulus.is_some() && e.is_none())
+                    || (rm.poisson_ratio.is_some() && nu.is_none());
+                if !failed {
+                    let msg = "missing; give shear_modulus (Pa), or youngs_modulus (Pa) with poisson_ratio";
+                    v.push(&el, "shear_modulus", msg, span(m));
+                }
+                (None, None)
+            }
+        };
         if let (Some(g), Some(rho)) = (g, rho) {
-            out.insert(name.get_ref().clone(), Material { shear_modulus: g, density: rho });
+            out.torsion.insert(name.get_ref().clone(), Material { shear_modulus: g, density: rho });
+            if let Some(e) = e {
+                let elastic = super::material::Elastic { youngs_modulus: e, shear_modulus: g, density: rho };
+                out.elastic.insert(name.get_ref().clone(), elastic);
+            }
         }
     }
     out

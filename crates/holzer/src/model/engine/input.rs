@@ -148,6 +148,7 @@ pub(crate) fn validate_engine(
     raw: &Spanned<RawEngine>,
     node_index: &dyn Fn(&str) -> Option<usize>,
     load_file: &dyn Fn(&str) -> Result<String, String>,
+    default_cylinders: Option<&[usize]>,
 ) -> Result<Engine, Vec<Diagnostic>> {
     let table = span(raw);
     let r = raw.get_ref();
@@ -190,6 +191,7 @@ pub(crate) fn validate_engine(
     // Cylinders.
     let mut nodes: Option<Vec<usize>> = None;
     match &r.cylinders {
+        None if default_cylinders.is_some() => nodes = default_cylinders.map(|d| d.to_vec()),
         None => {
             v.missing("cylinders", "the node of each cylinder's throw, e.g. [\"throw1\", \"throw2\"]", table.clone())
         }
@@ -221,7 +223,7 @@ pub(crate) fn validate_engine(
             }
         }
     }
-    let n_cyl = r.cylinders.as_ref().map(|c| c.get_ref().len());
+    let n_cyl = r.cylinders.as_ref().map(|c| c.get_ref().len()).or(default_cylinders.map(|d| d.len()));
 
     // Firing.
     let firing = match (&r.firing_order, &r.firing_angles) {
@@ -657,7 +659,7 @@ pub fn parse_engine_section(
         vec![Diagnostic::new(ELEMENT, "", m).at(e.span())]
     })?;
     match s.engine {
-        Some(raw) => validate_engine(&raw, node_index, load_file),
+        Some(raw) => validate_engine(&raw, node_index, load_file, None),
         None => Err(vec![Diagnostic::new(ELEMENT, "", "no [engine] table")]),
     }
 }

@@ -58,9 +58,32 @@ fn document(model: &Model, system: &System) -> serde_json::Value {
             "linear_stiffness": c.linear_stiffness(), "linear_damping": c.linear_damping(), "law": law(&c.law)})
         })
         .collect();
-    serde_json::json!({"valid": true, "dofs": system.dofs(), "rigid_body_modes": rigid_body_modes(system),
+    let mut doc = serde_json::json!({"valid": true, "dofs": system.dofs(), "rigid_body_modes": rigid_body_modes(system),
         "reference": system.nodes[system.reference].name, "nodes": nodes, "shafts": shafts,
-        "couplings": couplings})
+        "couplings": couplings});
+    if let Some(c) = &model.crankshaft {
+        doc["crankshaft"] = crankshaft(c);
+    }
+    doc
+}
+
+/// The crankshaft's throw stiffness three ways (journal centre to journal centre, N m/rad), so an
+/// engineer sees what a lumped model would have used.
+fn crankshaft(c: &holzer::model::crankshaft::Crankshaft) -> serde_json::Value {
+    let throws: Vec<_> = match c.equivalent_chain() {
+        Ok(chain) => chain
+            .throws
+            .iter()
+            .enumerate()
+            .map(|(k, t)| {
+                serde_json::json!({"name": format!("{}:throw{}", c.name, k + 1), "frame": t.frame,
+                    "carter": t.carter, "ker_wilson": t.ker_wilson})
+            })
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    serde_json::json!({"name": c.name, "frame_dofs": c.frame().frame.dofs(), "elements_per_part": c.elements_per_part,
+        "rigid_zone": c.rigid_zone, "bearing_stiffness": c.bearing_stiffness, "throws": throws})
 }
 
 impl Report for CheckReport<'_> {
@@ -71,8 +94,11 @@ impl Report for CheckReport<'_> {
 
     fn csv_rows(&self) -> Rows<'_> {
         let mut rows = Vec::new();
-        for (element, list) in [("node", "nodes"), ("shaft", "shafts"), ("coupling", "couplings")] {
-            for item in self.doc[list].as_array().into_iter().flatten() {
+        let throws = &self.doc["crankshaft"]["throws"];
+        let lists =
+            [("node", &self.doc["nodes"]), ("shaft", &self.doc["shafts"]), ("coupling", &self.doc["couplings"])];
+        for (element, list) in lists.into_iter().chain([("throw", throws)]) {
+            for item in list.as_array().into_iter().flatten() {
                 let name = item["name"].as_str().unwrap_or_default().to_string();
                 for (field, value) in item.as_object().into_iter().flatten().filter(|(k, _)| *k != "name") {
                     let value = match value {
@@ -115,6 +141,22 @@ impl Report for CheckReport<'_> {
                 t.row([c.name.clone(), kind(&c.law).into(), between, sig(c.linear_stiffness(), 5), law(&c.law)]);
             }
             out.push('\n');
+            out.push_str(&t.render());
+        }
+        if let Some(throws) = self.doc["crankshaft"]["throws"].as_array() {
+            let mut t = Table::new(["throw stiffness [N m/rad]", "3D frame", "Carter", "Ker Wilson"]);
+            for th in throws {
+                let v = |k: &str| sig(th[k].as_f64().unwrap_or(f64::NAN), 4);
+                t.row([th["name"].as_str().unwrap_or_default().to_string(), v("frame"), v("carter"), v("ker_wilson")]);
+            }
+            out.push_str(&format!(
+                "\ncrankshaft '{}': {} frame DOFs; throw stiffness journal centre to journal centre by the 3D frame \
+                 (unit-torque static solve, rigid zones {}, bearings {} N/m) and by the formulas:\n",
+                self.doc["crankshaft"]["name"].as_str().unwrap_or_default(),
+                self.doc["crankshaft"]["frame_dofs"],
+                self.doc["crankshaft"]["rigid_zone"],
+                sig(self.doc["crankshaft"]["bearing_stiffness"].as_f64().unwrap_or(f64::NAN), 3),
+            ));
             out.push_str(&t.render());
         }
         if !model.gears.is_empty() {

@@ -304,7 +304,7 @@ fn crank_and_chain(
     });
     let crank = {
         let names: HashMap<&str, usize> = inertias.iter().enumerate().map(|(i, n)| (n.name.as_str(), i)).collect();
-        super::crankshaft::crankshaft(v, c, &names, &bodies, &materials.elastic, stroke, cylinders)?
+        super::crankshaft::crankshaft(v, c, &names, &bodies, materials, stroke, cylinders)?
     };
     let chain = match crank.equivalent_chain() {
         Ok(chain) => chain,
@@ -454,13 +454,15 @@ fn inertias(v: &mut Validator, raw: &[Spanned<RawInertia>]) -> Vec<Inertia> {
 
 /// The user's `[[material]]` entries: for shafts (G and density), and with their Young's modulus for beams
 /// (any two of E, G, nu give the third).
-pub(super) struct UserMaterials {
+pub(in crate::model) struct UserMaterials {
     pub torsion: HashMap<String, Material>,
     pub elastic: HashMap<String, super::material::Elastic>,
+    /// Every name declared, valid or not (a reference to a broken one is not reported twice).
+    pub declared: std::collections::HashSet<String>,
 }
 
 fn user_materials(v: &mut Validator, raw: &RawModel) -> UserMaterials {
-    let mut out = UserMaterials { torsion: HashMap::new(), elastic: HashMap::new() };
+    let mut out = UserMaterials { torsion: HashMap::new(), elastic: HashMap::new(), declared: Default::default() };
     for (k, m) in raw.material.iter().enumerate() {
         let rm = m.get_ref();
         let Some(name) = &rm.name else {
@@ -468,7 +470,7 @@ fn user_materials(v: &mut Validator, raw: &RawModel) -> UserMaterials {
             continue;
         };
         let el = format!("material '{}'", name.get_ref());
-        if out.torsion.contains_key(name.get_ref()) {
+        if !out.declared.insert(name.get_ref().clone()) {
             v.push(&el, "name", "duplicate name", span(name));
             continue;
         }

@@ -8,7 +8,7 @@ use toml::Spanned;
 use super::{Attachment, Counterweight, Crankshaft, Throw};
 use crate::model::file::RawValue;
 use crate::model::material::{self, Elastic};
-use crate::model::validate::{span, Rule, Validator};
+use crate::model::validate::{span, Rule, UserMaterials, Validator};
 use crate::units::Quantity;
 
 /// The element label of diagnostics.
@@ -93,7 +93,7 @@ pub(in crate::model) fn crankshaft(
     raw: &Spanned<RawCrankshaft>,
     names: &HashMap<&str, usize>,
     bodies: &HashMap<String, Attachment>,
-    elastic: &HashMap<String, Elastic>,
+    materials: &UserMaterials,
     stroke: Stroke,
     cylinders: Option<usize>,
 ) -> Option<Crankshaft> {
@@ -103,7 +103,7 @@ pub(in crate::model) fn crankshaft(
     if name.trim().is_empty() || name.contains('#') || name.contains('@') || name.contains('/') {
         v.push(EL, "name", "must be non-empty without '#', '@' or '/'", r.name.as_ref().and_then(span));
     }
-    let material = elastic_material(v, r, elastic);
+    let material = elastic_material(v, r, materials, at.clone());
     let len = |v: &mut Validator, x: &Option<Spanned<RawValue>>, field: &str| {
         v.required(x, Quantity::Length, Rule::Positive, EL, field, at.clone())
     };
@@ -233,7 +233,13 @@ pub(in crate::model) fn crankshaft(
     })
 }
 
-fn elastic_material(v: &mut Validator, r: &RawCrankshaft, elastic: &HashMap<String, Elastic>) -> Option<Elastic> {
+fn elastic_material(
+    v: &mut Validator,
+    r: &RawCrankshaft,
+    materials: &UserMaterials,
+    table: Option<std::ops::Range<usize>>,
+) -> Option<Elastic> {
+    let elastic = &materials.elastic;
     let direct =
         r.youngs_modulus.is_some() || r.shear_modulus.is_some() || r.poisson_ratio.is_some() || r.density.is_some();
     match (&r.material, direct) {
@@ -246,8 +252,12 @@ fn elastic_material(v: &mut Validator, r: &RawCrankshaft, elastic: &HashMap<Stri
             if let Some(e) = elastic.get(name).copied().or_else(|| material::built_in_elastic(name)) {
                 return Some(e);
             }
-            let msg = if material::built_in(name).is_some() {
-                format!("material '{name}' has no Young's modulus")
+            let msg = if materials.torsion.contains_key(name) {
+                format!(
+                    "material '{name}' has no Young's modulus: add youngs_modulus or poisson_ratio to its [[material]]"
+                )
+            } else if materials.declared.contains(name) {
+                return None; // its own [[material]] error says why
             } else {
                 let known: Vec<&str> = material::BUILT_IN_YOUNGS.iter().map(|m| m.0).collect();
                 format!(
@@ -260,7 +270,7 @@ fn elastic_material(v: &mut Validator, r: &RawCrankshaft, elastic: &HashMap<Stri
             None
         }
         (None, _) => {
-            let at = None;
+            let at = table;
             let e = v.optional(&r.youngs_modulus, Quantity::Modulus, Rule::Positive, EL, "youngs_modulus");
             let g = v.optional(&r.shear_modulus, Quantity::Modulus, Rule::Positive, EL, "shear_modulus");
             let nu = v.optional(&r.poisson_ratio, Quantity::Dimensionless, Rule::Any, EL, "poisson_ratio");

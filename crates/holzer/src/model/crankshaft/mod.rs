@@ -14,8 +14,8 @@
 //! analysis, e.g. the "end offsets" of beam-column joints with a rigid-zone factor of 0 .. 1). The
 //! factor is the knob to calibrate against an FE or a measured throw stiffness. The default 0.5 gives,
 //! for the notes' section 1.3 throw, 0.754 MN m/rad with every journal on its bearing (0.678 free, where
-//! the notes' independent frame gives 0.678), beside Carter's 0.745 and Ker Wilson's 0.636: a
-//! FE or a measured throw stiffness.
+//! the notes' independent frame gives 0.678), beside Carter's 0.745 and Ker Wilson's 0.636: the
+//! formulas themselves spread by 20 %, so no default is better than a calibration.
 //!
 //! Main bearings are linear radial springs at the journal centres, the thrust bearing an axial spring at
 //! one journal; the hydrodynamic bearings of [`crate::model::bearing`] replace them in the time domain.

@@ -111,5 +111,6 @@ pub fn modal_options(s: &SelectArgs) -> Result<holzer::modal::ModalOptions, Fail
     });
     options.max_modes = s.modes;
     options.max_frequency_hz = s.max_frequency;
+    options.torsional_only = s.torsional;
     Ok(options)
 }

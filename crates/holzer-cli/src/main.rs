@@ -121,6 +121,10 @@ pub struct SelectArgs {
     /// Eigen solver.
     #[arg(long, value_enum, default_value_t = MethodArg::Auto)]
     pub method: MethodArg,
+    /// With a [crankshaft]: the modes of its equivalent torsional chain instead of the coupled 3D
+    /// (torsion, bending, axial) modes of its frame.
+    #[arg(long)]
+    pub torsional: bool,
 }
 
 /// Eigen solver choice.

@@ -124,6 +124,9 @@ impl Study {
     /// # Errors
     /// As [`modal::modes`].
     pub fn modes(&self, options: &ModalOptions) -> Result<Modes, Error> {
+        if self.system.crankshaft.is_some() && !options.torsional_only {
+            return modal::coupled::modes(&self.system, options);
+        }
         modal::modes(&self.system, options)
     }
 

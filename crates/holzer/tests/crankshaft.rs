@@ -149,3 +149,54 @@ fn lumped_chain_inertia_adds_up_to_the_frames_rigid_rotation_inertia() {
     let bare = crank("").equivalent_chain().unwrap().inertias.iter().sum::<f64>();
     assert!((lumped - bare - 0.0025).abs() < 1e-12, "{}", lumped - bare);
 }
+
+fn study(extra: &str) -> holzer::Study {
+    holzer::Study::from_toml(&notes_model(extra), "notes.toml").unwrap()
+}
+
+#[test]
+fn coupled_torsion_modes_approach_the_equivalent_chain_with_stiff_bearings() {
+    use holzer::modal::{coupled::ModeKind, ModalOptions};
+    // Stiff bearings and a stiff thrust leave torsion as the only soft motion of the lowest modes, and
+    // the chain is the frame's own static condensation, so the first torsion mode must agree closely:
+    // within 1 % (what remains is the chain's lumping of the distributed mass, which the frame keeps
+    // consistent, and the journals' tilt that the chain cannot have).
+    let s = study("bearing_stiffness = 1e12\nthrust_stiffness = 1e12");
+    let coupled = s.modes(&ModalOptions::default().modes(40)).unwrap();
+    let chain = s.modes(&ModalOptions::default().torsional_only(true)).unwrap();
+    let torsion: Vec<f64> = coupled
+        .modes
+        .iter()
+        .filter(|m| !m.rigid_body && m.kind == Some(ModeKind::Torsion))
+        .map(|m| m.frequency_hz)
+        .collect();
+    let chain_f: Vec<f64> = chain.modes.iter().filter(|m| !m.rigid_body).map(|m| m.frequency_hz).collect();
+    assert!((torsion[0] / chain_f[0] - 1.0).abs() < 0.01, "3D {} Hz vs chain {} Hz", torsion[0], chain_f[0]);
+    for m in &coupled.modes {
+        let d = m.direction_energy.unwrap();
+        assert!((d.torsion + d.bending + d.axial - 1.0).abs() < 1e-12);
+        assert!(m.frequency_hz.is_finite());
+    }
+    // The rigid rotation is mode 0 and pure torsion.
+    assert!(coupled.modes[0].rigid_body && coupled.modes[0].direction_energy.unwrap().torsion > 1.0 - 1e-9);
+}
+
+#[test]
+fn coupled_modes_find_an_axial_mode_on_the_thrust_bearing() {
+    use holzer::modal::{coupled::ModeKind, ModalOptions};
+    // With a soft thrust bearing (1e6 N/m) the crank and its ends move axially as one body on it:
+    // f = sqrt(k / m) / 2 pi with m the crank's whole mass (the end inertias have no `mass` here).
+    let s = study("thrust_stiffness = 1e6");
+    let modes = s.modes(&ModalOptions::default().modes(12)).unwrap();
+    let axial = modes.modes.iter().find(|m| m.kind == Some(ModeKind::Axial)).expect("an axial mode");
+    let c = s.model().crankshaft.as_ref().unwrap();
+    let cf = c.frame();
+    let m = cf.frame.mass_matrix();
+    let mass: f64 = (0..cf.frame.positions.len())
+        .map(|i| (0..cf.frame.positions.len()).map(|j| m[(6 * i, 6 * j)]).sum::<f64>())
+        .sum();
+    let want = (1e6 / mass).sqrt() / (2.0 * std::f64::consts::PI);
+    // The crank is stiff axially against 1e6 N/m: the rigid-body value within 0.5 %.
+    assert!((axial.frequency_hz / want - 1.0).abs() < 0.005, "{} Hz vs {want} Hz (mass {mass} kg)", axial.frequency_hz);
+    assert!(axial.direction_energy.unwrap().axial > 0.99);
+}

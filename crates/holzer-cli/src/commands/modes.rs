@@ -82,15 +82,18 @@ impl Report for ModesReport<'_> {
                 opt(m.damped_frequency_hz),
                 opt(m.damping_ratio),
             ];
+            let direction = m.direction_energy.map(|d| vec![d.torsion, d.bending, d.axial]).unwrap_or_default();
+            let directions: &'static [String] = if direction.is_empty() { &[] } else { direction_names() };
             [
-                ("shape", &modes.nodes, &m.shape),
-                ("kinetic_energy", &modes.nodes, &m.kinetic_energy),
-                ("strain_energy", &modes.shafts, &m.strain_energy),
+                ("shape", &modes.nodes[..], m.shape.clone()),
+                ("kinetic_energy", &modes.nodes[..], m.kinetic_energy.clone()),
+                ("strain_energy", &modes.shafts[..], m.strain_energy.clone()),
+                ("direction_energy", directions, direction),
             ]
             .into_iter()
             .flat_map(move |(quantity, names, values)| {
                 let lead = lead.clone();
-                names.iter().zip(values.iter()).map(move |(n, v)| {
+                names.iter().zip(values.into_iter()).map(move |(n, v)| {
                     let mut row = lead.clone();
                     row.extend([quantity.to_string(), n.clone(), v.to_string(), m.number.to_string()]);
                     row
@@ -98,6 +101,12 @@ impl Report for ModesReport<'_> {
             })
         }))
     }
+}
+
+/// The places of the `direction_energy` rows.
+fn direction_names() -> &'static [String] {
+    static NAMES: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
+    NAMES.get_or_init(|| ["torsion", "bending", "axial"].map(String::from).to_vec())
 }
 
 fn table(model: &Model, system: &System, modes: &Modes) -> String {
@@ -110,6 +119,10 @@ fn table(model: &Model, system: &System, modes: &Modes) -> String {
         head.extend(["damped [Hz]", "zeta"]);
     }
     head.extend(["most kinetic energy", "most strain energy"]);
+    let coupled = modes.modes.iter().any(|m| m.direction_energy.is_some());
+    if coupled {
+        head.extend(["kind", "torsion / bending / axial"]);
+    }
     let mut t = Table::new(head);
     for m in &modes.modes {
         let mut row =
@@ -125,6 +138,10 @@ fn table(model: &Model, system: &System, modes: &Modes) -> String {
         } else {
             let (sn, ss) = largest(&modes.shafts, &m.strain_energy);
             row.push(format!("{sn} {}", pct(ss)));
+        }
+        if let (Some(d), Some(k)) = (&m.direction_energy, m.kind) {
+            row.push(k.name().to_string());
+            row.push(format!("{:.0} / {:.0} / {:.0} %", 100.0 * d.torsion, 100.0 * d.bending, 100.0 * d.axial));
         }
         t.row(row);
     }

@@ -16,6 +16,7 @@
 //! from the eigenvalues of the first-order (state-space) form, O(N^3) (see [`damped`]).
 
 mod bisection;
+pub mod coupled;
 pub mod damped;
 mod dense;
 pub mod holzer;
@@ -59,6 +60,9 @@ pub struct ModalOptions {
     pub method: Method,
     /// Skip the damped (state-space, O(N^3)) frequencies even when the system has damping.
     pub skip_damped: bool,
+    /// With a `[crankshaft]`: the modes of its equivalent torsional chain instead of the coupled 3D
+    /// modes ([`coupled`]), which [`crate::Study::modes`] gives by default.
+    pub torsional_only: bool,
 }
 
 impl ModalOptions {
@@ -77,6 +81,12 @@ impl ModalOptions {
     /// Use this eigen solver.
     pub fn method(mut self, method: Method) -> Self {
         self.method = method;
+        self
+    }
+
+    /// The equivalent torsional chain's modes (`true`) instead of a crankshaft's coupled 3D modes.
+    pub fn torsional_only(mut self, yes: bool) -> Self {
+        self.torsional_only = yes;
         self
     }
 
@@ -112,6 +122,10 @@ pub struct Mode {
     pub damping_ratio: Option<f64>,
     /// Shape in the DOF coordinates of the reduced system (reference frame), J-normalised.
     pub dof_shape: Vec<f64>,
+    /// Kinetic-energy shares by direction, for the coupled 3D model of a `[crankshaft]` ([`coupled`]).
+    pub direction_energy: Option<coupled::DirectionEnergy>,
+    /// The direction with the largest share, for the coupled 3D model.
+    pub kind: Option<coupled::ModeKind>,
 }
 
 /// The result of a modal analysis.
@@ -380,6 +394,8 @@ impl Layout {
             damped_frequency_hz: None,
             damping_ratio: None,
             dof_shape,
+            direction_energy: None,
+            kind: None,
         }
     }
 }
@@ -419,6 +435,10 @@ impl Serialize for ModeJson<'_> {
         st.serialize_field("strain_energy", &Named(&all.shafts, &m.strain_energy))?;
         st.serialize_field("damped_frequency_hz", &m.damped_frequency_hz)?;
         st.serialize_field("damping_ratio", &m.damping_ratio)?;
+        if let (Some(d), Some(k)) = (&m.direction_energy, &m.kind) {
+            st.serialize_field("direction_energy", d)?;
+            st.serialize_field("kind", k)?;
+        }
         st.end()
     }
 }

@@ -71,6 +71,7 @@ impl System {
             shaft_names: elements.iter().filter(|e| e.is_spring()).map(|e| e.name.clone()).collect(),
             elements,
             engine: model.engine.clone(),
+            crankshaft: model.crankshaft.clone(),
             sources: model.excitations.clone(),
             modal_damping: model.modal_damping,
             reference,

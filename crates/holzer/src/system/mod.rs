@@ -105,6 +105,9 @@ pub struct System {
     pub elements: Vec<Element>,
     /// The reciprocating engine, whose cylinders act on the throw nodes (indices into [`System::nodes`]).
     pub engine: Option<Engine>,
+    /// The crankshaft from geometry, whose equivalent chain is part of the nodes and springs; the coupled
+    /// 3D analyses ([`crate::modal::coupled`]) build its frame.
+    pub crankshaft: Option<crate::model::crankshaft::Crankshaft>,
     /// Harmonic torque sources (`[[excitation]]`).
     pub(crate) sources: Vec<TorqueSource>,
     /// Modal damping ratio of every elastic mode in the forced response (`[damping] modal_ratio`).

@@ -171,6 +171,20 @@ pub struct CampbellArgs {
     /// Draw the Campbell diagram (.svg or .png).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    /// Only modes of this kind (the coupled 3D modes of a [crankshaft]; default: all).
+    #[arg(long, value_enum)]
+    pub kind: Option<KindArg>,
+}
+
+/// A mode's kind: the direction with most kinetic energy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum KindArg {
+    /// Rotation about the crank axis.
+    Torsion,
+    /// Lateral motion and rocking.
+    Bending,
+    /// Motion along the axis.
+    Axial,
 }
 
 #[derive(Args)]

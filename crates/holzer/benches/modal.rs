@@ -84,6 +84,15 @@ fn main() {
     let lowest20 = ModalOptions::default().modes(20);
     HARNESS.header();
 
+    // Issue 10: assembly + all coupled modes of the example's I4 crank (318 frame DOFs + the driveline)
+    // at the default discretisation: the frame built from the model, its K and M, the dense solve.
+    if run("modes/all/crankshaft-i4") {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/virtual-engine-i4.toml");
+        let study = holzer::Study::from_file(path).unwrap();
+        HARNESS.time("modes/all/crankshaft-i4 (3D frame, coupled)", || {
+            black_box(study.modes(&all).unwrap());
+        });
+    }
     if run("modes/all/cold-test-19") {
         let s = cold_test();
         HARNESS.time("modes/all/cold-test-19 (chain, tridiagonal)", || {

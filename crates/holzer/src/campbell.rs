@@ -34,6 +34,9 @@ pub struct ModeLine {
     pub number: usize,
     /// Natural frequency, Hz.
     pub frequency_hz: f64,
+    /// The mode's kind (torsion, bending, axial) for the coupled 3D model of a `[crankshaft]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kind: Option<crate::modal::coupled::ModeKind>,
 }
 
 /// The Campbell diagram: mode lines, order lines and their crossings inside the speed range.
@@ -132,7 +135,7 @@ pub fn campbell_of(modes: &Modes, orders: Vec<OrderSource>, speed_rpm: (f64, f64
         .modes
         .iter()
         .filter(|m| !m.rigid_body)
-        .map(|m| ModeLine { mode: m.index, number: m.number, frequency_hz: m.frequency_hz })
+        .map(|m| ModeLine { mode: m.index, number: m.number, frequency_hz: m.frequency_hz, kind: m.kind })
         .collect();
     let mut critical = Vec::new();
     for l in &lines {
@@ -180,6 +183,9 @@ pub struct CampbellOptions {
     pub speed_rpm: Option<(f64, f64)>,
     /// Which modes.
     pub modal: crate::modal::ModalOptions,
+    /// Only the modes of this kind (coupled 3D modes of a `[crankshaft]`; every mode of a torsional model
+    /// is torsion).
+    pub kind: Option<crate::modal::coupled::ModeKind>,
 }
 
 impl CampbellOptions {
@@ -192,6 +198,12 @@ impl CampbellOptions {
     /// Over `min..max` rpm of the reference node.
     pub fn speed_rpm(mut self, min: f64, max: f64) -> Self {
         self.speed_rpm = Some((min, max));
+        self
+    }
+
+    /// Only modes of this kind.
+    pub fn kind(mut self, kind: crate::modal::coupled::ModeKind) -> Self {
+        self.kind = Some(kind);
         self
     }
 

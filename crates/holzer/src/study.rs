@@ -142,7 +142,12 @@ impl Study {
             .or(self.model.analysis.speed_range.map(|(lo, hi)| (rpm(lo), rpm(hi))))
             .unwrap_or(DEFAULT_SPEED_RPM);
         let orders = self.campbell_orders(options)?;
-        let modes = self.modes(&options.modal)?;
+        let mut modes = self.modes(&options.modal)?;
+        if let Some(kind) = options.kind {
+            // A torsional model's modes are all torsion.
+            modes.modes.retain(|m| m.kind.unwrap_or(modal::coupled::ModeKind::Torsion) == kind);
+            modes.notes.push(format!("only {} modes (--kind)", kind.name()));
+        }
         campbell::campbell_of(&modes, orders, speed)
     }
 

@@ -200,3 +200,33 @@ fn coupled_modes_find_an_axial_mode_on_the_thrust_bearing() {
     assert!((axial.frequency_hz / want - 1.0).abs() < 0.005, "{} Hz vs {want} Hz (mass {mass} kg)", axial.frequency_hz);
     assert!(axial.direction_energy.unwrap().axial > 0.99);
 }
+
+#[test]
+fn campbell_keeps_only_the_kind_asked_for() {
+    use holzer::campbell::CampbellOptions;
+    use holzer::modal::{coupled::ModeKind, ModalOptions};
+    let s = study("thrust_stiffness = 1e6");
+    let all = s.campbell(&CampbellOptions::default().modal(ModalOptions::default().modes(20))).unwrap();
+    let axial =
+        s.campbell(&CampbellOptions::default().modal(ModalOptions::default().modes(20)).kind(ModeKind::Axial)).unwrap();
+    assert!(all.modes.iter().any(|m| m.kind == Some(ModeKind::Torsion)));
+    assert!(!axial.modes.is_empty() && axial.modes.iter().all(|m| m.kind == Some(ModeKind::Axial)));
+    assert!(axial.critical_speeds.iter().all(|c| axial.modes.iter().any(|m| m.number == c.number)));
+}
+
+#[test]
+fn one_element_per_part_is_converged_for_the_lowest_modes() {
+    use holzer::modal::ModalOptions;
+    // The default discretisation against four elements per part: modes below 3 kHz within 0.1 %, the
+    // lowest 20 (to 6 kHz for this small crank) within 0.5 % (the element is exact statically and the
+    // parts are short; the example's first 20 modes, to 1.7 kHz, move by 0.02 %).
+    let f = |extra: &str| -> Vec<f64> {
+        let s = study(extra);
+        s.modes(&ModalOptions::default().modes(21)).unwrap().modes.iter().skip(1).map(|m| m.frequency_hz).collect()
+    };
+    let (coarse, fine) = (f(""), f("elements_per_part = 4"));
+    for (a, b) in coarse.iter().zip(&fine) {
+        let tol = if *b < 3000.0 { 1e-3 } else { 5e-3 };
+        assert!((a / b - 1.0).abs() < tol, "{a} vs {b}");
+    }
+}

@@ -69,6 +69,14 @@ pub fn run(a: &CampbellArgs) -> Result<(), Failure> {
     if let Some(text) = &a.speed {
         options.speed_rpm = Some(speed_range(text)?);
     }
+    if let Some(k) = a.kind {
+        use holzer::modal::coupled::ModeKind;
+        options.kind = Some(match k {
+            crate::KindArg::Torsion => ModeKind::Torsion,
+            crate::KindArg::Bending => ModeKind::Bending,
+            crate::KindArg::Axial => ModeKind::Axial,
+        });
+    }
     let diagram = study.campbell(&options)?;
     let heading = render::table::header(model, system, a.model.model.as_path());
     render::report::emit(a.model.format, &CampbellReport { diagram: &diagram, heading })?;
@@ -118,9 +126,14 @@ impl Report for CampbellReport<'_> {
 
 fn table(c: &Campbell) -> String {
     let mut out = String::from("\nNatural frequencies:\n");
-    let mut t = Table::new(["mode", "frequency [Hz]"]);
+    let kinds = c.modes.iter().any(|m| m.kind.is_some());
+    let mut t = Table::new(if kinds { vec!["mode", "frequency [Hz]", "kind"] } else { vec!["mode", "frequency [Hz]"] });
     for m in &c.modes {
-        t.row([m.number.to_string(), sig(m.frequency_hz, 6)]);
+        let mut row = vec![m.number.to_string(), sig(m.frequency_hz, 6)];
+        if let Some(k) = m.kind {
+            row.push(k.name().to_string());
+        }
+        t.row(row);
     }
     out.push_str(&t.render());
     out.push_str(&format!(

@@ -191,12 +191,16 @@ pub fn eigen(k: &Mat<f64>, m: &Mat<f64>) -> Option<(Vec<f64>, Mat<f64>)> {
     let shift = (1e-8 * tk / tm).max(f64::MIN_POSITIVE);
     let shifted = Mat::from_fn(n, n, |i, j| k[(i, j)] + shift * m[(i, j)]);
     let llt = shifted.llt(Side::Lower).ok()?;
-    let mut li = Mat::<f64>::identity(n, n);
-    faer::linalg::triangular_solve::solve_lower_triangular_in_place(llt.L(), li.as_mut(), faer::Par::Seq);
-    let a = &li * m * li.transpose();
+    let l = llt.L();
+    // A = L^-1 M L^-T = L^-1 (L^-1 M)^T by two triangular solves (M is symmetric).
+    let mut y = m.clone();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, y.as_mut(), faer::Par::Seq);
+    let mut a = y.transpose().to_owned();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, a.as_mut(), faer::Par::Seq);
     let a = Mat::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
     let evd = a.self_adjoint_eigen(Side::Lower).ok()?;
-    let x = li.transpose() * evd.U();
+    let mut x = evd.U().to_owned();
+    faer::linalg::triangular_solve::solve_upper_triangular_in_place(l.transpose(), x.as_mut(), faer::Par::Seq);
     // Ascending mu is descending omega^2: walk them backwards.
     let mut vals = Vec::with_capacity(n);
     let mut shapes = Mat::<f64>::zeros(n, n);

@@ -7,9 +7,10 @@
 //! Campbell diagrams read as for the torsional chain, and its kinetic energy split by direction
 //! ([`DirectionEnergy`]): torsion (rotation about the axis, and the tangential motion of off-axis nodes),
 //! axial (along the axis) and bending (the rest: lateral motion of the axis, rocking, radial motion of
-//! the pins). Each direction's share is the kinetic energy of that part of the motion, x_d^T M x_d, over
-//! their sum (the consistent mass's small cross terms between directions are left out, so shares are
-//! never negative).
+//! the pins). Each direction's share is the part x_d^T (M x) of the kinetic energy x^T M x that its
+//! DOFs carry, in each node's cylindrical basis (the row split every FE code uses for energy
+//! distributions: the shares add up to the whole; the consistent mass's small cross terms between
+//! directions are split between them, and a share that rounding leaves below zero counts as zero).
 //!
 //! Cost: O(N^3) for N = 6 x frame nodes + the other DOFs (about 330 for an I4 at two elements per part).
 
@@ -73,6 +74,8 @@ impl DirectionEnergy {
 pub struct Coupled {
     /// The crank's frame and its named nodes.
     pub crank: CrankFrame,
+    /// Each crank beam's stiffness in global axes (for the strain energy of modes).
+    beam_stiffness: Vec<frame::beam::Mat12>,
     /// Global DOF of each system DOF (journals: their centre's twist; pins: `None`, read by angle).
     pub map: Vec<Option<usize>>,
     /// The whole frame (crank + extra torsional DOFs).
@@ -168,7 +171,16 @@ pub fn build(system: &System) -> Result<Coupled, Error> {
         }
         frame.springs.push(DofSpring { dofs, stiffness: s.stiffness, damping: s.damping });
     }
-    Ok(Coupled { crank: cf, map, frame, crank_node })
+    let beam_stiffness = cf
+        .frame
+        .beams
+        .iter()
+        .map(|b| {
+            let (p1, p2) = (cf.frame.positions[b.nodes[0]], cf.frame.positions[b.nodes[1]]);
+            frame::beam::global_matrices(&b.section, p1, p2, b.offsets, b.reference).0
+        })
+        .collect();
+    Ok(Coupled { crank: cf, beam_stiffness, map, frame, crank_node })
 }
 
 fn crank_node_index(system: &System, inertia: usize) -> Result<usize, Error> {
@@ -194,6 +206,7 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
     // every other motion); their eigenvalues are zero to rounding.
     let rigid = system.topology.grounded.iter().filter(|g| !**g).count();
     let scale = vals.iter().copied().filter(|v| v.is_finite()).fold(0.0, f64::max).max(1.0);
+    let sparse = Sparse::of(&m);
     let mut out = Vec::new();
     for j in 0..n {
         let lambda = vals[j];
@@ -206,7 +219,7 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
         if options.max_frequency_hz.is_some_and(|fmax| f > fmax) {
             break;
         }
-        out.push(mode(system, &c, &m, &x, f, rigid_body));
+        out.push(mode(system, &c, &sparse, &x, f, rigid_body));
         if options.max_modes.is_some_and(|k| out.len() >= k) {
             break;
         }
@@ -234,7 +247,25 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
     })
 }
 
-fn mode(system: &System, c: &Coupled, m: &Mat<f64>, x: &[f64], frequency_hz: f64, rigid_body: bool) -> Mode {
+/// A symmetric matrix by rows, zeros dropped: the frame's mass couples neighbours only.
+struct Sparse {
+    rows: Vec<Vec<(usize, f64)>>,
+}
+
+impl Sparse {
+    fn of(m: &Mat<f64>) -> Sparse {
+        let rows = (0..m.nrows())
+            .map(|i| (0..m.ncols()).filter_map(|j| (m[(i, j)] != 0.0).then(|| (j, m[(i, j)]))).collect())
+            .collect();
+        Sparse { rows }
+    }
+
+    fn times(&self, x: &[f64]) -> Vec<f64> {
+        self.rows.iter().map(|r| r.iter().map(|&(j, v)| v * x[j]).sum()).collect()
+    }
+}
+
+fn mode(system: &System, c: &Coupled, m: &Sparse, x: &[f64], frequency_hz: f64, rigid_body: bool) -> Mode {
     let angle = |node: usize| -> f64 {
         match c.crank_node[node] {
             Some(f) => c.crank.angle(x, f),
@@ -256,8 +287,9 @@ fn mode(system: &System, c: &Coupled, m: &Mat<f64>, x: &[f64], frequency_hz: f64
     if big != 0.0 {
         shape.iter_mut().for_each(|v| *v /= big);
     }
-    let direction = direction_energy(c, m, x);
-    let kinetic = kinetic_by_node(system, c, m, x);
+    let mx = m.times(x);
+    let direction = direction_energy(c, &mx, x);
+    let kinetic = kinetic_by_node(system, c, &mx, x);
     let strain = if rigid_body { vec![0.0; system.shaft_names.len()] } else { strain_by_shaft(system, c, x) };
     Mode {
         index: 0,
@@ -275,60 +307,38 @@ fn mode(system: &System, c: &Coupled, m: &Mat<f64>, x: &[f64], frequency_hz: f64
     }
 }
 
-/// x split into its torsion, bending and axial parts (see the module documentation).
-fn split(c: &Coupled, x: &[f64]) -> [Vec<f64>; 3] {
-    let n = x.len();
-    let (mut t, mut b, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+/// The row split x_i (M x)_i of the kinetic energy into torsion, bending and axial, in each node's
+/// cylindrical basis (axial; radial and tangential translation; rotation about the axis and about the
+/// two others); the extra DOFs are torsion.
+fn direction_energy(c: &Coupled, mx: &[f64], x: &[f64]) -> DirectionEnergy {
+    let (mut t, mut b, mut a) = (0.0, 0.0, 0.0);
     for (i, p) in c.frame.positions.iter().enumerate() {
         let d = 6 * i;
-        a[d] = x[d];
-        t[d + 3] = x[d + 3];
-        b[d + 4] = x[d + 4];
-        b[d + 5] = x[d + 5];
+        a += x[d] * mx[d];
+        t += x[d + 3] * mx[d + 3];
+        b += x[d + 4] * mx[d + 4] + x[d + 5] * mx[d + 5];
         let r = (p[1] * p[1] + p[2] * p[2]).sqrt();
         if r > 0.0 {
             let et = [-p[2] / r, p[1] / r];
-            let ut = x[d + 1] * et[0] + x[d + 2] * et[1];
-            t[d + 1] = ut * et[0];
-            t[d + 2] = ut * et[1];
-            b[d + 1] = x[d + 1] - t[d + 1];
-            b[d + 2] = x[d + 2] - t[d + 2];
+            let (ut, ft) = (x[d + 1] * et[0] + x[d + 2] * et[1], mx[d + 1] * et[0] + mx[d + 2] * et[1]);
+            let (ur, fr) = (x[d + 1] * et[1] - x[d + 2] * et[0], mx[d + 1] * et[1] - mx[d + 2] * et[0]);
+            t += ut * ft;
+            b += ur * fr;
         } else {
-            b[d + 1] = x[d + 1];
-            b[d + 2] = x[d + 2];
+            b += x[d + 1] * mx[d + 1] + x[d + 2] * mx[d + 2];
         }
     }
-    for d in c.frame.first_extra()..n {
-        t[d] = x[d];
+    for d in c.frame.first_extra()..x.len() {
+        t += x[d] * mx[d];
     }
-    [t, b, a]
-}
-
-fn quadratic(m: &Mat<f64>, v: &[f64]) -> f64 {
-    let n = v.len();
-    let mut s = 0.0;
-    for i in 0..n {
-        if v[i] == 0.0 {
-            continue;
-        }
-        let row: f64 = (0..n).map(|j| m[(i, j)] * v[j]).sum();
-        s += v[i] * row;
-    }
-    s.max(0.0)
-}
-
-fn direction_energy(c: &Coupled, m: &Mat<f64>, x: &[f64]) -> DirectionEnergy {
-    let [t, b, a] = split(c, x);
-    let (et, eb, ea) = (quadratic(m, &t), quadratic(m, &b), quadratic(m, &a));
-    let total = (et + eb + ea).max(f64::MIN_POSITIVE);
-    DirectionEnergy { torsion: et / total, bending: eb / total, axial: ea / total }
+    let (t, b, a) = (t.max(0.0), b.max(0.0), a.max(0.0));
+    let total = (t + b + a).max(f64::MIN_POSITIVE);
+    DirectionEnergy { torsion: t / total, bending: b / total, axial: a / total }
 }
 
 /// Kinetic energy per system node: the row-split x_i (M x)_i of the frame nodes lumped to their chain
 /// point (the end nodes to the front and rear bodies), the torsional DOFs' J (n phi)^2 for the rest.
-fn kinetic_by_node(system: &System, c: &Coupled, m: &Mat<f64>, x: &[f64]) -> Vec<f64> {
-    let n = x.len();
-    let mx: Vec<f64> = (0..n).map(|i| (0..n).map(|j| m[(i, j)] * x[j]).sum()).collect();
+fn kinetic_by_node(system: &System, c: &Coupled, mx: &[f64], x: &[f64]) -> Vec<f64> {
     let mut by_frame_node = vec![0.0; c.frame.positions.len()];
     for i in 0..c.frame.first_extra() {
         by_frame_node[i / 6] += x[i] * mx[i];
@@ -376,8 +386,7 @@ fn strain_by_shaft(system: &System, c: &Coupled, x: &[f64]) -> Vec<f64> {
     let segment_shaft: Vec<Option<usize>> =
         crank.segment_names().iter().map(|s| system.shaft_names.iter().position(|n| n == s)).collect();
     for (bi, b) in c.crank.frame.beams.iter().enumerate() {
-        let (p1, p2) = (c.frame.positions[b.nodes[0]], c.frame.positions[b.nodes[1]]);
-        let (k, _) = frame::beam::global_matrices(&b.section, p1, p2, b.offsets, b.reference);
+        let k = &c.beam_stiffness[bi];
         let idx = |i: usize| 6 * b.nodes[i / 6] + i % 6;
         let mut e = 0.0;
         for i in 0..12 {

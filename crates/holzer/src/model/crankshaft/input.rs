@@ -79,8 +79,10 @@ pub const DEFAULT_BEARING_STIFFNESS: f64 = 1e9;
 pub const DEFAULT_THRUST_STIFFNESS: f64 = 1e8;
 /// Default rigid-zone factor of the webs (see the module documentation of [`super`]).
 pub const DEFAULT_RIGID_ZONE: f64 = 0.5;
-/// Default beam elements per part.
-pub const DEFAULT_ELEMENTS_PER_PART: usize = 2;
+/// Default beam elements per part (half journal, web, half pin). One is enough: the parts are short, and
+/// the Timoshenko element is exact statically; the example's lowest 20 modes (to 1.7 kHz) move by less
+/// than 0.02 % from 1 to 8 elements per part (tests/crankshaft.rs checks 0.1 %).
+pub const DEFAULT_ELEMENTS_PER_PART: usize = 1;
 
 /// The engine's stroke as written in `[engine]`, for the default throw radius; `None` if absent or bad
 /// (the engine's own reading reports that).

@@ -249,6 +249,14 @@ impl Study {
         }
         options.twists = model.analysis.twists.iter().chain(&options.twists).cloned().collect();
         let sources = TorqueSources(self.system.sources());
+        if self.system.crankshaft.is_some() && !options.torsional_only {
+            if let Some(e) = &model.engine {
+                EngineExcitation::new(e, options.engine)?; // the same checks of misfire and cut-out
+            }
+            let listed = if options.orders.is_none() { model.analysis.orders.as_deref() } else { None };
+            let engine = model.engine.as_ref().map(|e| (e, options.engine, listed));
+            return forced::crank::crank_forced_response(&self.system, &sources, engine, &options);
+        }
         let engine = model.engine.as_ref().map(|e| EngineExcitation::new(e, options.engine)).transpose()?;
         let mut parts: Vec<&dyn Excitation> = vec![&sources];
         // `[analysis] orders` chooses among the engine's harmonics; each source's order is named in the file

@@ -30,10 +30,14 @@ pub struct ForcedArgs {
     /// Cylinder N (from 1) is cut out: no gas torque (its piston's inertia torque stays).
     #[arg(long, value_name = "N")]
     pub cut_out: Option<usize>,
+    /// With a [crankshaft]: the response of its equivalent torsional chain to the cylinder torques, instead
+    /// of the 3D frame's to the pin forces (which adds axial@ and bending@ at the crank's nodes).
+    #[arg(long)]
+    pub torsional: bool,
     /// Draw the order response (each significant order and the synthesis) against speed (.svg or .png).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<std::path::PathBuf>,
-    /// Quantity to plot: angle, twist, torque, stress or damper_power (default: the first --twist or
+    /// Quantity to plot: angle, twist, torque, stress, damper_power, axial or bending (default: the first --twist or
     /// [analysis] twists pair, else the torque with the largest synthesis).
     #[arg(long, value_name = "QUANTITY")]
     pub plot_quantity: Option<String>,
@@ -70,6 +74,7 @@ pub fn run(a: &ForcedArgs) -> Result<(), Failure> {
     }
     options.twists = twists.clone();
     options.engine = holzer::excitation::ExcitationOptions { misfire: a.misfire, cut_out: a.cut_out };
+    options.torsional_only = a.torsional;
     let response = study.forced(&options)?;
     let heading = render::table::header(model, system, &a.model.model);
     render::report::emit(a.model.format, &ForcedReport { response: &response, heading })?;

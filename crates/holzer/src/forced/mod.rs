@@ -20,6 +20,7 @@
 //! Cost: O(N) per speed and order on trees (O(N^3) with loops or modal damping), plus the synthesis,
 //! O(P Q) per output per speed for P samples of the cycle and Q orders.
 
+pub mod crank;
 pub mod engine;
 pub mod kernel;
 pub mod synthesis;
@@ -88,6 +89,10 @@ pub struct ForcedOptions {
     pub twists: Vec<(String, String)>,
     /// Misfiring or cut-out cylinder of the engine.
     pub engine: crate::model::engine::ExcitationOptions,
+    /// With a `[crankshaft]`: the response of its equivalent torsional chain to the cylinder torques
+    /// instead of the 3D frame's to the pin forces ([`crank`]), which [`crate::Study::forced`] gives by
+    /// default.
+    pub torsional_only: bool,
 }
 
 impl ForcedOptions {

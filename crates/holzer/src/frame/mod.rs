@@ -173,6 +173,13 @@ pub fn static_solve(k: &Mat<f64>, f: &Mat<f64>) -> Option<Mat<f64>> {
     finite.then_some(x)
 }
 
+/// The shift s = 1e-8 tr K / tr M of [`eigen`], 1/s^2; `None` when the traces are not usable.
+pub fn eigen_shift(k: &Mat<f64>, m: &Mat<f64>) -> Option<f64> {
+    let trace = |a: &Mat<f64>| (0..a.nrows()).map(|i| a[(i, i)]).sum::<f64>();
+    let (tk, tm) = (trace(k), trace(m));
+    (tk.is_finite() && tm > 0.0).then(|| (1e-8 * tk / tm).max(f64::MIN_POSITIVE))
+}
+
 /// Undamped modes of K x = omega^2 M x, ascending: (omega^2 in 1/s^2, shapes M-normalised in the
 /// columns). K symmetric positive semi-definite, M positive definite; `None` otherwise.
 ///
@@ -183,12 +190,7 @@ pub fn static_solve(k: &Mat<f64>, f: &Mat<f64>) -> Option<Mat<f64>> {
 /// that 1e16 and more).
 pub fn eigen(k: &Mat<f64>, m: &Mat<f64>) -> Option<(Vec<f64>, Mat<f64>)> {
     let n = k.nrows();
-    let trace = |a: &Mat<f64>| (0..n).map(|i| a[(i, i)]).sum::<f64>();
-    let (tk, tm) = (trace(k), trace(m));
-    if !(tk.is_finite() && tm > 0.0) {
-        return None;
-    }
-    let shift = (1e-8 * tk / tm).max(f64::MIN_POSITIVE);
+    let shift = eigen_shift(k, m)?;
     let shifted = Mat::from_fn(n, n, |i, j| k[(i, j)] + shift * m[(i, j)]);
     let llt = shifted.llt(Side::Lower).ok()?;
     let l = llt.L();

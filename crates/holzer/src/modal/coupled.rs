@@ -82,6 +82,8 @@ pub struct Coupled {
     pub frame: Frame,
     /// For each system node: the frame node whose angle it reads, if it is a crank point.
     pub crank_node: Vec<Option<usize>>,
+    /// Hysteretic loss factor of each of `frame.springs` (bearings 0, the driveline's springs theirs).
+    pub spring_loss: Vec<f64>,
 }
 
 /// Builds the coupled model of `system`, which must have a crankshaft.
@@ -153,6 +155,7 @@ pub fn build(system: &System) -> Result<Coupled, Error> {
         }
     }
     let segments: Vec<String> = crank.segment_names();
+    let mut spring_loss = vec![0.0; frame.springs.len()];
     for s in &system.springs {
         if segments.contains(&system.shaft_names[s.element]) {
             continue;
@@ -170,6 +173,15 @@ pub fn build(system: &System) -> Result<Coupled, Error> {
             }
         }
         frame.springs.push(DofSpring { dofs, stiffness: s.stiffness, damping: s.damping });
+        spring_loss.push(s.loss_factor);
+    }
+    for (d, &c) in system.damping.iter().enumerate() {
+        // Absolute dampers of the driveline's nodes (and of the ends); a crank point's own share, if any,
+        // stays with the chain.
+        if let (Some(g), true) = (map[d], c > 0.0) {
+            frame.springs.push(DofSpring { dofs: [Some(g), None], stiffness: 0.0, damping: c });
+            spring_loss.push(0.0);
+        }
     }
     let beam_stiffness = cf
         .frame
@@ -180,7 +192,7 @@ pub fn build(system: &System) -> Result<Coupled, Error> {
             frame::beam::global_matrices(&b.section, p1, p2, b.offsets, b.reference).0
         })
         .collect();
-    Ok(Coupled { crank: cf, beam_stiffness, map, frame, crank_node })
+    Ok(Coupled { crank: cf, beam_stiffness, map, frame, crank_node, spring_loss })
 }
 
 fn crank_node_index(system: &System, inertia: usize) -> Result<usize, Error> {

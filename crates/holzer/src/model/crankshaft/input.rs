@@ -46,6 +46,7 @@ pub(crate) struct RawCrankshaft {
     pub bearing_damping: Option<Spanned<RawValue>>,
     pub thrust_journal: Option<Spanned<i64>>,
     pub thrust_stiffness: Option<Spanned<RawValue>>,
+    pub thrust_damping: Option<Spanned<RawValue>>,
     pub loss_factor: Option<Spanned<RawValue>>,
 }
 
@@ -170,6 +171,8 @@ pub(in crate::model) fn crankshaft(
     let thrust_stiffness = v
         .optional(&r.thrust_stiffness, Quantity::LinearStiffness, Rule::Positive, EL, "thrust_stiffness")
         .unwrap_or(DEFAULT_THRUST_STIFFNESS);
+    let thrust_damping =
+        v.optional(&r.thrust_damping, Quantity::LinearDamping, Rule::NonNegative, EL, "thrust_damping").unwrap_or(0.0);
     let loss_factor =
         v.optional(&r.loss_factor, Quantity::Dimensionless, Rule::NonNegative, EL, "loss_factor").unwrap_or(0.0);
     let front = end(v, &r.front, "front", "pulley", names, at.clone());
@@ -230,6 +233,7 @@ pub(in crate::model) fn crankshaft(
         bearing_damping,
         thrust_journal,
         thrust_stiffness,
+        thrust_damping,
         loss_factor,
         span: at,
     })

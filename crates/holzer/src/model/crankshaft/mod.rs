@@ -107,6 +107,8 @@ pub struct Crankshaft {
     pub thrust_journal: usize,
     /// Axial stiffness of the thrust bearing, N/m.
     pub thrust_stiffness: f64,
+    /// Axial damping of the thrust bearing, N s/m.
+    pub thrust_damping: f64,
     /// Hysteretic loss factor of the crank's material (the chain's shafts get it).
     pub loss_factor: f64,
     /// Where it is written in the model file.
@@ -271,7 +273,7 @@ impl Crankshaft {
                 frame.springs.push(DofSpring {
                     dofs: [Some(Frame::dof(node, AXIAL)), None],
                     stiffness: self.thrust_stiffness,
-                    damping: 0.0,
+                    damping: self.thrust_damping,
                 });
             }
         }

@@ -480,6 +480,26 @@ impl Engine {
         CylinderTorque { gas, inertia: self.inertia_torque(theta, speed) }
     }
 
+    /// The force of a cylinder in `state` on its crank pin at its local angle `theta` (rad from its TDC)
+    /// and constant speed `speed` (rad/s), N, in the crank's rotating frame: `[radial (outward),
+    /// tangential (in the direction of rotation)]`, from the rod force F_K / cos beta with F_K = (p - p_cc)
+    /// A - m_rec omega^2 x''(theta): radial -F_K cos(theta + beta) / cos beta, tangential F_K sin(theta +
+    /// beta) / cos beta. The tangential part times the crank radius is [`Engine::local_torque`]'s total;
+    /// the rotating mass' centrifugal force (constant in this frame) is not included.
+    pub(crate) fn local_pin_force(&self, theta: f64, speed: f64, state: CylinderState) -> [f64; 2] {
+        let p = match state {
+            CylinderState::Firing => self.pressure(theta, speed),
+            CylinderState::Misfire => pressure::closed_cycle_pressure(self, None, theta, speed),
+            CylinderState::CutOut => self.spec.crankcase_pressure,
+        };
+        let fk = (p - self.spec.crankcase_pressure) * self.piston_area()
+            - self.spec.reciprocating_mass * speed * speed * self.piston_acceleration_factor(theta);
+        let s = self.lambda() * theta.sin();
+        let tan_beta = s / (1.0 - s * s).sqrt();
+        let (sn, cs) = theta.sin_cos();
+        [fk * (-cs + tan_beta * sn), fk * (sn + tan_beta * cs)]
+    }
+
     /// Torque of cylinder `j` (0-based index into the cylinders; cylinder number j + 1) when the crankshaft
     /// at its node stands at crank angle `crank_angle` (rad, from cylinder 1's firing TDC, any value) and turns
     /// at `speed` (rad/s): gas torque from the pressure at the local angle `crank_angle - alpha_j`, and the

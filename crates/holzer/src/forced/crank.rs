@@ -1,0 +1,465 @@
+//! The forced response of a driveline whose crankshaft is a 3D frame (`[crankshaft]`): the cylinders'
+//! gas and inertia forces act on the pins as radial and tangential forces, so that the webs' breathing
+//! under the radial force drives the crank's axial motion while the tangential force twists it.
+//!
+//! Per speed Omega and order q (w = q Omega) the frame solves (K + i H + i w C - w^2 M) X = F, with H the
+//! hysteretic part (the crank's `loss_factor` on its beams, each driveline spring's own) and C the
+//! dashpots (bearings, the driveline's dampers). It is solved by Galerkin in a small basis: the undamped
+//! modes up to [`CUTOFF_FACTOR`] times the highest excitation frequency, augmented by the static residual
+//! vector of every loaded DOF (modal truncation augmentation: the left-out modes'
+//! static response to any load there is in the basis exactly), with the damping projected in full (so
+//! non-proportional damping couples them all). The cost is one dense eigen solve and one static solve
+//! per loaded DOF, then per speed and order an r x r complex solve (r = modes + loaded DOFs, about 30).
+//! Accuracy: every output within about 1e-3 of the largest value of its quantity (tested against the
+//! direct solve); a value that is small because the cylinders' contributions cancel (the 5th order of an
+//! I4 in the stiff nose journal) can be off by more relative to itself: its left-out modes' dynamic share,
+//! (w / w_cut)^2 of their large static parts, does not cancel.
+//!
+//! Outputs: every torsional place of the chain (angles, twists, torques from the chain's stiffness of the
+//! stretch, the `[analysis] twists` pairs), read from the frame's angles about the axis; and per crank
+//! point (front, journals, pins, rear) `axial@<node>` (m, along the axis) and `bending@<node>` (m, the
+//! lateral deflection in the plane of the node's throw: radial for a pin, along the crank frame's y axis,
+//! the plane of throw 1, for the journals and ends).
+
+use faer::linalg::solvers::Solve;
+use faer::{c64, Mat};
+
+use super::synthesis::Synthesizer;
+use super::{outputs, Excitation, ForcedOptions, ForcedResponse, OrderKey, Series, ORDER_TOLERANCE};
+use crate::error::Error;
+use crate::frame::{self, Frame};
+use crate::modal::coupled::{self, Coupled};
+use crate::model::crankshaft::{AXIAL, TWIST};
+use crate::model::engine::{Engine, ExcitationOptions};
+use crate::places::Places;
+use crate::system::System;
+
+/// Modes kept: those up to this many times the highest excitation frequency (at least [`MIN_MODES`]).
+pub const CUTOFF_FACTOR: f64 = 5.0;
+/// Fewest modes kept (rigid-body modes included).
+pub const MIN_MODES: usize = 12;
+/// Samples per working cycle for the pin-force harmonics.
+const SAMPLES: usize = 2048;
+
+/// The frame in a reduced basis, ready for many (speed, order) solves: the undamped modes up to the
+/// cut-off and, for every DOF a load acts on, its static residual vector (modal truncation
+/// augmentation): V = [Phi, P K_s^-1 P^T B] with P = I - Phi Phi^T M and B the unit loads,
+/// M-orthonormalised. Galerkin on V keeps every coupling the damping makes between them, and the static
+/// response of the left-out modes to any load on those DOFs exactly.
+struct Reduced {
+    c: Coupled,
+    /// The basis (n x r), M-orthonormal: the kept modes first.
+    basis: Mat<f64>,
+    /// Eigenvalues of the kept modes (the first `lambda.len()` columns).
+    lambda: Vec<f64>,
+    /// V^T K V, V^T M V, V^T C V, V^T H V.
+    kr: Mat<f64>,
+    mr: Mat<f64>,
+    cr: Mat<f64>,
+    hr: Mat<f64>,
+    /// Modal damping ratio of `[damping] modal_ratio` (on the kept modes).
+    zeta: f64,
+    /// K + iH, M and C for a direct solve instead (the reference, `cutoff_factor` infinite).
+    direct: Option<(Mat<c64>, Mat<f64>, Mat<f64>)>,
+}
+
+impl Reduced {
+    fn new(system: &System, w_max: f64, cutoff_factor: f64, load_dofs: &[usize]) -> Result<Reduced, Error> {
+        let c = coupled::build(system)?;
+        let k = c.frame.stiffness_matrix();
+        let m = c.frame.mass_matrix();
+        let fail = || Error::Analysis("the crankshaft frame has no positive-definite mass or stiffness matrix".into());
+        let (vals, shapes) = frame::eigen(&k, &m).ok_or_else(fail)?;
+        let cut = (cutoff_factor * w_max).powi(2);
+        let kept = vals
+            .iter()
+            .take_while(|&&v| v.is_finite())
+            .enumerate()
+            .filter(|(i, &v)| *i < MIN_MODES || v <= cut)
+            .count();
+        let n = c.frame.dofs();
+        let damping = c.frame.damping_matrix();
+        let hyst = hysteresis(system, &c);
+        let mut columns: Vec<Vec<f64>> = (0..kept).map(|j| (0..n).map(|i| shapes[(i, j)]).collect()).collect();
+        if let Some(&first_out) = vals.get(kept).filter(|v| v.is_finite()) {
+            // The shift only regularises the rigid-body mode, which P removes from load and result: 1e-6
+            // of the lowest mode left out changes their flexibility by 1e-6.
+            let sr = 1e-6 * first_out;
+            let ks = Mat::from_fn(n, n, |i, j| k[(i, j)] + sr * m[(i, j)]);
+            let llt = ks.llt(faer::Side::Lower).map_err(|_| fail())?;
+            let phi = Mat::from_fn(n, kept, |i, j| shapes[(i, j)]);
+            let mphi = &m * &phi;
+            let b = Mat::from_fn(n, load_dofs.len(), |i, j| {
+                let e = if i == load_dofs[j] { 1.0 } else { 0.0 };
+                e - (0..kept).map(|r| mphi[(i, r)] * phi[(load_dofs[j], r)]).sum::<f64>()
+            });
+            let x = llt.solve(&b);
+            for j in 0..x.ncols() {
+                columns.push((0..n).map(|i| x[(i, j)]).collect());
+            }
+        }
+        let basis = orthonormal(&columns, &m, kept);
+        let project = |a: &Mat<f64>| basis.transpose() * a * &basis;
+        let (kr, mr, cr, hr) = (project(&k), project(&m), project(&damping), project(&hyst));
+        let lambda = vals[..kept].iter().map(|v| v.max(0.0)).collect();
+        let direct = cutoff_factor
+            .is_infinite()
+            .then(|| (Mat::<c64>::from_fn(n, n, |i, j| c64::new(k[(i, j)], hyst[(i, j)])), m.clone(), damping.clone()));
+        if direct.is_some() && system.modal_damping > 0.0 {
+            return Err(Error::Input("the direct solve has no modal damping ([damping] modal_ratio)".into()));
+        }
+        Ok(Reduced { c, basis, lambda, kr, mr, cr, hr, zeta: system.modal_damping, direct })
+    }
+
+    /// X for the harmonic load `f` at w.
+    fn solve(&self, f: &[c64], w: f64) -> Result<Vec<c64>, Error> {
+        let (n, r) = (self.basis.nrows(), self.basis.ncols());
+        if let Some((kh, m, c)) = &self.direct {
+            let d = Mat::<c64>::from_fn(n, n, |i, j| kh[(i, j)] + c64::new(-w * w * m[(i, j)], w * c[(i, j)]));
+            let x = d.partial_piv_lu().solve(Mat::<c64>::from_fn(n, 1, |i, _| f[i]));
+            return Ok((0..n).map(|i| x[(i, 0)]).collect());
+        }
+        let rhs = Mat::<c64>::from_fn(r, 1, |j, _| (0..n).map(|i| f[i] * self.basis[(i, j)]).sum());
+        let a = Mat::<c64>::from_fn(r, r, |i, j| {
+            let mut z = c64::new(self.kr[(i, j)] - w * w * self.mr[(i, j)], self.hr[(i, j)] + w * self.cr[(i, j)]);
+            if i == j && i < self.lambda.len() {
+                z += c64::new(0.0, 2.0 * self.zeta * self.lambda[i].sqrt() * w);
+            }
+            z
+        });
+        let q = a.partial_piv_lu().solve(&rhs);
+        if (0..r).any(|i| !(q[(i, 0)].re.is_finite() && q[(i, 0)].im.is_finite())) {
+            return Err(Error::Analysis(format!(
+                "the crankshaft frame's response is unbounded at {} Hz: an undamped mode is excited at resonance; \
+                 add damping (loss_factor, [damping] modal_ratio)",
+                crate::units::num(w / (2.0 * std::f64::consts::PI))
+            )));
+        }
+        Ok((0..n).map(|i| (0..r).map(|j| q[(j, 0)] * self.basis[(i, j)]).sum()).collect())
+    }
+}
+
+/// The columns M-orthonormalised by modified Gram-Schmidt (twice, for the residual vectors), the first
+/// `fixed` (already orthonormal modes) kept as they are; a column that is (numerically) a combination of
+/// the ones before is dropped.
+fn orthonormal(columns: &[Vec<f64>], m: &Mat<f64>, fixed: usize) -> Mat<f64> {
+    let n = m.nrows();
+    let times = |v: &[f64]| -> Vec<f64> { (0..n).map(|i| (0..n).map(|j| m[(i, j)] * v[j]).sum()).collect() };
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let mut out: Vec<Vec<f64>> = columns[..fixed].to_vec();
+    let mut mout: Vec<Vec<f64>> = out.iter().map(|v| times(v)).collect();
+    for col in &columns[fixed..] {
+        let mut v = col.clone();
+        let start = dot(&v, &times(&v)).sqrt();
+        for _ in 0..2 {
+            for (u, mu) in out.iter().zip(&mout) {
+                let c = dot(&v, mu);
+                v.iter_mut().zip(u).for_each(|(x, y)| *x -= c * y);
+            }
+        }
+        let mv = times(&v);
+        let norm = dot(&v, &mv).sqrt();
+        if norm > 1e-8 * start && norm > 0.0 {
+            v.iter_mut().for_each(|x| *x /= norm);
+            mout.push(mv.iter().map(|x| x / norm).collect());
+            out.push(v);
+        }
+    }
+    Mat::from_fn(n, out.len(), |i, j| out[j][i])
+}
+
+/// H: the crank beams' stiffness times the crank's loss factor, and each driveline spring's k eta.
+fn hysteresis(system: &System, c: &Coupled) -> Mat<f64> {
+    let eta = system.crankshaft.as_ref().map_or(0.0, |k| k.loss_factor);
+    let mut beams = c.frame.clone();
+    beams.springs.clear();
+    let hb = beams.stiffness_matrix();
+    let h = Mat::from_fn(hb.nrows(), hb.ncols(), |i, j| eta * hb[(i, j)]);
+    let mut springs = Frame { positions: c.frame.positions.clone(), extra: c.frame.extra, ..Default::default() };
+    for (s, &loss) in c.frame.springs.iter().zip(&c.spring_loss) {
+        springs.springs.push(frame::DofSpring { stiffness: s.stiffness * loss, ..*s });
+    }
+    let hs = springs.stiffness_matrix();
+    h + hs
+}
+
+/// Pin-force harmonics of one cylinder state at one speed: radial and tangential, C_k for k = 1..=k_max
+/// (force = Re sum C_k e^{i q theta} at the local angle).
+fn pin_spectrum(
+    engine: &Engine,
+    speed: f64,
+    state: crate::model::engine::CylinderState,
+    k_max: usize,
+) -> [Vec<c64>; 2] {
+    use realfft::RealFftPlanner;
+    let n = SAMPLES * engine.spec().strokes as usize / 2;
+    let step = engine.cycle_angle() / n as f64;
+    let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
+    let mut out: [Vec<c64>; 2] = [Vec::new(), Vec::new()];
+    for (part, slot) in out.iter_mut().enumerate() {
+        let mut input: Vec<f64> = (0..n).map(|i| engine.local_pin_force(i as f64 * step, speed, state)[part]).collect();
+        let mut spectrum = fft.make_output_vec();
+        fft.process(&mut input, &mut spectrum).expect("buffers made by the plan");
+        *slot = (1..=k_max.min(n / 2 - 1)).map(|k| spectrum[k] * (2.0 / n as f64)).collect();
+    }
+    out
+}
+
+/// The 3D forced response (see the module documentation). `sources` are the torque loads of the model's
+/// `[[excitation]]` entries (applied to the nodes' twist; on a pin as a tangential force); `engine` the
+/// engine with its options and the orders of it to keep (`[analysis] orders`; every source order is kept).
+///
+/// # Errors
+/// As [`coupled::build`]; [`Error::Input`] for no speeds; [`Error::Analysis`] for an undamped resonance.
+pub fn crank_forced_response(
+    system: &System,
+    sources: &dyn Excitation,
+    engine: Option<(&Engine, ExcitationOptions, Option<&[f64]>)>,
+    options: &ForcedOptions,
+) -> Result<ForcedResponse, Error> {
+    crank_forced_response_cut(system, sources, engine, options, CUTOFF_FACTOR)
+}
+
+/// As [`crank_forced_response`] with the modes kept up to `cutoff_factor` times the highest excitation
+/// frequency; `f64::INFINITY` solves the full dynamic stiffness directly instead (one dense complex LU
+/// per speed and order: the reference the modal solution is tested against; no modal damping).
+///
+/// # Errors
+/// As [`crank_forced_response`].
+pub fn crank_forced_response_cut(
+    system: &System,
+    sources: &dyn Excitation,
+    engine: Option<(&Engine, ExcitationOptions, Option<&[f64]>)>,
+    options: &ForcedOptions,
+    cutoff_factor: f64,
+) -> Result<ForcedResponse, Error> {
+    if options.speeds_rpm.is_empty() {
+        return Err(Error::Input("no speeds to compute".into()));
+    }
+    let rpm = crate::units::RPM_TO_RAD_S;
+    let max_speed = options.speeds_rpm.iter().fold(0.0_f64, |a, &b| a.max(b)) * rpm;
+    let (order_step, k_max) = match engine {
+        Some((e, _, _)) => (e.order_step(), (crate::excitation::DEFAULT_MAX_ORDER / e.order_step()).round() as usize),
+        None => (1.0, 0),
+    };
+    let within = |list: &[f64], q: f64| list.iter().any(|k| (k - q).abs() <= ORDER_TOLERANCE * k);
+    let keep = |q: f64| options.orders.as_ref().is_none_or(|list| within(list, q));
+    let mut source_orders: Vec<f64> = sources.loads(system, max_speed.max(1.0))?.iter().map(|l| l.order).collect();
+    let engine_list = engine.and_then(|(_, _, list)| list);
+    let mut orders: Vec<f64> =
+        (1..=k_max).map(|k| k as f64 * order_step).filter(|&q| engine_list.is_none_or(|l| within(l, q))).collect();
+    orders.append(&mut source_orders);
+    orders.retain(|&q| keep(q));
+    orders.sort_by(f64::total_cmp);
+    orders.dedup_by(|a, b| (*a - *b).abs() <= ORDER_TOLERANCE * b.abs());
+    if orders.is_empty() {
+        return Err(Error::Input("none of the requested orders is excited".into()));
+    }
+    let w_max = orders.last().copied().unwrap_or(1.0) * max_speed;
+    let load_dofs = load_dofs(system, sources, options.speeds_rpm.iter().map(|&n| n * rpm), engine.is_some())?;
+    let red = Reduced::new(system, w_max, cutoff_factor, &load_dofs)?;
+    let c = &red.c;
+    let crank = system.crankshaft.as_ref().expect("built");
+    let torsional = outputs(system, &Places::new(system), &options.twists)?;
+    let points = crank_points(system, c);
+    let synth = Synthesizer::new(&orders);
+    let (nq, ns) = (orders.len(), options.speeds_rpm.len());
+    let nout = torsional.len() + 2 * points.len();
+    let mut values = vec![vec![vec![0.0; ns]; nq + 1]; nout];
+    let mut buf = synth.scratch();
+    let n = c.frame.dofs();
+    for (si, &speed_rpm) in options.speeds_rpm.iter().enumerate() {
+        let omega = speed_rpm * rpm;
+        let mut loads: Vec<Vec<c64>> = vec![vec![c64::new(0.0, 0.0); n]; nq];
+        if let Some((e, opts, _)) = engine {
+            engine_loads(e, opts, omega, &orders, crank, c, system, &mut loads);
+        }
+        for l in sources.loads(system, omega)? {
+            if let Some(qi) = orders.iter().position(|q| (q - l.order).abs() <= ORDER_TOLERANCE * q) {
+                torque_load(system, c, &l.torque, &mut loads[qi]);
+            }
+        }
+        let mut amplitudes = vec![vec![c64::new(0.0, 0.0); nq]; nout];
+        for (qi, f) in loads.iter().enumerate() {
+            let w = orders[qi] * omega;
+            if w == 0.0 || f.iter().all(|z| z.norm_sqr() == 0.0) {
+                continue;
+            }
+            let x = red.solve(f, w)?;
+            let xs = system_dofs(system, c, &x);
+            for (oi, o) in torsional.iter().enumerate() {
+                amplitudes[oi][qi] = o.probe.read(&xs, w);
+            }
+            for (pi, p) in points.iter().enumerate() {
+                amplitudes[torsional.len() + 2 * pi][qi] = x[Frame::dof(p.frame, AXIAL)];
+                amplitudes[torsional.len() + 2 * pi + 1][qi] =
+                    x[Frame::dof(p.frame, 1)] * p.plane[0] + x[Frame::dof(p.frame, 2)] * p.plane[1];
+            }
+        }
+        let power = |oi: usize| oi < torsional.len() && matches!(torsional[oi].probe, super::Probe::Power { .. });
+        for oi in 0..nout {
+            for qi in 0..nq {
+                let z = amplitudes[oi][qi];
+                values[oi][qi][si] = if power(oi) { z.re } else { z.norm() };
+            }
+            values[oi][nq][si] = if power(oi) {
+                amplitudes[oi].iter().map(|z| z.re).sum()
+            } else {
+                synth.half_range(&amplitudes[oi], &mut buf)
+            };
+        }
+    }
+    let mut names: Vec<(&'static str, String, &'static str)> =
+        torsional.iter().map(|o| (o.quantity, o.at.clone(), o.unit)).collect();
+    for p in &points {
+        names.push(("axial", p.name.clone(), "m"));
+        names.push(("bending", p.name.clone(), "m"));
+    }
+    let mut series = Vec::with_capacity(nout * (nq + 1));
+    for ((quantity, at, unit), vals) in names.into_iter().zip(values) {
+        if let Some(si) = (0..ns).find(|&si| vals.iter().any(|v| !v[si].is_finite())) {
+            return Err(Error::Analysis(format!("{quantity}@{at} is not finite at {} rpm", options.speeds_rpm[si])));
+        }
+        for (qi, v) in vals.into_iter().enumerate() {
+            let order = if qi < nq { OrderKey::Order(orders[qi]) } else { OrderKey::Synthesis };
+            series.push(Series { quantity, at: at.clone(), order, unit, values: v });
+        }
+    }
+    Ok(ForcedResponse {
+        reference: system.nodes[system.reference].name.clone(),
+        speeds_rpm: options.speeds_rpm.clone(),
+        orders,
+        series,
+    })
+}
+
+/// The frame DOFs loads act on: every pin's lateral DOFs (the engine), and the DOFs the torque sources
+/// reach at the first and last speed.
+fn load_dofs(
+    system: &System,
+    sources: &dyn Excitation,
+    speeds: impl Iterator<Item = f64>,
+    engine: bool,
+) -> Result<Vec<usize>, Error> {
+    let c = coupled::build(system)?;
+    let mut out = Vec::new();
+    if engine {
+        for &p in &c.crank.pins {
+            out.extend([Frame::dof(p, 1), Frame::dof(p, 2)]);
+        }
+    }
+    let speeds: Vec<f64> = speeds.collect();
+    for &w in [speeds.first(), speeds.last()].into_iter().flatten() {
+        for l in sources.loads(system, w)? {
+            let mut f = vec![c64::new(0.0, 0.0); c.frame.dofs()];
+            torque_load(system, &c, &l.torque, &mut f);
+            out.extend(f.iter().enumerate().filter(|(_, z)| z.norm_sqr() > 0.0).map(|(i, _)| i));
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    Ok(out)
+}
+
+/// A crank point's read-out: its name, frame node and the lateral direction `bending` is taken along.
+struct Point {
+    name: String,
+    frame: usize,
+    plane: [f64; 2],
+}
+
+fn crank_points(system: &System, c: &Coupled) -> Vec<Point> {
+    let mut out = Vec::new();
+    for (i, f) in c.crank_node.iter().enumerate() {
+        let Some(f) = *f else { continue };
+        let p = c.frame.positions[f];
+        let r = (p[1] * p[1] + p[2] * p[2]).sqrt();
+        let plane = if r > 0.0 { [p[1] / r, p[2] / r] } else { [1.0, 0.0] };
+        out.push(Point { name: system.nodes[i].name.clone(), frame: f, plane });
+    }
+    out
+}
+
+/// The engine's pin forces at order q of every cylinder, on its pin's lateral DOFs.
+#[allow(clippy::too_many_arguments)]
+fn engine_loads(
+    e: &Engine,
+    opts: ExcitationOptions,
+    omega: f64,
+    orders: &[f64],
+    crank: &crate::model::crankshaft::Crankshaft,
+    c: &Coupled,
+    system: &System,
+    loads: &mut [Vec<c64>],
+) {
+    let step = e.order_step();
+    let k_max = orders.iter().map(|q| (q / step).round() as usize).max().unwrap_or(0);
+    let mut spectra: Vec<(crate::model::engine::CylinderState, [Vec<c64>; 2])> = Vec::new();
+    for j in 0..e.cylinder_count() {
+        let state = e.state(j, &opts);
+        if !spectra.iter().any(|(s, _)| *s == state) {
+            spectra.push((state, pin_spectrum(e, omega, state, k_max)));
+        }
+        let spec = &spectra.iter().find(|(s, _)| *s == state).expect("just added").1;
+        let node = e.spec().cylinders[j];
+        let Some(throw) = (0..crank.throw_count()).find(|&k| system.node_index(&crank.pin_name(k)) == Some(node))
+        else {
+            continue;
+        };
+        let pin = c.crank.pins[throw];
+        let a = crank.throws[throw].angle;
+        let (er, et) = ([a.cos(), a.sin()], [-a.sin(), a.cos()]);
+        let alpha = e.spec().firing_angles[j];
+        for (qi, &q) in orders.iter().enumerate() {
+            let k = (q / step).round() as usize;
+            if k == 0 || (q - k as f64 * step).abs() > ORDER_TOLERANCE * q || k > spec[0].len() {
+                continue;
+            }
+            let phase = c64::from_polar(1.0, -q * alpha);
+            let (fr, ft) = (spec[0][k - 1] * phase, spec[1][k - 1] * phase);
+            loads[qi][Frame::dof(pin, 1)] += fr * er[0] + ft * et[0];
+            loads[qi][Frame::dof(pin, 2)] += fr * er[1] + ft * et[1];
+        }
+    }
+}
+
+/// A torque vector on the system's DOFs as frame loads: on a node's twist, or on a pin as the tangential
+/// force T / R.
+fn torque_load(system: &System, c: &Coupled, torque: &[c64], load: &mut [c64]) {
+    for (d, &t) in torque.iter().enumerate() {
+        if t.norm_sqr() == 0.0 {
+            continue;
+        }
+        if let Some(g) = c.map[d] {
+            load[g] += t;
+            continue;
+        }
+        let Some(node) = system.nodes.iter().position(|n| n.dof == d) else { continue };
+        let Some(f) = c.crank_node[node] else { continue };
+        let p = c.frame.positions[f];
+        let r2 = p[1] * p[1] + p[2] * p[2];
+        // Tangential force T / R along e_t = (-z, y) / R: components T (-z, y) / R^2.
+        load[Frame::dof(f, 1)] += t * (-p[2] / r2);
+        load[Frame::dof(f, 2)] += t * (p[1] / r2);
+    }
+}
+
+/// The frame solution as the torsional system's DOF amplitudes (crank points by their angle).
+fn system_dofs(system: &System, c: &Coupled, x: &[c64]) -> Vec<c64> {
+    let mut out = vec![c64::new(0.0, 0.0); system.dofs()];
+    for (i, nd) in system.nodes.iter().enumerate() {
+        out[nd.dof] = match c.crank_node[i] {
+            Some(f) => {
+                let p = c.frame.positions[f];
+                let r2 = p[1] * p[1] + p[2] * p[2];
+                if r2 == 0.0 {
+                    x[Frame::dof(f, TWIST)]
+                } else {
+                    (x[Frame::dof(f, 2)] * p[1] - x[Frame::dof(f, 1)] * p[2]) / r2
+                }
+            }
+            None => c.map[nd.dof].map_or(c64::new(0.0, 0.0), |g| x[g]),
+        };
+    }
+    out
+}

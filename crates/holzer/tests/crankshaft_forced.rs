@@ -1,0 +1,145 @@
+//! The forced response of the 3D crankshaft frame: pin forces, modal truncation with residual, and
+//! consistency with the equivalent torsional chain.
+
+use holzer::forced::{crank, ForcedOptions, OrderKey, TorqueSources};
+use holzer::Study;
+
+fn example() -> Study {
+    Study::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/virtual-engine-i4.toml")).unwrap()
+}
+
+fn options(speeds: &[f64]) -> ForcedOptions {
+    ForcedOptions::default().speed_list_rpm(speeds)
+}
+
+#[test]
+fn truncated_modes_with_residual_match_the_complete_modal_solution() {
+    // The direct dense solve of (K + iH + iwC - w^2 M) X = F is the reference. The default keeps the modes
+    // to 5 x the highest excitation frequency and the static residual vector of every loaded DOF: every
+    // value within 1e-3 of the largest value of its quantity (a value the cylinders cancel, like the 5th
+    // order in the stiff nose journal, is a difference of large modal terms and is not held to its own
+    // size; docs/cranktrain.md).
+    let s = example();
+    let system = s.system();
+    let engine = s.model().engine.as_ref().unwrap();
+    let sources = TorqueSources(&[]);
+    let o = options(&[1100.0, 1700.0, 2250.0]);
+    let eng = Some((engine, Default::default(), None));
+    let cut = crank::crank_forced_response(system, &sources, eng, &o).unwrap();
+    let all = crank::crank_forced_response_cut(system, &sources, eng, &o, f64::INFINITY).unwrap();
+    assert_eq!(cut.series.len(), all.series.len());
+    let mut checked = 0;
+    let largest = |q: &str| {
+        all.series.iter().filter(|s| s.quantity == q).flat_map(|s| &s.values).fold(0.0_f64, |m, v| m.max(v.abs()))
+    };
+    for (a, b) in cut.series.iter().zip(&all.series) {
+        assert_eq!((a.quantity, &a.at, a.order), (b.quantity, &b.at, b.order));
+        let big = largest(b.quantity);
+        for (x, y) in a.values.iter().zip(&b.values) {
+            assert!((x - y).abs() <= 1e-3 * big + 1e-300, "{}@{} {:?}: {x} vs {y}", a.quantity, a.at, a.order);
+        }
+        checked += 1;
+    }
+    assert!(checked > 1000, "{checked} series");
+}
+
+#[test]
+fn low_orders_agree_with_the_equivalent_torsional_chain() {
+    // Far below the crank's own modes the frame moves as its chain: the tangential pin forces times the
+    // radius are the cylinder torques (an identity of the slider crank), so the driveline's response to
+    // the 2nd order must agree with the chain's within 0.5 % (the frame's distributed mass and bending
+    // coupling are what differs).
+    let s = example();
+    let o = options(&[1200.0, 1600.0]);
+    let frame = s.forced(&o).unwrap();
+    let mut chain_options = o.clone();
+    chain_options.torsional_only = true;
+    let chain = s.forced(&chain_options).unwrap();
+    for (q, at) in [("angle", "dyno"), ("angle", "flywheel"), ("twist", "rubber_coupling")] {
+        let a = frame.find(q, at, OrderKey::Order(2.0)).unwrap();
+        let b = chain.find(q, at, OrderKey::Order(2.0)).unwrap();
+        for (x, y) in a.values.iter().zip(&b.values) {
+            assert!((x / y - 1.0).abs() < 5e-3, "{q}@{at}: 3D {x} vs chain {y}");
+        }
+    }
+    assert!(frame.find("axial", "pulley", OrderKey::Synthesis).is_some());
+    assert!(chain.find("axial", "pulley", OrderKey::Synthesis).is_none());
+}
+
+/// A flat I4 crank between two inertias, driven by a torque at the rear only (no engine), or by an engine.
+fn flat(engine: bool) -> Study {
+    let engine_table = if engine {
+        r#"
+[engine]
+strokes = 4
+bore = "105 mm"
+stroke = "88 mm"
+connecting_rod = "150 mm"
+firing_order = [1, 3, 4, 2]
+reciprocating_mass = "1.0 kg"
+rotating_mass = "1.0 kg"
+compression_ratio = 17
+imep = "12 bar"
+"#
+    } else {
+        r#"
+[[excitation]]
+at = "rear"
+order = 2
+amplitude = "200 N m"
+"#
+    };
+    let text = format!(
+        r#"
+[[inertia]]
+name = "front"
+inertia = 0.02
+[[inertia]]
+name = "rear"
+inertia = 0.5
+[[inertia]]
+name = "load"
+inertia = 1.0
+[[shaft]]
+between = ["rear", "load"]
+stiffness = 5000
+[crankshaft]
+material = "steel"
+journal_diameter = "60 mm"
+journal_length = "24 mm"
+pin_diameter = "50 mm"
+pin_length = "26 mm"
+web_thickness = "20 mm"
+web_width = "90 mm"
+throw_radius = "44 mm"
+throw_angles = ["0 deg", "180 deg", "180 deg", "0 deg"]
+front = "front"
+rear = "rear"
+loss_factor = 0.02
+thrust_damping = "1e4 N s/m"
+[damping]
+modal_ratio = 0.01
+{engine_table}
+"#
+    );
+    Study::from_toml(&text, "flat.toml").unwrap()
+}
+
+#[test]
+fn a_torque_alone_moves_a_flat_crank_axially_not_at_all_the_pin_forces_do() {
+    // Symmetry (notes 1.5): every throw of a planar crank under a torque sees a pure torque, which cannot
+    // change its length; the radial part of the pin forces bends the webs and moves the crank axially.
+    let o = options(&[1500.0, 3000.0]);
+    let torque = flat(false).forced(&o).unwrap();
+    let twist = torque.find("twist", "crank:throw2a", OrderKey::Order(2.0)).unwrap().values[0];
+    assert!(twist > 0.0);
+    for s in torque.series.iter().filter(|s| s.quantity == "axial") {
+        for v in &s.values {
+            // Rounding only: below 1e-9 of the pins' tangential motion (twist x R).
+            assert!(*v < 1e-9 * twist * 0.044, "{}@{}: {v} m", s.quantity, s.at);
+        }
+    }
+    let pins = flat(true).forced(&o).unwrap();
+    let axial = pins.find("axial", "rear", OrderKey::Synthesis).unwrap();
+    assert!(axial.values.iter().all(|&v| v > 1e-7), "{:?}", axial.values);
+}

@@ -230,3 +230,22 @@ fn one_element_per_part_is_converged_for_the_lowest_modes() {
         assert!((a / b - 1.0).abs() < tol, "{a} vs {b}");
     }
 }
+
+#[test]
+fn craig_bampton_reproduces_the_first_ten_flexible_modes() {
+    // Boundary: journals, pins, ends and the driveline (their 6 DOFs each); 12 fixed-interface modes of
+    // the rest (the webs and journal halves). The notes' independent check gives <= 0.26 % for an I4 with
+    // 12 modes; the issue asks 0.3 %. Reduced eigenvalues lie above the full ones (Rayleigh-Ritz).
+    let s = holzer::Study::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/virtual-engine-i4.toml"))
+        .unwrap();
+    let c = holzer::modal::coupled::build(s.system()).unwrap();
+    let (k, m) = (c.frame.stiffness_matrix(), c.frame.mass_matrix());
+    let (full, _) = holzer::frame::eigen(&k, &m).unwrap();
+    let cb = holzer::frame::reduce::craig_bampton(&k, &m, &c.boundary_dofs(), 12).unwrap();
+    let (reduced, _) = holzer::frame::eigen(&cb.stiffness, &cb.mass).unwrap();
+    assert!(cb.transform.ncols() < k.nrows(), "{} of {}", cb.transform.ncols(), k.nrows());
+    for i in 1..=10 {
+        let (a, b) = (full[i].sqrt(), reduced[i].sqrt());
+        assert!(b >= a * (1.0 - 1e-9) && (b / a - 1.0) < 3e-3, "mode {i}: full {a} reduced {b}");
+    }
+}

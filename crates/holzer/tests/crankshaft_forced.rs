@@ -143,3 +143,23 @@ fn a_torque_alone_moves_a_flat_crank_axially_not_at_all_the_pin_forces_do() {
     let axial = pins.find("axial", "rear", OrderKey::Synthesis).unwrap();
     assert!(axial.values.iter().all(|&v| v > 1e-7), "{:?}", axial.values);
 }
+
+#[test]
+fn tangential_pin_force_times_radius_is_the_cylinder_torque() {
+    // The slider-crank identity the 3D excitation rests on, at every degree of a cycle, firing, at two
+    // speeds: F_t r = T (gas + inertia) to 1e-10 of the largest torque.
+    let s = example();
+    let e = s.model().engine.as_ref().unwrap();
+    let r = e.crank_radius();
+    let opts = holzer::excitation::ExcitationOptions::default();
+    for rpm in [1100.0, 2400.0] {
+        let w = rpm * std::f64::consts::PI / 30.0;
+        let torques: Vec<f64> =
+            (0..720).map(|d| e.cylinder_torque(0, (d as f64).to_radians(), w, &opts).unwrap().total()).collect();
+        let big = torques.iter().fold(0.0_f64, |m, t| m.max(t.abs()));
+        for (d, t) in torques.iter().enumerate() {
+            let f = e.pin_force_local(0, (d as f64).to_radians(), w, &opts).unwrap();
+            assert!((f[1] * r - t).abs() <= 1e-10 * big, "{d} deg: {} vs {t}", f[1] * r);
+        }
+    }
+}

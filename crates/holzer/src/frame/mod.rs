@@ -9,6 +9,7 @@
 //! crankshaft, so a few milliseconds).
 
 pub mod beam;
+pub mod reduce;
 
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};

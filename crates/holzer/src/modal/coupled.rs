@@ -195,6 +195,19 @@ pub fn build(system: &System) -> Result<Coupled, Error> {
     Ok(Coupled { crank: cf, beam_stiffness, map, frame, crank_node, spring_loss })
 }
 
+impl Coupled {
+    /// The boundary DOFs of a Craig-Bampton reduction: every DOF of the journal centres (the bearings),
+    /// the pins (the loads), the front and rear (the attachments), and every DOF of the driveline.
+    pub fn boundary_dofs(&self) -> Vec<usize> {
+        let mut nodes: Vec<usize> = self.crank.journals.iter().chain(&self.crank.pins).copied().collect();
+        nodes.extend([self.crank.front, self.crank.rear]);
+        nodes.sort_unstable();
+        let mut out: Vec<usize> = nodes.iter().flat_map(|&n| (0..6).map(move |k| Frame::dof(n, k))).collect();
+        out.extend(self.frame.first_extra()..self.frame.dofs());
+        out
+    }
+}
+
 fn crank_node_index(system: &System, inertia: usize) -> Result<usize, Error> {
     system
         .nodes

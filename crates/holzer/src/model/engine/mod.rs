@@ -500,6 +500,25 @@ impl Engine {
         [fk * (-cs + tan_beta * sn), fk * (sn + tan_beta * cs)]
     }
 
+    /// The force of cylinder `j` (0-based) on its crank pin at crank angle `crank_angle` (rad, from cylinder
+    /// 1's firing TDC) and speed `speed` (rad/s), N, in the crank's rotating frame: `[radial outward,
+    /// tangential]` (see [`Engine::local_pin_force`]); the tangential part times the crank radius is
+    /// [`Engine::cylinder_torque`].
+    ///
+    /// # Errors
+    /// As [`Engine::cylinder_torque`].
+    pub fn pin_force_local(
+        &self,
+        j: usize,
+        crank_angle: f64,
+        speed: f64,
+        options: &ExcitationOptions,
+    ) -> Result<[f64; 2], Error> {
+        self.cylinder_torque(j, crank_angle, speed, options)?;
+        let theta = crank_angle - self.spec.firing_angles[j];
+        Ok(self.local_pin_force(theta, speed, self.state(j, options)))
+    }
+
     /// Torque of cylinder `j` (0-based index into the cylinders; cylinder number j + 1) when the crankshaft
     /// at its node stands at crank angle `crank_angle` (rad, from cylinder 1's firing TDC, any value) and turns
     /// at `speed` (rad/s): gas torque from the pressure at the local angle `crank_angle - alpha_j`, and the

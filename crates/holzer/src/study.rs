@@ -313,6 +313,13 @@ impl Study {
         let spec = options.resolve(&self.model)?;
         let mut traces = transient::simulate_with_progress(&self.system, &spec, progress)?;
         traces.notes.extend(transient::at_rest_note(&spec));
+        if let Some(c) = &self.system.crankshaft {
+            traces.notes.push(format!(
+                "the crankshaft '{}' runs as its equivalent torsional chain here (the cylinder torques on its pins); \
+                 the 3D frame's time domain is not built yet (holzer forced gives its axial and bending response)",
+                c.name
+            ));
+        }
         Ok(traces)
     }
 

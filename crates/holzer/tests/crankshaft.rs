@@ -249,3 +249,49 @@ fn craig_bampton_reproduces_the_first_ten_flexible_modes() {
         assert!(b >= a * (1.0 - 1e-9) && (b / a - 1.0) < 3e-3, "mode {i}: full {a} reduced {b}");
     }
 }
+
+#[test]
+fn throw_angles_against_the_firing_order_are_warned_about() {
+    // An I3 firing 1-3-2 (every 240 deg): cylinder 2 fires at 480 deg, so its throw must reach the top
+    // 120 deg after throw 1 (mod 360), i.e. lie 240 deg ahead of it in the direction of rotation.
+    let model = |angles: &str| {
+        let text = format!(
+            r#"
+[[inertia]]
+name = "front"
+inertia = 0.01
+[[inertia]]
+name = "rear"
+inertia = 0.5
+[crankshaft]
+material = "steel"
+journal_diameter = "60 mm"
+journal_length = "24 mm"
+pin_diameter = "50 mm"
+pin_length = "26 mm"
+web_thickness = "20 mm"
+web_width = "90 mm"
+throw_angles = {angles}
+front = "front"
+rear = "rear"
+[engine]
+strokes = 4
+bore = "85 mm"
+stroke = "88 mm"
+connecting_rod = "150 mm"
+firing_order = [1, 3, 2]
+reciprocating_mass = "0.8 kg"
+rotating_mass = "0.8 kg"
+compression_ratio = 17
+imep = "12 bar"
+"#
+        );
+        Model::from_toml(&text, "i3.toml").unwrap()
+    };
+    let good = model(r#"["0 deg", "240 deg", "120 deg"]"#);
+    assert!(good.warnings.iter().all(|w| w.field != "throw_angles"), "{:?}", good.warnings);
+    let bad = model(r#"["0 deg", "120 deg", "240 deg"]"#);
+    let w: Vec<_> = bad.warnings.iter().filter(|w| w.field == "throw_angles").collect();
+    assert_eq!(w.len(), 2, "{:?}", bad.warnings);
+    assert!(w[0].message.contains("direction of rotation"));
+}

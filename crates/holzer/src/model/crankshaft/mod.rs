@@ -281,6 +281,46 @@ impl Crankshaft {
     }
 }
 
+/// Warnings where a cylinder's firing angle does not put it at TDC when its throw points at it: throw k at
+/// angle a (in the direction of rotation, from throw 1) points at a cylinder of bank offset d at crank
+/// angle d - a, so the cylinder's firing angle must be that modulo one revolution. A mismatch is most
+/// often `throw_angles` written against the direction of rotation; the pin forces would then push the
+/// webs at the wrong times.
+pub(crate) fn timing_warnings(
+    c: &Crankshaft,
+    e: &crate::model::engine::Engine,
+    pin_node: &dyn Fn(usize) -> Option<usize>,
+) -> Vec<crate::error::Diagnostic> {
+    let tau = 2.0 * std::f64::consts::PI;
+    let offsets = e.bank_offsets();
+    let mut out = Vec::new();
+    for (j, &node) in e.spec().cylinders.iter().enumerate() {
+        let Some(k) = (0..c.throw_count()).find(|&k| pin_node(k) == Some(node)) else { continue };
+        let tdc = offsets[j] - c.throws[k].angle;
+        let miss = (e.spec().firing_angles[j] - tdc).rem_euclid(tau);
+        let miss = miss.min(tau - miss);
+        if miss > 1e-3 {
+            out.push(
+                crate::error::Diagnostic::new(
+                    "[crankshaft]",
+                    "throw_angles",
+                    format!(
+                        "cylinder {} fires at {:.1} deg but its throw {} (at {:.1} deg) points at it at {:.1} deg (mod 360): \
+                         throw_angles go in the direction of rotation, from throw 1",
+                        j + 1,
+                        e.spec().firing_angles[j].to_degrees(),
+                        k + 1,
+                        c.throws[k].angle.to_degrees(),
+                        tdc.rem_euclid(tau).to_degrees()
+                    ),
+                )
+                .at(c.span.clone()),
+            );
+        }
+    }
+    out
+}
+
 impl CrankFrame {
     /// Adds the end bodies: polar inertias `polar` (kg m^2, front and rear) on the twist DOF and the
     /// attachments' mass and rocking inertia.

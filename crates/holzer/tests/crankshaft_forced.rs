@@ -163,3 +163,68 @@ fn tangential_pin_force_times_radius_is_the_cylinder_torque() {
         }
     }
 }
+
+#[test]
+fn mean_bearing_loads_balance_the_mean_pin_force_and_the_centrifugal_forces() {
+    // One throw between two mains: the bearings together carry the mean pin force and the centrifugal
+    // forces of the throw's masses and the rod's rotating mass (1e-9), half each (the throw sits midway,
+    // so the split is the lever rule).
+    let text = r#"
+[[inertia]]
+name = "front"
+inertia = 0.01
+[[inertia]]
+name = "rear"
+inertia = 0.3
+[crankshaft]
+material = "steel"
+journal_diameter = "60 mm"
+journal_length = "24 mm"
+pin_diameter = "50 mm"
+pin_length = "26 mm"
+web_thickness = "20 mm"
+web_width = "90 mm"
+throw_angles = ["0 deg"]
+counterweights = [{ web = 1, mass = "0.5 kg", radius = "40 mm", angle = "180 deg" }, { web = 2, mass = "0.5 kg", radius = "40 mm", angle = "180 deg" }]
+front = "front"
+rear = "rear"
+[engine]
+strokes = 4
+bore = "85 mm"
+stroke = "88 mm"
+connecting_rod = "150 mm"
+firing_order = [1]
+reciprocating_mass = "0.8 kg"
+rotating_mass = "0.6 kg"
+compression_ratio = 17
+imep = "12 bar"
+"#;
+    let s = Study::from_toml(text, "one.toml").unwrap();
+    let w = 3000.0 * std::f64::consts::PI / 30.0;
+    let loads = crank::mean_bearing_loads(s.system(), Default::default(), w).unwrap();
+    assert_eq!(loads.len(), 2);
+    let e = s.model().engine.as_ref().unwrap();
+    let opts = holzer::excitation::ExcitationOptions::default();
+    let steps = 4096;
+    let mut pin = [0.0; 2];
+    for i in 0..steps {
+        let f = e.pin_force_local(0, 4.0 * std::f64::consts::PI * i as f64 / steps as f64, w, &opts).unwrap();
+        pin[0] += f[0] / steps as f64; // radial (throw 1 points along +y)
+        pin[1] += f[1] / steps as f64; // tangential (+z at throw 1)
+    }
+    // Centrifugal force of the crank's own masses: w^2 sum of m y (the frame's consistent mass times the
+    // positions), and the rod's rotating mass at the radius.
+    let c = s.model().crankshaft.as_ref().unwrap();
+    let cf = c.frame();
+    let m = cf.frame.mass_matrix();
+    let nodes = cf.frame.positions.len();
+    let unbalance: f64 =
+        (0..nodes).map(|i| (0..nodes).map(|j| m[(6 * i + 1, 6 * j + 1)] * cf.frame.positions[j][1]).sum::<f64>()).sum();
+    let want_y = pin[0] + w * w * (unbalance + 0.6 * 0.044);
+    let want_z = pin[1];
+    let (sy, sz) = (loads[0][0] + loads[1][0], loads[0][1] + loads[1][1]);
+    let scale = want_y.abs().max(want_z.abs());
+    assert!((sy - want_y).abs() < 1e-9 * scale && (sz - want_z).abs() < 1e-9 * scale, "{sy} {sz} vs {want_y} {want_z}");
+    // The lever rule: the throw is midway between the two mains, whose supports are equal.
+    assert!((loads[0][0] - loads[1][0]).abs() < 1e-6 * scale, "{loads:?}");
+}

@@ -19,7 +19,11 @@
 //! stretch, the `[analysis] twists` pairs), read from the frame's angles about the axis; and per crank
 //! point (front, journals, pins, rear) `axial@<node>` (m, along the axis) and `bending@<node>` (m, the
 //! lateral deflection in the plane of the node's throw: radial for a pin, along the crank frame's y axis,
-//! the plane of throw 1, for the journals and ends).
+//! the plane of throw 1, for the journals and ends); per main bearing `force@<bearing>` (N): per order the
+//! largest magnitude of its load vector over a period, and for the synthesis the largest magnitude over
+//! the cycle of the mean load (the static frame under the mean pin forces and the centrifugal forces of
+//! the crank's masses and the rods' rotating masses) plus every order. Magnitudes are the same in the
+//! block and the crank frame.
 
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
@@ -200,7 +204,9 @@ fn pin_spectrum(
         let mut input: Vec<f64> = (0..n).map(|i| engine.local_pin_force(i as f64 * step, speed, state)[part]).collect();
         let mut spectrum = fft.make_output_vec();
         fft.process(&mut input, &mut spectrum).expect("buffers made by the plan");
-        *slot = (1..=k_max.min(n / 2 - 1)).map(|k| spectrum[k] * (2.0 / n as f64)).collect();
+        *slot = std::iter::once(spectrum[0] / n as f64)
+            .chain((1..=k_max.min(n / 2 - 1)).map(|k| spectrum[k] * (2.0 / n as f64)))
+            .collect();
     }
     out
 }
@@ -265,15 +271,20 @@ pub fn crank_forced_response_cut(
     let synth = Synthesizer::new(&orders);
     let (nq, ns) = (orders.len(), options.speeds_rpm.len());
     let nout = torsional.len() + 2 * points.len();
-    let mut values = vec![vec![vec![0.0; ns]; nq + 1]; nout];
+    let bearings = Bearings::new(system, c)?;
+    let cycle = engine.map_or(2.0 * std::f64::consts::PI, |(e, _, _)| e.cycle_angle());
+    let mut values = vec![vec![vec![0.0; ns]; nq + 1]; nout + bearings.names.len()];
     let mut buf = synth.scratch();
     let n = c.frame.dofs();
     for (si, &speed_rpm) in options.speeds_rpm.iter().enumerate() {
         let omega = speed_rpm * rpm;
         let mut loads: Vec<Vec<c64>> = vec![vec![c64::new(0.0, 0.0); n]; nq];
+        let mut mean = vec![0.0; n];
         if let Some((e, opts, _)) = engine {
-            engine_loads(e, opts, omega, &orders, crank, c, system, &mut loads);
+            engine_loads(e, opts, omega, &orders, crank, c, system, &mut loads, &mut mean);
         }
+        let static_loads = bearings.mean_loads(&mean, omega);
+        let mut bearing_amplitudes = vec![vec![[c64::new(0.0, 0.0); 2]; nq]; bearings.names.len()];
         for l in sources.loads(system, omega)? {
             if let Some(qi) = orders.iter().position(|q| (q - l.order).abs() <= ORDER_TOLERANCE * q) {
                 torque_load(system, c, &l.torque, &mut loads[qi]);
@@ -290,11 +301,21 @@ pub fn crank_forced_response_cut(
             for (oi, o) in torsional.iter().enumerate() {
                 amplitudes[oi][qi] = o.probe.read(&xs, w);
             }
+            for (b, slot) in bearing_amplitudes.iter_mut().enumerate() {
+                slot[qi] = bearings.load(&x, b, w);
+            }
             for (pi, p) in points.iter().enumerate() {
                 amplitudes[torsional.len() + 2 * pi][qi] = x[Frame::dof(p.frame, AXIAL)];
                 amplitudes[torsional.len() + 2 * pi + 1][qi] =
                     x[Frame::dof(p.frame, 1)] * p.plane[0] + x[Frame::dof(p.frame, 2)] * p.plane[1];
             }
+        }
+        for (b, amps) in bearing_amplitudes.iter().enumerate() {
+            let row = nout + b;
+            for (qi, a) in amps.iter().enumerate() {
+                values[row][qi][si] = ellipse(a);
+            }
+            values[row][nq][si] = bearings.peak(static_loads[b], amps, &orders, cycle);
         }
         let power = |oi: usize| oi < torsional.len() && matches!(torsional[oi].probe, super::Probe::Power { .. });
         for oi in 0..nout {
@@ -315,7 +336,10 @@ pub fn crank_forced_response_cut(
         names.push(("axial", p.name.clone(), "m"));
         names.push(("bending", p.name.clone(), "m"));
     }
-    let mut series = Vec::with_capacity(nout * (nq + 1));
+    for b in &bearings.names {
+        names.push(("force", b.clone(), "N"));
+    }
+    let mut series = Vec::with_capacity(names.len() * (nq + 1));
     for ((quantity, at, unit), vals) in names.into_iter().zip(values) {
         if let Some(si) = (0..ns).find(|&si| vals.iter().any(|v| !v[si].is_finite())) {
             return Err(Error::Analysis(format!("{quantity}@{at} is not finite at {} rpm", options.speeds_rpm[si])));
@@ -331,6 +355,152 @@ pub fn crank_forced_response_cut(
         orders,
         series,
     })
+}
+
+/// The mean (order 0) load of each main bearing at `speed` (rad/s), N, in the crank's frame `[y, z]`
+/// (y toward throw 1's pin): the static frame under the mean pin forces of the engine's cylinders (under
+/// `options`) and the centrifugal forces of the crank's masses and the rods' rotating masses, the mean
+/// torque held at the rear.
+///
+/// # Errors
+/// As [`coupled::build`].
+pub fn mean_bearing_loads(system: &System, options: ExcitationOptions, speed: f64) -> Result<Vec<[f64; 2]>, Error> {
+    let c = coupled::build(system)?;
+    let crank = system.crankshaft.as_ref().expect("built");
+    let bearings = Bearings::new(system, &c)?;
+    let n = c.frame.dofs();
+    let mut mean = vec![0.0; n];
+    if let Some(e) = &system.engine {
+        let mut loads: Vec<Vec<c64>> = Vec::new();
+        engine_loads(e, options, speed, &[], crank, &c, system, &mut loads, &mut mean);
+    }
+    Ok(bearings.mean_loads(&mean, speed))
+}
+
+/// The main bearings' loads: the linear supports at the journal centres.
+struct Bearings {
+    names: Vec<String>,
+    journals: Vec<usize>,
+    stiffness: f64,
+    damping: f64,
+    /// The crank's own mass (no rod, no end bodies) for its centrifugal load, and the static operator with
+    /// the twist held at the rear (where the driveline takes the mean torque).
+    mass: Mat<f64>,
+    positions: Vec<[f64; 3]>,
+    rotating: Vec<(usize, f64)>,
+    held: faer::linalg::solvers::Llt<f64>,
+}
+
+impl Bearings {
+    fn new(system: &System, c: &Coupled) -> Result<Bearings, Error> {
+        let crank = system.crankshaft.as_ref().expect("built");
+        let own = crank.frame();
+        let mass = own.frame.mass_matrix();
+        let n = c.frame.dofs();
+        let mut k = c.frame.stiffness_matrix();
+        let hold = (0..n).map(|i| k[(i, i)]).fold(0.0, f64::max);
+        k[(Frame::dof(c.crank.rear, TWIST), Frame::dof(c.crank.rear, TWIST))] += hold;
+        let held = k
+            .llt(faer::Side::Lower)
+            .map_err(|_| Error::Analysis("the crankshaft frame is not held statically".into()))?;
+        // The rotating masses of the rods (m_rot R per throw, centrifugal, outward).
+        let rotating = match &system.engine {
+            Some(e) => {
+                let mut out: Vec<(usize, f64)> = Vec::new();
+                for &node in &e.spec().cylinders {
+                    if let Some(k) =
+                        (0..crank.throw_count()).find(|&k| system.node_index(&crank.pin_name(k)) == Some(node))
+                    {
+                        if !out.iter().any(|(p, _)| *p == c.crank.pins[k]) {
+                            out.push((c.crank.pins[k], e.spec().rotating_mass));
+                        }
+                    }
+                }
+                out
+            }
+            None => Vec::new(),
+        };
+        Ok(Bearings {
+            names: crank.bearing_names.clone(),
+            journals: c.crank.journals.clone(),
+            stiffness: crank.bearing_stiffness,
+            damping: crank.bearing_damping,
+            mass,
+            positions: c.frame.positions.clone(),
+            rotating,
+            held,
+        })
+    }
+
+    /// Each bearing's mean load in the crank's frame, N: the static frame under the mean pin forces and
+    /// the centrifugal forces of the crank's own masses (webs, pins, counterweights) and of the rods'
+    /// rotating masses at `omega`.
+    fn mean_loads(&self, pin_mean: &[f64], omega: f64) -> Vec<[f64; 2]> {
+        let n = pin_mean.len();
+        let w2 = omega * omega;
+        let nf = self.mass.nrows();
+        let mut f = Mat::<f64>::from_fn(n, 1, |i, _| pin_mean[i]);
+        for i in 0..nf {
+            let s: f64 = (0..self.positions.len())
+                .map(|p| {
+                    self.mass[(i, 6 * p + 1)] * self.positions[p][1] + self.mass[(i, 6 * p + 2)] * self.positions[p][2]
+                })
+                .sum();
+            f[(i, 0)] += w2 * s;
+        }
+        for &(pin, m) in &self.rotating {
+            let p = self.positions[pin];
+            f[(Frame::dof(pin, 1), 0)] += m * w2 * p[1];
+            f[(Frame::dof(pin, 2), 0)] += m * w2 * p[2];
+        }
+        let x = self.held.solve(&f);
+        self.journals
+            .iter()
+            .map(|&j| [self.stiffness * x[(Frame::dof(j, 1), 0)], self.stiffness * x[(Frame::dof(j, 2), 0)]])
+            .collect()
+    }
+
+    /// The load of bearing `b` at one order from the frame amplitudes `x` at w (crank frame, N).
+    fn load(&self, x: &[c64], b: usize, w: f64) -> [c64; 2] {
+        let j = self.journals[b];
+        let k = c64::new(self.stiffness, w * self.damping);
+        [x[Frame::dof(j, 1)] * k, x[Frame::dof(j, 2)] * k]
+    }
+
+    /// The largest load magnitude over one cycle of the mean plus every order (magnitudes do not depend
+    /// on the frame they are written in), sampled 16 times per period of the highest order and refined by
+    /// a parabola through the largest sample and its neighbours.
+    fn peak(&self, mean: [f64; 2], amps: &[[c64; 2]], orders: &[f64], cycle: f64) -> f64 {
+        let q_max = orders.iter().fold(1.0_f64, |a, &b| a.max(b));
+        let samples = ((16.0 * q_max * cycle / (2.0 * std::f64::consts::PI)).ceil() as usize).max(64);
+        let at = |theta: f64| -> f64 {
+            let (mut y, mut z) = (mean[0], mean[1]);
+            for (a, &q) in amps.iter().zip(orders) {
+                let e = c64::from_polar(1.0, q * theta);
+                y += (a[0] * e).re;
+                z += (a[1] * e).re;
+            }
+            (y * y + z * z).sqrt()
+        };
+        let step = cycle / samples as f64;
+        let values: Vec<f64> = (0..samples).map(|i| at(i as f64 * step)).collect();
+        let (i, &best) = values.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).expect("samples");
+        let (l, r) = (values[(i + samples - 1) % samples], values[(i + 1) % samples]);
+        let den = l - 2.0 * best + r;
+        if den < 0.0 {
+            let t = 0.5 * (l - r) / den;
+            best.max(at((i as f64 + t) * step))
+        } else {
+            best
+        }
+    }
+}
+
+/// The largest magnitude over a period of the harmonic vector Re((a, b) e^{i tau}): the ellipse's
+/// semi-major axis, sqrt((|a|^2 + |b|^2 + |a^2 + b^2|) / 2).
+fn ellipse(v: &[c64; 2]) -> f64 {
+    let (a, b) = (v[0], v[1]);
+    (0.5 * (a.norm_sqr() + b.norm_sqr() + (a * a + b * b).norm())).sqrt()
 }
 
 /// The frame DOFs loads act on: every pin's lateral DOFs (the engine), and the DOFs the torque sources
@@ -391,6 +561,7 @@ fn engine_loads(
     c: &Coupled,
     system: &System,
     loads: &mut [Vec<c64>],
+    mean: &mut [f64],
 ) {
     let step = e.order_step();
     let k_max = orders.iter().map(|q| (q / step).round() as usize).max().unwrap_or(0);
@@ -410,13 +581,16 @@ fn engine_loads(
         let a = crank.throws[throw].angle;
         let (er, et) = ([a.cos(), a.sin()], [-a.sin(), a.cos()]);
         let alpha = e.spec().firing_angles[j];
+        let (fr0, ft0) = (spec[0][0].re, spec[1][0].re);
+        mean[Frame::dof(pin, 1)] += fr0 * er[0] + ft0 * et[0];
+        mean[Frame::dof(pin, 2)] += fr0 * er[1] + ft0 * et[1];
         for (qi, &q) in orders.iter().enumerate() {
             let k = (q / step).round() as usize;
-            if k == 0 || (q - k as f64 * step).abs() > ORDER_TOLERANCE * q || k > spec[0].len() {
+            if k == 0 || (q - k as f64 * step).abs() > ORDER_TOLERANCE * q || k >= spec[0].len() {
                 continue;
             }
             let phase = c64::from_polar(1.0, -q * alpha);
-            let (fr, ft) = (spec[0][k - 1] * phase, spec[1][k - 1] * phase);
+            let (fr, ft) = (spec[0][k] * phase, spec[1][k] * phase);
             loads[qi][Frame::dof(pin, 1)] += fr * er[0] + ft * et[0];
             loads[qi][Frame::dof(pin, 2)] += fr * er[1] + ft * et[1];
         }

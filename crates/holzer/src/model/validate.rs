@@ -261,6 +261,12 @@ fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<M
         v.diags.sort_by_key(|d| d.span.as_ref().map_or(usize::MAX, |s| s.start));
         return Err(fail(v.diags));
     }
+    let crankshaft = crank.map(|(mut c, _)| {
+        c.bearing_names = (0..=c.throw_count())
+            .map(|j| main_bearings.iter().find(|b| b.journal == j).map_or(format!("mb{}", j + 1), |b| b.name.clone()))
+            .collect();
+        c
+    });
     let mut model = Model {
         title: raw.title.map(|t| t.into_inner()),
         inertias,
@@ -274,7 +280,7 @@ fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<M
         simulation,
         analysis,
         main_bearings,
-        crankshaft: crank.map(|(c, _)| c),
+        crankshaft,
         source: Some(source),
         warnings: Vec::new(),
     };

@@ -235,6 +235,7 @@ pub(in crate::model) fn crankshaft(
         thrust_stiffness,
         thrust_damping,
         loss_factor,
+        bearing_names: (1..=n + 1).map(|j| format!("mb{j}")).collect(),
         span: at,
     })
 }

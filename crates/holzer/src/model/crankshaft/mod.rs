@@ -111,6 +111,8 @@ pub struct Crankshaft {
     pub thrust_damping: f64,
     /// Hysteretic loss factor of the crank's material (the chain's shafts get it).
     pub loss_factor: f64,
+    /// Name of the main bearing at each journal: the `[[main_bearing]]` there, else `mb<k>`.
+    pub bearing_names: Vec<String>,
     /// Where it is written in the model file.
     pub span: Option<std::ops::Range<usize>>,
 }

@@ -609,3 +609,41 @@ fn bearings_contract() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("[[main_bearing]]"));
 }
+
+#[test]
+fn crankshaft_contract() {
+    let model = "examples/virtual-engine-i4.toml";
+    // Coupled modes carry direction_energy (shares summing to 1) and kind.
+    let v = json(&["modes", model, "--modes", "8", "--format", "json"]);
+    for m in v["modes"].as_array().unwrap() {
+        let d = &m["direction_energy"];
+        let sum: f64 = ["torsion", "bending", "axial"].iter().map(|k| d[k].as_f64().unwrap()).sum();
+        assert!((sum - 1.0).abs() < 1e-9, "{m}");
+        assert!(["torsion", "bending", "axial"].contains(&m["kind"].as_str().unwrap()));
+        assert!(m["shape"]["crank:pin1"].is_number());
+    }
+    let chain = json(&["modes", model, "--modes", "8", "--torsional", "--format", "json"]);
+    assert!(chain["modes"][1].get("kind").is_none());
+    // Campbell keeps the kind asked for.
+    let c = json(&["campbell", model, "--kind", "axial", "--speed", "1100:2400", "--format", "json"]);
+    let modes = c["modes"].as_array().unwrap();
+    assert!(!modes.is_empty() && modes.iter().all(|m| m["kind"] == "axial"));
+    // check: the throw stiffness three ways.
+    let k = json(&["check", model, "--format", "json"]);
+    let t = &k["crankshaft"]["throws"][0];
+    assert_eq!(t["name"], "crank:throw1");
+    for key in ["frame", "carter", "ker_wilson"] {
+        assert!(t[key].as_f64().unwrap() > 1e5, "{key}");
+    }
+    // forced: the 3D places beside the torsional ones; the chain has none of them.
+    let f = json(&["forced", model, "--speed", "1100:2400:650", "--format", "json"]);
+    let series = f["series"].as_array().unwrap();
+    for (q, at, unit) in [("axial", "pulley", "m"), ("bending", "crank:pin2", "m"), ("force", "mb3", "N"), ("twist", "pulley-flywheel", "rad")] {
+        let s = series.iter().find(|s| s["quantity"] == q && s["at"] == at && s["order"] == "synthesis");
+        let s = s.unwrap_or_else(|| panic!("{q}@{at}"));
+        assert_eq!(s["unit"], unit);
+        assert_eq!(s["values"].as_array().unwrap().len(), 3);
+    }
+    let t = json(&["forced", model, "--speed", "1100:2400:650", "--torsional", "--format", "json"]);
+    assert!(t["series"].as_array().unwrap().iter().all(|s| s["quantity"] != "axial"));
+}

@@ -638,7 +638,12 @@ fn crankshaft_contract() {
     // forced: the 3D places beside the torsional ones; the chain has none of them.
     let f = json(&["forced", model, "--speed", "1100:2400:650", "--format", "json"]);
     let series = f["series"].as_array().unwrap();
-    for (q, at, unit) in [("axial", "pulley", "m"), ("bending", "crank:pin2", "m"), ("force", "mb3", "N"), ("twist", "pulley-flywheel", "rad")] {
+    for (q, at, unit) in [
+        ("axial", "pulley", "m"),
+        ("bending", "crank:pin2", "m"),
+        ("force", "mb3", "N"),
+        ("twist", "pulley-flywheel", "rad"),
+    ] {
         let s = series.iter().find(|s| s["quantity"] == q && s["at"] == at && s["order"] == "synthesis");
         let s = s.unwrap_or_else(|| panic!("{q}@{at}"));
         assert_eq!(s["unit"], unit);

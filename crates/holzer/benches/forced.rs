@@ -40,6 +40,16 @@ const HARNESS: Harness = Harness {
 fn main() {
     let run = common::selection();
     HARNESS.header();
+    // Issue 10: the virtual engine's 3D crank, 48 orders x 131 speeds, every output synthesised.
+    let name = "forced/crankshaft-i4 (3D frame, 48 orders x 131 speeds)";
+    if run(name) {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/virtual-engine-i4.toml");
+        let study = holzer::Study::from_file(path).unwrap();
+        let options = ForcedOptions::default().speeds_rpm(1100.0, 2400.0, 10.0);
+        HARNESS.time(name, || {
+            black_box(study.forced(&options).unwrap());
+        });
+    }
     for n in [19, 100] {
         let name = format!("forced/1000-frequencies/chain-{n} (one solve each)");
         if run(&name) {

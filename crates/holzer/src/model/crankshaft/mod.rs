@@ -20,9 +20,11 @@
 //! Main bearings are linear radial springs at the journal centres, the thrust bearing an axial spring at
 //! one journal; the hydrodynamic bearings of [`crate::model::bearing`] replace them in the time domain.
 
+mod attach;
 pub mod chain;
 mod input;
 
+pub(in crate::model) use attach::{crank_and_chain, unused_bodies};
 pub(in crate::model) use input::crankshaft;
 pub(crate) use input::RawCrankshaft;
 

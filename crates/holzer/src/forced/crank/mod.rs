@@ -25,13 +25,19 @@
 //! the crank's masses and the rods' rotating masses) plus every order. Magnitudes are the same in the
 //! block and the crank frame.
 
-use faer::linalg::solvers::Solve;
-use faer::{c64, Mat};
+use faer::c64;
+
+mod basis;
+mod bearings;
+
+use basis::Reduced;
+pub use bearings::mean_bearing_loads;
+use bearings::{ellipse, Bearings};
 
 use super::synthesis::Synthesizer;
 use super::{outputs, Excitation, ForcedOptions, ForcedResponse, OrderKey, Series, ORDER_TOLERANCE};
 use crate::error::Error;
-use crate::frame::{self, Frame};
+use crate::frame::Frame;
 use crate::modal::coupled::{self, Coupled};
 use crate::model::crankshaft::{AXIAL, TWIST};
 use crate::model::engine::{Engine, ExcitationOptions};
@@ -44,148 +50,6 @@ pub const CUTOFF_FACTOR: f64 = 5.0;
 pub const MIN_MODES: usize = 12;
 /// Samples per working cycle for the pin-force harmonics.
 const SAMPLES: usize = 2048;
-
-/// The frame in a reduced basis, ready for many (speed, order) solves: the undamped modes up to the
-/// cut-off and, for every DOF a load acts on, its static residual vector (modal truncation
-/// augmentation): V = [Phi, P K_s^-1 P^T B] with P = I - Phi Phi^T M and B the unit loads,
-/// M-orthonormalised. Galerkin on V keeps every coupling the damping makes between them, and the static
-/// response of the left-out modes to any load on those DOFs exactly.
-struct Reduced {
-    c: Coupled,
-    /// The basis (n x r), M-orthonormal: the kept modes first.
-    basis: Mat<f64>,
-    /// Eigenvalues of the kept modes (the first `lambda.len()` columns).
-    lambda: Vec<f64>,
-    /// V^T K V, V^T M V, V^T C V, V^T H V.
-    kr: Mat<f64>,
-    mr: Mat<f64>,
-    cr: Mat<f64>,
-    hr: Mat<f64>,
-    /// Modal damping ratio of `[damping] modal_ratio` (on the kept modes).
-    zeta: f64,
-    /// K + iH, M and C for a direct solve instead (the reference, `cutoff_factor` infinite).
-    direct: Option<(Mat<c64>, Mat<f64>, Mat<f64>)>,
-}
-
-impl Reduced {
-    fn new(system: &System, w_max: f64, cutoff_factor: f64, load_dofs: &[usize]) -> Result<Reduced, Error> {
-        let c = coupled::build(system)?;
-        let k = c.frame.stiffness_matrix();
-        let m = c.frame.mass_matrix();
-        let fail = || Error::Analysis("the crankshaft frame has no positive-definite mass or stiffness matrix".into());
-        let (vals, shapes) = frame::eigen(&k, &m).ok_or_else(fail)?;
-        let cut = (cutoff_factor * w_max).powi(2);
-        let kept = vals
-            .iter()
-            .take_while(|&&v| v.is_finite())
-            .enumerate()
-            .filter(|(i, &v)| *i < MIN_MODES || v <= cut)
-            .count();
-        let n = c.frame.dofs();
-        let damping = c.frame.damping_matrix();
-        let hyst = hysteresis(system, &c);
-        let mut columns: Vec<Vec<f64>> = (0..kept).map(|j| (0..n).map(|i| shapes[(i, j)]).collect()).collect();
-        if let Some(&first_out) = vals.get(kept).filter(|v| v.is_finite()) {
-            // The shift only regularises the rigid-body mode, which P removes from load and result: 1e-6
-            // of the lowest mode left out changes their flexibility by 1e-6.
-            let sr = 1e-6 * first_out;
-            let ks = Mat::from_fn(n, n, |i, j| k[(i, j)] + sr * m[(i, j)]);
-            let llt = ks.llt(faer::Side::Lower).map_err(|_| fail())?;
-            let phi = Mat::from_fn(n, kept, |i, j| shapes[(i, j)]);
-            let mphi = &m * &phi;
-            let b = Mat::from_fn(n, load_dofs.len(), |i, j| {
-                let e = if i == load_dofs[j] { 1.0 } else { 0.0 };
-                e - (0..kept).map(|r| mphi[(i, r)] * phi[(load_dofs[j], r)]).sum::<f64>()
-            });
-            let x = llt.solve(&b);
-            for j in 0..x.ncols() {
-                columns.push((0..n).map(|i| x[(i, j)]).collect());
-            }
-        }
-        let basis = orthonormal(&columns, &m, kept);
-        let project = |a: &Mat<f64>| basis.transpose() * a * &basis;
-        let (kr, mr, cr, hr) = (project(&k), project(&m), project(&damping), project(&hyst));
-        let lambda = vals[..kept].iter().map(|v| v.max(0.0)).collect();
-        let direct = cutoff_factor
-            .is_infinite()
-            .then(|| (Mat::<c64>::from_fn(n, n, |i, j| c64::new(k[(i, j)], hyst[(i, j)])), m.clone(), damping.clone()));
-        if direct.is_some() && system.modal_damping > 0.0 {
-            return Err(Error::Input("the direct solve has no modal damping ([damping] modal_ratio)".into()));
-        }
-        Ok(Reduced { c, basis, lambda, kr, mr, cr, hr, zeta: system.modal_damping, direct })
-    }
-
-    /// X for the harmonic load `f` at w.
-    fn solve(&self, f: &[c64], w: f64) -> Result<Vec<c64>, Error> {
-        let (n, r) = (self.basis.nrows(), self.basis.ncols());
-        if let Some((kh, m, c)) = &self.direct {
-            let d = Mat::<c64>::from_fn(n, n, |i, j| kh[(i, j)] + c64::new(-w * w * m[(i, j)], w * c[(i, j)]));
-            let x = d.partial_piv_lu().solve(Mat::<c64>::from_fn(n, 1, |i, _| f[i]));
-            return Ok((0..n).map(|i| x[(i, 0)]).collect());
-        }
-        let rhs = Mat::<c64>::from_fn(r, 1, |j, _| (0..n).map(|i| f[i] * self.basis[(i, j)]).sum());
-        let a = Mat::<c64>::from_fn(r, r, |i, j| {
-            let mut z = c64::new(self.kr[(i, j)] - w * w * self.mr[(i, j)], self.hr[(i, j)] + w * self.cr[(i, j)]);
-            if i == j && i < self.lambda.len() {
-                z += c64::new(0.0, 2.0 * self.zeta * self.lambda[i].sqrt() * w);
-            }
-            z
-        });
-        let q = a.partial_piv_lu().solve(&rhs);
-        if (0..r).any(|i| !(q[(i, 0)].re.is_finite() && q[(i, 0)].im.is_finite())) {
-            return Err(Error::Analysis(format!(
-                "the crankshaft frame's response is unbounded at {} Hz: an undamped mode is excited at resonance; \
-                 add damping (loss_factor, [damping] modal_ratio)",
-                crate::units::num(w / (2.0 * std::f64::consts::PI))
-            )));
-        }
-        Ok((0..n).map(|i| (0..r).map(|j| q[(j, 0)] * self.basis[(i, j)]).sum()).collect())
-    }
-}
-
-/// The columns M-orthonormalised by modified Gram-Schmidt (twice, for the residual vectors), the first
-/// `fixed` (already orthonormal modes) kept as they are; a column that is (numerically) a combination of
-/// the ones before is dropped.
-fn orthonormal(columns: &[Vec<f64>], m: &Mat<f64>, fixed: usize) -> Mat<f64> {
-    let n = m.nrows();
-    let times = |v: &[f64]| -> Vec<f64> { (0..n).map(|i| (0..n).map(|j| m[(i, j)] * v[j]).sum()).collect() };
-    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-    let mut out: Vec<Vec<f64>> = columns[..fixed].to_vec();
-    let mut mout: Vec<Vec<f64>> = out.iter().map(|v| times(v)).collect();
-    for col in &columns[fixed..] {
-        let mut v = col.clone();
-        let start = dot(&v, &times(&v)).sqrt();
-        for _ in 0..2 {
-            for (u, mu) in out.iter().zip(&mout) {
-                let c = dot(&v, mu);
-                v.iter_mut().zip(u).for_each(|(x, y)| *x -= c * y);
-            }
-        }
-        let mv = times(&v);
-        let norm = dot(&v, &mv).sqrt();
-        if norm > 1e-8 * start && norm > 0.0 {
-            v.iter_mut().for_each(|x| *x /= norm);
-            mout.push(mv.iter().map(|x| x / norm).collect());
-            out.push(v);
-        }
-    }
-    Mat::from_fn(n, out.len(), |i, j| out[j][i])
-}
-
-/// H: the crank beams' stiffness times the crank's loss factor, and each driveline spring's k eta.
-fn hysteresis(system: &System, c: &Coupled) -> Mat<f64> {
-    let eta = system.crankshaft.as_ref().map_or(0.0, |k| k.loss_factor);
-    let mut beams = c.frame.clone();
-    beams.springs.clear();
-    let hb = beams.stiffness_matrix();
-    let h = Mat::from_fn(hb.nrows(), hb.ncols(), |i, j| eta * hb[(i, j)]);
-    let mut springs = Frame { positions: c.frame.positions.clone(), extra: c.frame.extra, ..Default::default() };
-    for (s, &loss) in c.frame.springs.iter().zip(&c.spring_loss) {
-        springs.springs.push(frame::DofSpring { stiffness: s.stiffness * loss, ..*s });
-    }
-    let hs = springs.stiffness_matrix();
-    h + hs
-}
 
 /// Pin-force harmonics of one cylinder state at one speed: radial and tangential, C_k for k = 1..=k_max
 /// (force = Re sum C_k e^{i q theta} at the local angle).
@@ -355,152 +219,6 @@ pub fn crank_forced_response_cut(
         orders,
         series,
     })
-}
-
-/// The mean (order 0) load of each main bearing at `speed` (rad/s), N, in the crank's frame `[y, z]`
-/// (y toward throw 1's pin): the static frame under the mean pin forces of the engine's cylinders (under
-/// `options`) and the centrifugal forces of the crank's masses and the rods' rotating masses, the mean
-/// torque held at the rear.
-///
-/// # Errors
-/// As [`coupled::build`].
-pub fn mean_bearing_loads(system: &System, options: ExcitationOptions, speed: f64) -> Result<Vec<[f64; 2]>, Error> {
-    let c = coupled::build(system)?;
-    let crank = system.crankshaft.as_ref().expect("built");
-    let bearings = Bearings::new(system, &c)?;
-    let n = c.frame.dofs();
-    let mut mean = vec![0.0; n];
-    if let Some(e) = &system.engine {
-        let mut loads: Vec<Vec<c64>> = Vec::new();
-        engine_loads(e, options, speed, &[], crank, &c, system, &mut loads, &mut mean);
-    }
-    Ok(bearings.mean_loads(&mean, speed))
-}
-
-/// The main bearings' loads: the linear supports at the journal centres.
-struct Bearings {
-    names: Vec<String>,
-    journals: Vec<usize>,
-    stiffness: f64,
-    damping: f64,
-    /// The crank's own mass (no rod, no end bodies) for its centrifugal load, and the static operator with
-    /// the twist held at the rear (where the driveline takes the mean torque).
-    mass: Mat<f64>,
-    positions: Vec<[f64; 3]>,
-    rotating: Vec<(usize, f64)>,
-    held: faer::linalg::solvers::Llt<f64>,
-}
-
-impl Bearings {
-    fn new(system: &System, c: &Coupled) -> Result<Bearings, Error> {
-        let crank = system.crankshaft.as_ref().expect("built");
-        let own = crank.frame();
-        let mass = own.frame.mass_matrix();
-        let n = c.frame.dofs();
-        let mut k = c.frame.stiffness_matrix();
-        let hold = (0..n).map(|i| k[(i, i)]).fold(0.0, f64::max);
-        k[(Frame::dof(c.crank.rear, TWIST), Frame::dof(c.crank.rear, TWIST))] += hold;
-        let held = k
-            .llt(faer::Side::Lower)
-            .map_err(|_| Error::Analysis("the crankshaft frame is not held statically".into()))?;
-        // The rotating masses of the rods (m_rot R per throw, centrifugal, outward).
-        let rotating = match &system.engine {
-            Some(e) => {
-                let mut out: Vec<(usize, f64)> = Vec::new();
-                for &node in &e.spec().cylinders {
-                    if let Some(k) =
-                        (0..crank.throw_count()).find(|&k| system.node_index(&crank.pin_name(k)) == Some(node))
-                    {
-                        if !out.iter().any(|(p, _)| *p == c.crank.pins[k]) {
-                            out.push((c.crank.pins[k], e.spec().rotating_mass));
-                        }
-                    }
-                }
-                out
-            }
-            None => Vec::new(),
-        };
-        Ok(Bearings {
-            names: crank.bearing_names.clone(),
-            journals: c.crank.journals.clone(),
-            stiffness: crank.bearing_stiffness,
-            damping: crank.bearing_damping,
-            mass,
-            positions: c.frame.positions.clone(),
-            rotating,
-            held,
-        })
-    }
-
-    /// Each bearing's mean load in the crank's frame, N: the static frame under the mean pin forces and
-    /// the centrifugal forces of the crank's own masses (webs, pins, counterweights) and of the rods'
-    /// rotating masses at `omega`.
-    fn mean_loads(&self, pin_mean: &[f64], omega: f64) -> Vec<[f64; 2]> {
-        let n = pin_mean.len();
-        let w2 = omega * omega;
-        let nf = self.mass.nrows();
-        let mut f = Mat::<f64>::from_fn(n, 1, |i, _| pin_mean[i]);
-        for i in 0..nf {
-            let s: f64 = (0..self.positions.len())
-                .map(|p| {
-                    self.mass[(i, 6 * p + 1)] * self.positions[p][1] + self.mass[(i, 6 * p + 2)] * self.positions[p][2]
-                })
-                .sum();
-            f[(i, 0)] += w2 * s;
-        }
-        for &(pin, m) in &self.rotating {
-            let p = self.positions[pin];
-            f[(Frame::dof(pin, 1), 0)] += m * w2 * p[1];
-            f[(Frame::dof(pin, 2), 0)] += m * w2 * p[2];
-        }
-        let x = self.held.solve(&f);
-        self.journals
-            .iter()
-            .map(|&j| [self.stiffness * x[(Frame::dof(j, 1), 0)], self.stiffness * x[(Frame::dof(j, 2), 0)]])
-            .collect()
-    }
-
-    /// The load of bearing `b` at one order from the frame amplitudes `x` at w (crank frame, N).
-    fn load(&self, x: &[c64], b: usize, w: f64) -> [c64; 2] {
-        let j = self.journals[b];
-        let k = c64::new(self.stiffness, w * self.damping);
-        [x[Frame::dof(j, 1)] * k, x[Frame::dof(j, 2)] * k]
-    }
-
-    /// The largest load magnitude over one cycle of the mean plus every order (magnitudes do not depend
-    /// on the frame they are written in), sampled 16 times per period of the highest order and refined by
-    /// a parabola through the largest sample and its neighbours.
-    fn peak(&self, mean: [f64; 2], amps: &[[c64; 2]], orders: &[f64], cycle: f64) -> f64 {
-        let q_max = orders.iter().fold(1.0_f64, |a, &b| a.max(b));
-        let samples = ((16.0 * q_max * cycle / (2.0 * std::f64::consts::PI)).ceil() as usize).max(64);
-        let at = |theta: f64| -> f64 {
-            let (mut y, mut z) = (mean[0], mean[1]);
-            for (a, &q) in amps.iter().zip(orders) {
-                let e = c64::from_polar(1.0, q * theta);
-                y += (a[0] * e).re;
-                z += (a[1] * e).re;
-            }
-            (y * y + z * z).sqrt()
-        };
-        let step = cycle / samples as f64;
-        let values: Vec<f64> = (0..samples).map(|i| at(i as f64 * step)).collect();
-        let (i, &best) = values.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).expect("samples");
-        let (l, r) = (values[(i + samples - 1) % samples], values[(i + 1) % samples]);
-        let den = l - 2.0 * best + r;
-        if den < 0.0 {
-            let t = 0.5 * (l - r) / den;
-            best.max(at((i as f64 + t) * step))
-        } else {
-            best
-        }
-    }
-}
-
-/// The largest magnitude over a period of the harmonic vector Re((a, b) e^{i tau}): the ellipse's
-/// semi-major axis, sqrt((|a|^2 + |b|^2 + |a^2 + b^2|) / 2).
-fn ellipse(v: &[c64; 2]) -> f64 {
-    let (a, b) = (v[0], v[1]);
-    (0.5 * (a.norm_sqr() + b.norm_sqr() + (a * a + b * b).norm())).sqrt()
 }
 
 /// The frame DOFs loads act on: every pin's lateral DOFs (the engine), and the DOFs the torque sources

@@ -1,0 +1,159 @@
+//! The main bearings' loads in the 3D forced response: the mean load from a static solve, per order the
+//! load vector at the journal centres, and the largest magnitude over the cycle.
+
+use faer::linalg::solvers::Solve;
+use faer::{c64, Mat};
+
+use super::engine_loads;
+use crate::error::Error;
+use crate::frame::Frame;
+use crate::modal::coupled::{self, Coupled};
+use crate::model::crankshaft::TWIST;
+use crate::model::engine::ExcitationOptions;
+use crate::system::System;
+
+/// The mean (order 0) load of each main bearing at `speed` (rad/s), N, in the crank's frame `[y, z]`
+/// (y toward throw 1's pin): the static frame under the mean pin forces of the engine's cylinders (under
+/// `options`) and the centrifugal forces of the crank's masses and the rods' rotating masses, the mean
+/// torque held at the rear.
+///
+/// # Errors
+/// As [`coupled::build`].
+pub fn mean_bearing_loads(system: &System, options: ExcitationOptions, speed: f64) -> Result<Vec<[f64; 2]>, Error> {
+    let c = coupled::build(system)?;
+    let crank = system.crankshaft.as_ref().expect("built");
+    let bearings = Bearings::new(system, &c)?;
+    let n = c.frame.dofs();
+    let mut mean = vec![0.0; n];
+    if let Some(e) = &system.engine {
+        let mut loads: Vec<Vec<c64>> = Vec::new();
+        engine_loads(e, options, speed, &[], crank, &c, system, &mut loads, &mut mean);
+    }
+    Ok(bearings.mean_loads(&mean, speed))
+}
+
+/// The main bearings' loads: the linear supports at the journal centres.
+pub(super) struct Bearings {
+    pub(super) names: Vec<String>,
+    journals: Vec<usize>,
+    stiffness: f64,
+    damping: f64,
+    /// The crank's own mass (no rod, no end bodies) for its centrifugal load, and the static operator with
+    /// the twist held at the rear (where the driveline takes the mean torque).
+    mass: Mat<f64>,
+    positions: Vec<[f64; 3]>,
+    rotating: Vec<(usize, f64)>,
+    held: faer::linalg::solvers::Llt<f64>,
+}
+
+impl Bearings {
+    pub(super) fn new(system: &System, c: &Coupled) -> Result<Bearings, Error> {
+        let crank = system.crankshaft.as_ref().expect("built");
+        let own = crank.frame();
+        let mass = own.frame.mass_matrix();
+        let n = c.frame.dofs();
+        let mut k = c.frame.stiffness_matrix();
+        let hold = (0..n).map(|i| k[(i, i)]).fold(0.0, f64::max);
+        k[(Frame::dof(c.crank.rear, TWIST), Frame::dof(c.crank.rear, TWIST))] += hold;
+        let held = k
+            .llt(faer::Side::Lower)
+            .map_err(|_| Error::Analysis("the crankshaft frame is not held statically".into()))?;
+        // The rotating masses of the rods (m_rot R per throw, centrifugal, outward).
+        let rotating = match &system.engine {
+            Some(e) => {
+                let mut out: Vec<(usize, f64)> = Vec::new();
+                for &node in &e.spec().cylinders {
+                    if let Some(k) =
+                        (0..crank.throw_count()).find(|&k| system.node_index(&crank.pin_name(k)) == Some(node))
+                    {
+                        if !out.iter().any(|(p, _)| *p == c.crank.pins[k]) {
+                            out.push((c.crank.pins[k], e.spec().rotating_mass));
+                        }
+                    }
+                }
+                out
+            }
+            None => Vec::new(),
+        };
+        Ok(Bearings {
+            names: crank.bearing_names.clone(),
+            journals: c.crank.journals.clone(),
+            stiffness: crank.bearing_stiffness,
+            damping: crank.bearing_damping,
+            mass,
+            positions: c.frame.positions.clone(),
+            rotating,
+            held,
+        })
+    }
+
+    /// Each bearing's mean load in the crank's frame, N: the static frame under the mean pin forces and
+    /// the centrifugal forces of the crank's own masses (webs, pins, counterweights) and of the rods'
+    /// rotating masses at `omega`.
+    pub(super) fn mean_loads(&self, pin_mean: &[f64], omega: f64) -> Vec<[f64; 2]> {
+        let n = pin_mean.len();
+        let w2 = omega * omega;
+        let nf = self.mass.nrows();
+        let mut f = Mat::<f64>::from_fn(n, 1, |i, _| pin_mean[i]);
+        for i in 0..nf {
+            let s: f64 = (0..self.positions.len())
+                .map(|p| {
+                    self.mass[(i, 6 * p + 1)] * self.positions[p][1] + self.mass[(i, 6 * p + 2)] * self.positions[p][2]
+                })
+                .sum();
+            f[(i, 0)] += w2 * s;
+        }
+        for &(pin, m) in &self.rotating {
+            let p = self.positions[pin];
+            f[(Frame::dof(pin, 1), 0)] += m * w2 * p[1];
+            f[(Frame::dof(pin, 2), 0)] += m * w2 * p[2];
+        }
+        let x = self.held.solve(&f);
+        self.journals
+            .iter()
+            .map(|&j| [self.stiffness * x[(Frame::dof(j, 1), 0)], self.stiffness * x[(Frame::dof(j, 2), 0)]])
+            .collect()
+    }
+
+    /// The load of bearing `b` at one order from the frame amplitudes `x` at w (crank frame, N).
+    pub(super) fn load(&self, x: &[c64], b: usize, w: f64) -> [c64; 2] {
+        let j = self.journals[b];
+        let k = c64::new(self.stiffness, w * self.damping);
+        [x[Frame::dof(j, 1)] * k, x[Frame::dof(j, 2)] * k]
+    }
+
+    /// The largest load magnitude over one cycle of the mean plus every order (magnitudes do not depend
+    /// on the frame they are written in), sampled 16 times per period of the highest order and refined by
+    /// a parabola through the largest sample and its neighbours.
+    pub(super) fn peak(&self, mean: [f64; 2], amps: &[[c64; 2]], orders: &[f64], cycle: f64) -> f64 {
+        let q_max = orders.iter().fold(1.0_f64, |a, &b| a.max(b));
+        let samples = ((16.0 * q_max * cycle / (2.0 * std::f64::consts::PI)).ceil() as usize).max(64);
+        let at = |theta: f64| -> f64 {
+            let (mut y, mut z) = (mean[0], mean[1]);
+            for (a, &q) in amps.iter().zip(orders) {
+                let e = c64::from_polar(1.0, q * theta);
+                y += (a[0] * e).re;
+                z += (a[1] * e).re;
+            }
+            (y * y + z * z).sqrt()
+        };
+        let step = cycle / samples as f64;
+        let values: Vec<f64> = (0..samples).map(|i| at(i as f64 * step)).collect();
+        let (i, &best) = values.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).expect("samples");
+        let (l, r) = (values[(i + samples - 1) % samples], values[(i + 1) % samples]);
+        let den = l - 2.0 * best + r;
+        if den < 0.0 {
+            let t = 0.5 * (l - r) / den;
+            best.max(at((i as f64 + t) * step))
+        } else {
+            best
+        }
+    }
+}
+
+/// The largest magnitude over a period of the harmonic vector Re((a, b) e^{i tau}): the ellipse's
+/// semi-major axis, sqrt((|a|^2 + |b|^2 + |a^2 + b^2|) / 2).
+pub(super) fn ellipse(v: &[c64; 2]) -> f64 {
+    let (a, b) = (v[0], v[1]);
+    (0.5 * (a.norm_sqr() + b.norm_sqr() + (a * a + b * b).norm())).sqrt()
+}

@@ -295,3 +295,12 @@ imep = "12 bar"
     assert_eq!(w.len(), 2, "{:?}", bad.warnings);
     assert!(w[0].message.contains("direction of rotation"));
 }
+
+#[test]
+fn a_chain_solver_on_the_coupled_modes_is_refused_not_ignored() {
+    use holzer::modal::{Method, ModalOptions};
+    let s = study("");
+    let err = s.modes(&ModalOptions::default().method(Method::Tridiagonal)).unwrap_err().to_string();
+    assert!(err.contains("--torsional"), "{err}");
+    assert!(s.modes(&ModalOptions::default().method(Method::Tridiagonal).torsional_only(true)).is_ok());
+}

@@ -221,6 +221,13 @@ fn crank_node_index(system: &System, inertia: usize) -> Result<usize, Error> {
 /// # Errors
 /// As [`build`]; [`Error::Analysis`] when the eigen solver fails.
 pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
+    if !matches!(options.method, Method::Auto | Method::Dense) {
+        let method = format!("{:?}", options.method).to_lowercase();
+        return Err(Error::Input(format!(
+            "the coupled 3D modes of a [crankshaft] are solved densely; the {method} solver applies to its torsional \
+             chain (--torsional)"
+        )));
+    }
     let c = build(system)?;
     let k = c.frame.stiffness_matrix();
     let m = c.frame.mass_matrix();

@@ -78,6 +78,7 @@
 //! step.
 
 mod compare;
+pub mod crank;
 mod forces;
 mod initial;
 mod kernel;

@@ -138,7 +138,7 @@ fn orthonormal(columns: &[Vec<f64>], m: &Mat<f64>, fixed: usize) -> Mat<f64> {
 }
 
 /// H: the crank beams' stiffness times the crank's loss factor, and each driveline spring's k eta.
-fn hysteresis(system: &System, c: &Coupled) -> Mat<f64> {
+pub(crate) fn hysteresis(system: &System, c: &Coupled) -> Mat<f64> {
     let eta = system.crankshaft.as_ref().map_or(0.0, |k| k.loss_factor);
     let mut beams = c.frame.clone();
     beams.springs.clear();

@@ -27,7 +27,7 @@
 
 use faer::c64;
 
-mod basis;
+pub(crate) mod basis;
 mod bearings;
 
 use basis::Reduced;

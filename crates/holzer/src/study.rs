@@ -311,12 +311,38 @@ impl Study {
         progress: &mut dyn FnMut(f64),
     ) -> Result<Traces, Error> {
         let spec = options.resolve(&self.model)?;
-        let mut traces = transient::simulate_with_progress(&self.system, &spec, progress)?;
+        let mut traces = self.simulate_spec(&spec, options.torsional_only, progress)?;
         traces.notes.extend(transient::at_rest_note(&spec));
+        Ok(traces)
+    }
+
+    /// The run of a resolved spec ([`SimulateOptions::resolve`]): the 3D frame of a `[crankshaft]` unless
+    /// `torsional_only` ([`transient::crank`]), else the torsional system.
+    ///
+    /// # Errors
+    /// As [`transient::simulate`] and [`transient::crank::CrankRun::from_spec`].
+    pub fn simulate_spec(
+        &self,
+        spec: &transient::SimulationSpec,
+        torsional_only: bool,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<Traces, Error> {
+        if self.system.crankshaft.is_some() && !torsional_only {
+            let mut notes = Vec::new();
+            let run = transient::crank::CrankRun::from_spec(spec, &mut notes)?;
+            if spec.excitations && !self.system.sources().is_empty() {
+                notes.push("[[excitation]] sources are not applied in the 3D run".into());
+            }
+            let mut traces = transient::crank::crank_run(&self.system, &run)?;
+            progress(1.0);
+            traces.notes.extend(notes);
+            return Ok(traces);
+        }
+        let mut traces = transient::simulate_with_progress(&self.system, spec, progress)?;
         if let Some(c) = &self.system.crankshaft {
             traces.notes.push(format!(
-                "the crankshaft '{}' runs as its equivalent torsional chain here (the cylinder torques on its pins); \
-                 the 3D frame's time domain is not built yet (holzer forced gives its axial and bending response)",
+                "the crankshaft '{}' runs as its equivalent torsional chain here (--torsional: the cylinder torques on \
+                 its pins)",
                 c.name
             ));
         }

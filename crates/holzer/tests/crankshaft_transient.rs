@@ -38,6 +38,7 @@ fn newmark_conserves_the_energy_of_the_undamped_frame() {
         record_every: 1,
         engine: false,
         kick: Some((kick, 0.1)),
+        options: Default::default(),
     };
     let t = crank_run(s.system(), &run).unwrap();
     let axial = t.find("axial", "pulley").unwrap();
@@ -64,6 +65,7 @@ fn a_driven_crank_without_loads_turns_rigidly() {
         record_every: 10,
         engine: false,
         kick: None,
+        options: Default::default(),
     };
     let t = crank_run(s.system(), &run).unwrap();
     let twist = t.find("twist", "pulley-flywheel").unwrap();
@@ -100,6 +102,7 @@ fn steady_state_of_a_long_run_matches_the_forced_response() {
         record_every: 1,
         engine: true,
         kick: None,
+        options: Default::default(),
     };
     let t = crank_run(s.system(), &run).unwrap();
     let held = model("[[shaft]]\nname = \"drive\"\nbetween = [\"dyno\", \"ground\"]\nstiffness = 1e11");

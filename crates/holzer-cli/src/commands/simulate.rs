@@ -30,6 +30,9 @@ pub struct SimulateArgs {
     /// Unit of angles and twists in the plot (speeds are drawn in rpm; CSV and JSON stay SI).
     #[arg(long, value_enum, value_name = "UNIT", default_value_t = crate::render::chart::PlotAngle::Rad)]
     pub angle_unit: crate::render::chart::PlotAngle,
+    /// With a [crankshaft]: integrate its equivalent torsional chain instead of the 3D frame.
+    #[arg(long)]
+    pub torsional: bool,
     /// Record every N-th step (and the last; overrides [simulation] record_every).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     pub record_every: Option<u64>,
@@ -103,6 +106,7 @@ fn simulation_spec(
     options.step = a.step.as_deref().map(|h| time_arg(h, "step")).transpose()?;
     options.record = a.record.clone();
     options.record_every = a.record_every.map(|k| k as usize);
+    options.torsional_only = a.torsional;
     options.initial_speed = a.initial_speed.as_deref().map(speed_arg).transpose()?;
     options.compare = a
         .compare
@@ -160,7 +164,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), Failure> {
             }
         }
     };
-    let mut traces = transient::simulate_with_progress(system, &spec, &mut progress)?;
+    let mut traces = study.simulate_spec(&spec, a.torsional, &mut progress)?;
     traces.notes.extend(transient::at_rest_note(&spec));
     let comparisons = spec
         .compare

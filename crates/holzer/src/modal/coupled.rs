@@ -84,6 +84,9 @@ pub struct Coupled {
     pub crank_node: Vec<Option<usize>>,
     /// Hysteretic loss factor of each of `frame.springs` (bearings 0, the driveline's springs theirs).
     pub spring_loss: Vec<f64>,
+    /// The system element (index into `System::shaft_names`) of each of `frame.springs`, `None` for the
+    /// bearings and absolute dampers.
+    pub spring_element: Vec<Option<usize>>,
 }
 
 /// Builds the coupled model of `system`, which must have a crankshaft.
@@ -156,6 +159,7 @@ pub fn build(system: &System) -> Result<Coupled, Error> {
     }
     let segments: Vec<String> = crank.segment_names();
     let mut spring_loss = vec![0.0; frame.springs.len()];
+    let mut spring_element = vec![None; frame.springs.len()];
     for s in &system.springs {
         if segments.contains(&system.shaft_names[s.element]) {
             continue;
@@ -174,6 +178,7 @@ pub fn build(system: &System) -> Result<Coupled, Error> {
         }
         frame.springs.push(DofSpring { dofs, stiffness: s.stiffness, damping: s.damping });
         spring_loss.push(s.loss_factor);
+        spring_element.push(Some(s.element));
     }
     for (d, &c) in system.damping.iter().enumerate() {
         // Absolute dampers of the driveline's nodes (and of the ends); a crank point's own share, if any,
@@ -181,6 +186,7 @@ pub fn build(system: &System) -> Result<Coupled, Error> {
         if let (Some(g), true) = (map[d], c > 0.0) {
             frame.springs.push(DofSpring { dofs: [Some(g), None], stiffness: 0.0, damping: c });
             spring_loss.push(0.0);
+            spring_element.push(None);
         }
     }
     let beam_stiffness = cf
@@ -192,7 +198,7 @@ pub fn build(system: &System) -> Result<Coupled, Error> {
             frame::beam::global_matrices(&b.section, p1, p2, b.offsets, b.reference).0
         })
         .collect();
-    Ok(Coupled { crank: cf, beam_stiffness, map, frame, crank_node, spring_loss })
+    Ok(Coupled { crank: cf, beam_stiffness, map, frame, crank_node, spring_loss, spring_element })
 }
 
 impl Coupled {

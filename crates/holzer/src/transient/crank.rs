@@ -6,8 +6,9 @@
 //! rotation (the twist DOFs the angles, the pins' lateral DOFs R times them), which the stiffness does not
 //! see (K r = 0) and the mass turns into the tangential inertia of the angular acceleration. Centrifugal
 //! stiffening, Coriolis and gyroscopic terms are left out (as in the frequency domain). Hysteresis (the
-//! crank's and the springs' loss factors) becomes viscous damping H / w_ref with w_ref the first elastic
-//! mode of the coupled model (as `[simulation] hysteresis = "first_mode"` does for the chain).
+//! crank's and the springs' loss factors) becomes viscous damping eta k / w_ref with w_ref the lowest
+//! mode in which that part (the crank's beams, each spring) holds 10 % of the strain energy (as
+//! `[simulation] hysteresis = "per_element"` does for the chain).
 //!
 //! Integrator: Newmark's average acceleration (unconditionally stable, no numerical damping, energy exact
 //! for the linear undamped system), the effective matrix factored once; the pin forces at the step's end
@@ -19,8 +20,7 @@ use faer::Mat;
 
 use super::{Trace, Traces};
 use crate::error::Error;
-use crate::forced::crank::basis::hysteresis;
-use crate::frame::{self, Frame};
+use crate::frame::{DofSpring, Frame};
 use crate::modal::coupled;
 use crate::model::crankshaft::{AXIAL, TWIST};
 use crate::model::engine::ExcitationOptions;
@@ -43,6 +43,119 @@ pub struct CrankRun {
     pub engine: bool,
     /// An initial velocity added to one frame DOF (a hammer blow: free-vibration checks), m/s or rad/s.
     pub kick: Option<(usize, f64)>,
+    /// Misfiring or cut-out cylinder.
+    pub options: ExcitationOptions,
+}
+
+impl CrankRun {
+    /// The run a `[simulation]` spec describes, if the 3D time domain can do it: one ideal drive with a
+    /// constant speed or an unbounded ramp, a fixed step, the rigid start at the drive's speed, the engine
+    /// on or off; anything else is refused with what to change. The recorded set is fixed (see
+    /// [`crank_run`]); `notes` says what of the spec was not used.
+    ///
+    /// # Errors
+    /// [`Error::Input`] naming the part of the spec the 3D time domain does not do (yet).
+    pub fn from_spec(
+        spec: &crate::model::simulation::SimulationSpec,
+        notes: &mut Vec<String>,
+    ) -> Result<CrankRun, Error> {
+        use crate::model::simulation::SpeedLaw;
+        let refuse = |what: &str| {
+            Err(Error::Input(format!(
+                "the 3D time domain of a [crankshaft] does not do {what} yet; run the equivalent chain with --torsional"
+            )))
+        };
+        let [drive] = spec.drives.as_slice() else {
+            return refuse("a run without exactly one [[simulation.drive]]");
+        };
+        if drive.control.is_some() {
+            return refuse("a PI-controlled drive");
+        }
+        if spec.adaptive.is_some() {
+            return refuse("adaptive steps");
+        }
+        if !spec.torques.is_empty() {
+            return refuse("[[simulation.load]] torques");
+        }
+        if spec.initial.speed != 0.0 || !spec.initial.nodes.is_empty() || spec.periodic_start {
+            return refuse("initial states other than the rigid start at the drive's speed");
+        }
+        if !spec.compare.is_empty() {
+            return refuse("compare");
+        }
+        let speed = match drive.law {
+            SpeedLaw::Constant { speed } => (speed, speed),
+            SpeedLaw::Ramp { start_speed, rate, end_speed } => {
+                let end = start_speed + rate * spec.duration;
+                if end_speed.is_some_and(|e| (e - start_speed) / rate < spec.duration) {
+                    return refuse("a ramp that reaches its end_speed before the end");
+                }
+                (start_speed, end)
+            }
+        };
+        if !spec.record.is_empty() {
+            notes.push("the 3D run records its fixed set (speed, twist and axial motion of the crank's ends, the drive's speed); `record` is not used".into());
+        }
+        Ok(CrankRun {
+            duration: spec.duration,
+            step: spec.step,
+            drive: drive.node.clone(),
+            speed,
+            record_every: spec.record_every,
+            engine: spec.engine.is_some(),
+            kick: None,
+            options: spec.engine.unwrap_or_default(),
+        })
+    }
+}
+
+/// Lowest elastic mode in which `share` (of the strain energy) is at least 10 %: the mode a loss factor
+/// there damps most, whose frequency makes its equivalent viscous damping right (the chain's
+/// `hysteresis = "per_element"` rule).
+fn reference_frequency(modes: &crate::modal::Modes, share: impl Fn(&crate::modal::Mode) -> f64) -> Option<f64> {
+    modes.modes.iter().find(|m| !m.rigid_body && share(m) >= 0.1).map(|m| 2.0 * std::f64::consts::PI * m.frequency_hz)
+}
+
+/// The frame's dashpots plus the loss factors as viscous damping: the crank's eta K_beams / w_crank and
+/// each driveline spring's eta k / w_spring, each w the lowest mode in which that part holds 10 % of the
+/// strain energy; with the reference frequencies used, for the notes.
+fn viscous_damping(system: &System, c: &coupled::Coupled) -> Result<(Mat<f64>, Vec<(String, f64)>), Error> {
+    let crank = system.crankshaft.as_ref().expect("built");
+    let mut damp = c.frame.damping_matrix();
+    let mut used = Vec::new();
+    if crank.loss_factor == 0.0 && c.spring_loss.iter().all(|&l| l == 0.0) {
+        return Ok((damp, used));
+    }
+    let modes = coupled::modes(system, &crate::modal::ModalOptions::default().modes(60))?;
+    let segments: Vec<usize> =
+        crank.segment_names().iter().filter_map(|n| modes.shafts.iter().position(|s| s == n)).collect();
+    let mut add = |d: &Mat<f64>, f: f64| {
+        for i in 0..d.nrows() {
+            for j in 0..d.ncols() {
+                damp[(i, j)] += f * d[(i, j)];
+            }
+        }
+    };
+    if crank.loss_factor > 0.0 {
+        if let Some(w) = reference_frequency(&modes, |m| segments.iter().map(|&i| m.strain_energy[i]).sum()) {
+            let mut beams = c.frame.clone();
+            beams.springs.clear();
+            add(&beams.stiffness_matrix(), crank.loss_factor / w);
+            used.push((crank.name.clone(), w));
+        }
+    }
+    for ((fs, &loss), element) in c.frame.springs.iter().zip(&c.spring_loss).zip(&c.spring_element) {
+        let (Some(e), true) = (element, loss > 0.0) else { continue };
+        if let Some(w) = reference_frequency(&modes, |m| m.strain_energy[*e]) {
+            let mut one = Frame { positions: c.frame.positions.clone(), extra: c.frame.extra, ..Default::default() };
+            one.springs.push(DofSpring { stiffness: fs.stiffness, damping: 0.0, ..*fs });
+            add(&one.stiffness_matrix(), loss / w);
+            if !used.iter().any(|(n, _)| n == &system.shaft_names[*e]) {
+                used.push((system.shaft_names[*e].clone(), w));
+            }
+        }
+    }
+    Ok((damp, used))
 }
 
 /// A symmetric matrix by rows, zeros dropped.
@@ -80,12 +193,7 @@ pub fn crank_run(system: &System, run: &CrankRun) -> Result<Traces, Error> {
     let n = c.frame.dofs();
     let k = c.frame.stiffness_matrix();
     let m = c.frame.mass_matrix();
-    let (vals, _) = frame::eigen(&k, &m).ok_or_else(|| Error::Analysis("the coupled model has no modes".into()))?;
-    let scale = vals.iter().copied().filter(|v| v.is_finite()).fold(0.0, f64::max);
-    let w_ref = vals.iter().copied().find(|&v| v > 1e-9 * scale).map_or(1.0, f64::sqrt);
-    let h = hysteresis(system, &c);
-    let cd = c.frame.damping_matrix();
-    let damp = Mat::from_fn(n, n, |i, j| cd[(i, j)] + h[(i, j)] / w_ref);
+    let (damp, w_refs) = viscous_damping(system, &c)?;
     let node =
         system.node_index(&run.drive).ok_or_else(|| Error::Input(format!("drive: unknown node '{}'", run.drive)))?;
     let drive = match c.crank_node[node] {
@@ -132,7 +240,7 @@ pub fn crank_run(system: &System, run: &CrankRun) -> Result<Traces, Error> {
             return;
         }
         let Some(e) = &system.engine else { return };
-        let opts = ExcitationOptions::default();
+        let opts = run.options;
         for (j, &cyl_node) in e.spec().cylinders.iter().enumerate() {
             let Some(throw) =
                 (0..crank.throw_count()).find(|&t| system.node_index(&crank.pin_name(t)) == Some(cyl_node))
@@ -256,13 +364,18 @@ pub fn crank_run(system: &System, run: &CrankRun) -> Result<Traces, Error> {
         rejected_steps: 0,
         max_iterations: 1,
         step_range: (dt, dt),
-        hysteresis_frequency: Some(w_ref),
-        hysteresis_frequencies: Vec::new(),
+        hysteresis_frequency: None,
         notes: vec![format!(
-            "3D frame of '{}' with the driveline, Newmark average acceleration, step {dt} s; loss factors as viscous \
-             damping at the first elastic mode {:.4} Hz",
+            "3D frame of '{}' with the driveline, Newmark average acceleration, step {dt} s{}",
             crank.name,
-            w_ref / (2.0 * std::f64::consts::PI)
+            if w_refs.is_empty() {
+                String::new()
+            } else {
+                let list: Vec<String> =
+                    w_refs.iter().map(|(n, w)| format!("{n} {:.4} Hz", w / (2.0 * std::f64::consts::PI))).collect();
+                format!("; loss factors as viscous damping c = eta k / w_ref, w_ref: {}", list.join(", "))
+            }
         )],
+        hysteresis_frequencies: w_refs,
     })
 }

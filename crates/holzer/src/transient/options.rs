@@ -35,6 +35,8 @@ pub struct SimulateOptions {
     pub initial_speed: Option<f64>,
     /// Record every k-th step (replaces the file's `record_every`), >= 1.
     pub record_every: Option<usize>,
+    /// With a `[crankshaft]`: integrate its equivalent torsional chain instead of the 3D frame.
+    pub torsional_only: bool,
 }
 
 impl SimulateOptions {

@@ -89,8 +89,8 @@ fn order_amplitude(angle: &[f64], values: &[f64], q: f64) -> f64 {
 fn steady_state_of_a_long_run_matches_the_forced_response() {
     // At a constant 1500 rpm the run settles to the periodic response the forced response computes
     // (the dynamometer held at constant speed there too: grounded by a stiff spring). Orders 2 and 4 of
-    // the nose's axial motion and the pulley-flywheel twist over the last two cycles, within 3 % (the
-    // Newmark period error at 2e-5 s, the explicit pin forces, the spring standing in for the drive).
+    // the nose's axial motion and the pulley-flywheel twist over the last two cycles, within 2 % (measured
+    // 0.01 .. 0.9 %: the Newmark period error at 2e-5 s, the explicit pin forces, the spring standing in for the drive).
     let rpm = 1500.0;
     let w = rpm * std::f64::consts::PI / 30.0;
     let s = model("");
@@ -116,13 +116,13 @@ fn steady_state_of_a_long_run_matches_the_forced_response() {
         let got = order_amplitude(&angle, &trace.values[trace.values.len() - samples..], q);
         let want = f.find(forced_q, forced_at, OrderKey::Order(q)).unwrap().values[0];
         eprintln!("{forced_q}@{at} order {q}: run {got:e}, forced {want:e}");
-        assert!((got / want - 1.0).abs() < 0.03, "{forced_q}@{at} order {q}: run {got} vs forced {want}");
+        assert!((got / want - 1.0).abs() < 0.02, "{forced_q}@{at} order {q}: run {got} vs forced {want}");
     }
     let twist = t.find("twist", "pulley-flywheel").unwrap();
     for q in [2.0, 4.0] {
         let got = order_amplitude(&angle, &twist.values[twist.values.len() - samples..], q);
         let want = f.find("twist", "pulley-flywheel", OrderKey::Order(q)).unwrap().values[0];
         eprintln!("twist order {q}: run {got:e}, forced {want:e}");
-        assert!((got / want - 1.0).abs() < 0.03, "twist order {q}: run {got} vs forced {want}");
+        assert!((got / want - 1.0).abs() < 0.02, "twist order {q}: run {got} vs forced {want}");
     }
 }

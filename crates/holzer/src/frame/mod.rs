@@ -218,3 +218,33 @@ pub fn eigen(k: &Mat<f64>, m: &Mat<f64>) -> Option<(Vec<f64>, Mat<f64>)> {
     }
     Some((vals, shapes))
 }
+
+/// A matrix by rows with its zeros dropped: the frame's K, M and C couple neighbours only, so products with
+/// them cost O(nonzeros) instead of O(N^2).
+#[derive(Clone, Debug)]
+pub struct Sparse(Vec<Vec<(usize, f64)>>);
+
+impl Sparse {
+    /// The nonzeros of `m`.
+    pub fn of(m: &Mat<f64>) -> Sparse {
+        Sparse(
+            (0..m.nrows())
+                .map(|i| (0..m.ncols()).filter_map(|j| (m[(i, j)] != 0.0).then(|| (j, m[(i, j)]))).collect())
+                .collect(),
+        )
+    }
+
+    /// `out = A x`.
+    pub fn times_into(&self, x: &[f64], out: &mut [f64]) {
+        for (o, row) in out.iter_mut().zip(&self.0) {
+            *o = row.iter().map(|&(j, v)| v * x[j]).sum();
+        }
+    }
+
+    /// `A x`.
+    pub fn times(&self, x: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.0.len()];
+        self.times_into(x, &mut out);
+        out
+    }
+}

@@ -14,12 +14,11 @@
 //!
 //! Cost: O(N^3) for N = 6 x frame nodes + the other DOFs (about 330 for an I4 at two elements per part).
 
-use faer::Mat;
 use serde::Serialize;
 
 use super::{Method, ModalOptions, Mode, Modes};
 use crate::error::Error;
-use crate::frame::{self, DofSpring, Frame};
+use crate::frame::{self, DofSpring, Frame, Sparse};
 use crate::model::crankshaft::{CrankFrame, Crankshaft, TWIST};
 use crate::system::System;
 
@@ -283,24 +282,6 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
         modes: out,
         notes,
     })
-}
-
-/// A symmetric matrix by rows, zeros dropped: the frame's mass couples neighbours only.
-struct Sparse {
-    rows: Vec<Vec<(usize, f64)>>,
-}
-
-impl Sparse {
-    fn of(m: &Mat<f64>) -> Sparse {
-        let rows = (0..m.nrows())
-            .map(|i| (0..m.ncols()).filter_map(|j| (m[(i, j)] != 0.0).then(|| (j, m[(i, j)]))).collect())
-            .collect();
-        Sparse { rows }
-    }
-
-    fn times(&self, x: &[f64]) -> Vec<f64> {
-        self.rows.iter().map(|r| r.iter().map(|&(j, v)| v * x[j]).sum()).collect()
-    }
 }
 
 fn mode(system: &System, c: &Coupled, m: &Sparse, x: &[f64], frequency_hz: f64, rigid_body: bool) -> Mode {

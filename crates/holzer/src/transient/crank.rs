@@ -20,7 +20,7 @@ use faer::Mat;
 
 use super::{Trace, Traces};
 use crate::error::Error;
-use crate::frame::{DofSpring, Frame};
+use crate::frame::{DofSpring, Frame, Sparse};
 use crate::modal::coupled;
 use crate::model::crankshaft::{AXIAL, TWIST};
 use crate::model::engine::ExcitationOptions;
@@ -158,24 +158,6 @@ fn viscous_damping(system: &System, c: &coupled::Coupled) -> Result<(Mat<f64>, V
     Ok((damp, used))
 }
 
-/// A symmetric matrix by rows, zeros dropped.
-struct Sparse(Vec<Vec<(usize, f64)>>);
-
-impl Sparse {
-    fn of(m: &Mat<f64>) -> Sparse {
-        Sparse(
-            (0..m.nrows())
-                .map(|i| (0..m.ncols()).filter_map(|j| (m[(i, j)] != 0.0).then(|| (j, m[(i, j)]))).collect())
-                .collect(),
-        )
-    }
-    fn times(&self, x: &[f64], out: &mut [f64]) {
-        for (o, row) in out.iter_mut().zip(&self.0) {
-            *o = row.iter().map(|&(j, v)| v * x[j]).sum();
-        }
-    }
-}
-
 /// The run (see the module documentation). Records `speed@` and `axial@` of the crank's front and rear
 /// nodes, `twist@<front>-<rear>`, `speed@<drive>` and `energy@model` (J: kinetic plus strain energy).
 ///
@@ -263,8 +245,8 @@ pub fn crank_run(system: &System, run: &CrankRun) -> Result<Traces, Error> {
     {
         loads(&x, &v, &mut f);
         let (mut kx, mut cv) = (vec![0.0; n], vec![0.0; n]);
-        ks.times(&x, &mut kx);
-        cs.times(&v, &mut cv);
+        ks.times_into(&x, &mut kx);
+        cs.times_into(&v, &mut cv);
         let m_ff = Mat::from_fn(free.len(), free.len(), |i, j| m[(free[i], free[j])]);
         let rhs = Mat::from_fn(free.len(), 1, |i, _| {
             let r = free[i];
@@ -287,8 +269,8 @@ pub fn crank_run(system: &System, run: &CrankRun) -> Result<Traces, Error> {
     let (mut mv, mut kxr) = (vec![0.0; n], vec![0.0; n]);
     let mut record = |t: f64, x: &[f64], v: &[f64], time: &mut Vec<f64>| {
         time.push(t);
-        ms.times(v, &mut mv);
-        ks.times(x, &mut kxr);
+        ms.times_into(v, &mut mv);
+        ks.times_into(x, &mut kxr);
         let energy = 0.5 * v.iter().zip(&mv).map(|(a, b)| a * b).sum::<f64>()
             + 0.5 * x.iter().zip(&kxr).map(|(a, b)| a * b).sum::<f64>();
         let vals = [
@@ -319,8 +301,8 @@ pub fn crank_run(system: &System, run: &CrankRun) -> Result<Traces, Error> {
         let xp: Vec<f64> = (0..n).map(|i| xt[i] + beta * dt * dt * a[i]).collect();
         let vp: Vec<f64> = (0..n).map(|i| vt[i] + gamma * dt * a[i]).collect();
         loads(&xp, &vp, &mut f);
-        ks.times(&xt, &mut kx);
-        cs.times(&vt, &mut cv);
+        ks.times_into(&xt, &mut kx);
+        cs.times_into(&vt, &mut cv);
         for (i, &r) in free.iter().enumerate() {
             let coupling = m[(r, drive)] + gamma * dt * damp[(r, drive)] + beta * dt * dt * k[(r, drive)];
             rhs[(i, 0)] = f[r] - cv[r] - kx[r] - coupling * a_drive;

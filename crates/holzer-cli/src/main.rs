@@ -82,6 +82,8 @@ enum Command {
     BearingTable(commands::bearing_table::BearingTableArgs),
     /// Measured natural frequencies (and shapes) against the model's: pairs, errors, MAC.
     Compare(commands::compare::CompareArgs),
+    /// Fit model parameters (stiffness, inertia, damping) to measured natural frequencies.
+    Calibrate(commands::calibrate::CalibrateArgs),
 }
 
 /// Output format of results on standard output.
@@ -231,6 +233,7 @@ fn main() -> ExitCode {
         Command::Bearings(a) => commands::bearings::run(&a),
         Command::BearingTable(a) => commands::bearing_table::run(&a),
         Command::Compare(a) => commands::compare::run(&a),
+        Command::Calibrate(a) => commands::calibrate::run(&a),
     };
     let result = result.and_then(|()| {
         if STDOUT_STATE.load(std::sync::atomic::Ordering::Relaxed) == 2 {

@@ -729,3 +729,74 @@ fn compare_json_contract() {
     assert!(c["orders"].is_array());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn calibrate_json_contract_and_the_calibrated_model() {
+    // `holzer calibrate MODEL --measured FILE --vary P=LOW:HIGH --output calibrated.toml`: the fitted
+    // parameters, residuals before and after, the sensitivities; the written model loads, has the
+    // fitted frequencies and keeps the original's comments; the original is untouched.
+    let dir = std::env::temp_dir().join(format!("holzer-calibrate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("calibrated.toml");
+    let model = root().join("examples/cold-test.toml");
+    let before = std::fs::read_to_string(&model).unwrap();
+    let measured = root().join("examples/data/cold-test-hammer.csv");
+    let c = json(&[
+        "calibrate",
+        model.to_str().unwrap(),
+        "--measured",
+        measured.to_str().unwrap(),
+        "--vary",
+        "shaft.clutch.stiffness=0.7:1.3",
+        "--vary",
+        "shaft.spindle.stiffness=0.7:1.3",
+        "--vary",
+        "damping.modal_ratio=0.5:2",
+        "--output",
+        out.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let params = c["parameters"].as_array().unwrap();
+    assert_eq!(params.len(), 3);
+    for key in ["initial", "value", "factor", "low", "high"] {
+        assert!(params[0][key].is_number(), "{key}: {}", params[0]);
+    }
+    assert_eq!(params[0]["name"], "shaft.clutch.stiffness");
+    assert!(c["residuals"].as_array().unwrap().iter().all(|r| r["before_percent"].is_number()));
+    assert!(c["rms_after_percent"].as_f64().unwrap() < c["rms_before_percent"].as_f64().unwrap());
+    assert_eq!(c["sensitivity"].as_array().unwrap().len(), 6);
+    assert_eq!(std::fs::read_to_string(&model).unwrap(), before);
+    let written = std::fs::read_to_string(&out).unwrap();
+    assert!(written.starts_with("# Calibrated by holzer calibrate"));
+    assert!(written.contains("# Cold-test driveline in the spirit of seed 001"));
+    // The spindle's material became its fitted shear modulus and density; the other steel shafts stay.
+    let steel = |t: &str| t.matches("material = \"steel\"").count();
+    assert_eq!(steel(&written) + 1, steel(&before));
+    assert!(written.contains("shear_modulus = "));
+    let m = json(&["modes", out.to_str().unwrap(), "--format", "json"]);
+    let f1 = m["modes"][1]["frequency_hz"].as_f64().unwrap();
+    let after = c["residuals"][0]["after_hz"].as_f64().unwrap();
+    assert!((f1 / after - 1.0).abs() < 1e-8, "{f1} vs {after}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn calibrate_bad_requests_exit_2_with_the_reason() {
+    let model = root().join("examples/cold-test.toml");
+    let measured = root().join("examples/data/cold-test-hammer.csv");
+    for (vary, expect) in [
+        ("shaft.nope.stiffness=0.5:2", "no shaft 'nope'"),
+        ("shaft.clutch.colour=0.5:2", "has no field 'colour'"),
+        ("shaft.clutch.stiffness=1.2:2", "0 < LOW < 1 < HIGH"),
+        ("shaft.clutch.stiffness=2:1", "LOW must be below HIGH"),
+        ("shaft.clutch.stiffness", "expected NAME=LOW:HIGH"),
+        ("shaft.clutch.stiffness=N(1, 0.1)", "needs a range"),
+    ] {
+        let o =
+            holzer(&["calibrate", model.to_str().unwrap(), "--measured", measured.to_str().unwrap(), "--vary", vary]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{vary}: {err}");
+        assert!(err.contains(expect), "{vary}: {err}");
+    }
+}

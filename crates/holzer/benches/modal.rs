@@ -93,6 +93,47 @@ fn main() {
             black_box(study.modes(&all).unwrap());
         });
     }
+    // Issue 13: five stiffnesses of the cold test (each off by 10-20 %) fitted to five exact frequencies:
+    // every trust-region iteration is one modal analysis with analytic sensitivities.
+    if run("calibrate/cold-test-5x5") {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/cold-test.toml");
+        let model = holzer::Model::from_toml(&std::fs::read_to_string(path).unwrap(), path).unwrap();
+        let names = [
+            "shaft.clutch.stiffness",
+            "shaft.main_coupling.stiffness",
+            "shaft.spindle.stiffness",
+            "shaft.crank_65.stiffness",
+            "shaft.crank_nose.stiffness",
+        ];
+        let params: Vec<_> = names.iter().map(|n| holzer::model::parameter::Parameter::parse(n).unwrap()).collect();
+        let mut truth = model.clone();
+        for (p, f) in params.iter().zip([1.2, 0.8, 1.15, 0.85, 1.2]) {
+            let v = truth.parameter(p).unwrap();
+            truth.set_parameter(p, v * f).unwrap();
+        }
+        let modes = modal::modes(&System::new(&truth, None).unwrap(), &all).unwrap();
+        let measured = holzer::modal::compare::MeasuredModes {
+            nodes: vec![],
+            modes: modes
+                .modes
+                .iter()
+                .filter(|m| !m.rigid_body)
+                .take(5)
+                .map(|m| holzer::modal::compare::MeasuredMode {
+                    mode: m.number,
+                    frequency_hz: m.frequency_hz,
+                    damping_ratio: None,
+                    shape: vec![],
+                })
+                .collect(),
+        };
+        let bounds: Vec<_> =
+            params.iter().map(|p| holzer::calibrate::Bound { parameter: p.clone(), low: 0.5, high: 1.5 }).collect();
+        let options = holzer::calibrate::CalibrateOptions::default();
+        HARNESS.time("calibrate/cold-test-5x5 (5 stiffnesses, 5 freqs)", || {
+            black_box(holzer::calibrate::calibrate(&model, &measured, &bounds, &options).unwrap());
+        });
+    }
     if run("modes/all/cold-test-19") {
         let s = cold_test();
         HARNESS.time("modes/all/cold-test-19 (chain, tridiagonal)", || {

@@ -24,6 +24,7 @@
 //! a name says `_rpm`).
 
 pub mod bearings;
+pub mod calibrate;
 pub mod campbell;
 pub mod error;
 pub mod excitation;

@@ -22,6 +22,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("signal", 6),
     ("forced", 7),
     ("transient", 8),
+    ("calibrate", 8),
     ("study", 9),
 ];
 

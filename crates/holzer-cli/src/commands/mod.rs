@@ -2,6 +2,7 @@
 
 pub mod bearing_table;
 pub mod bearings;
+pub mod calibrate;
 pub mod campbell;
 pub mod check;
 pub mod compare;

@@ -4,6 +4,7 @@ pub mod bearings_plot;
 pub mod campbell_plot;
 pub mod chart;
 pub mod mode_plot;
+pub mod model_edit;
 pub mod orders_plot;
 pub mod output;
 pub mod plot;

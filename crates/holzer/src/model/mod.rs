@@ -14,6 +14,7 @@ pub mod engine;
 pub(crate) mod file;
 pub mod material;
 pub mod orders;
+pub mod parameter;
 mod plausible;
 mod shaft;
 pub mod simulation;

@@ -78,3 +78,71 @@ fn bad_measured_files_are_refused_with_line_and_column() {
     assert!(e.contains("nowhere"), "{e}");
     assert!(read_measured_modes("mode,frequency_hz\n").unwrap_err().contains("no measured modes"));
 }
+
+/// Two unit inertias on ground springs, k1 swept past k2 = 1e4, joined by a weak spring of 10 N m/rad:
+/// their frequencies veer within about 2 x 10 N m/rad of k1 = k2, far less than the sweep's step.
+fn veering(k1: f64) -> holzer::modal::Modes {
+    let text = format!(
+        r#"
+        [[inertia]]
+        name = "a"
+        inertia = 1.0
+        [[inertia]]
+        name = "b"
+        inertia = 1.0
+        [[shaft]]
+        name = "ka"
+        between = ["ground", "a"]
+        stiffness = {k1}
+        [[shaft]]
+        name = "kb"
+        between = ["ground", "b"]
+        stiffness = 1e4
+        [[shaft]]
+        name = "kc"
+        between = ["a", "b"]
+        stiffness = 10.0
+    "#
+    );
+    Study::from_toml(&text, "veering").unwrap().modes(&ModalOptions::default()).unwrap()
+}
+
+#[test]
+fn tracking_by_mac_keeps_the_modes_identity_through_a_near_crossing() {
+    // Sorted by frequency, the lowest mode is "a swinging" below k1 = k2 and "b swinging" above; the
+    // tracked line that starts as "a swinging" ends as the upper mode, still "a swinging" (MAC), and
+    // its frequency follows sqrt(k1) (the local frequency of a) to 0.1 %.
+    let steps: Vec<_> = (0..9).map(|i| veering(0.8e4 + 130.0 + 500.0 * i as f64)).collect();
+    let lines = holzer::modal::label::track(&steps);
+    assert_eq!(lines.len(), 2);
+    let a_line = &lines[0];
+    for (i, (s, at)) in steps.iter().zip(a_line).enumerate() {
+        let m = &s.modes[at.unwrap()];
+        assert!(m.shape[0].abs() > 5.0 * m.shape[1].abs(), "step {i}: {:?}", m.shape);
+        let local = (0.8e4 + 130.0 + 500.0 * i as f64).sqrt() / (2.0 * std::f64::consts::PI);
+        assert!((m.frequency_hz / local - 1.0).abs() < 1e-3, "step {i}");
+    }
+    // Frequency order swaps: the lowest mode at the last step is "b swinging", and the a-line is not it.
+    let last = steps.last().unwrap();
+    assert!(last.modes[0].shape[1].abs() > 5.0 * last.modes[0].shape[0].abs());
+    assert_eq!(a_line[8], Some(1));
+    assert_eq!(a_line[0], Some(0));
+    // The labels say which inertia swings.
+    assert!(last.modes[1].label.contains("largest motion at a"), "{}", last.modes[1].label);
+}
+
+#[test]
+fn labels_name_the_nodes_the_strain_and_the_motion() {
+    // The cold test's first elastic mode: the motor swings against the rest, one vibration node, in the
+    // spring between meter_b (+0.07) and coupling_a (-0.02); most strain in the clutch.
+    let s = cold_test();
+    let modes = s.modes(&ModalOptions::default()).unwrap();
+    let m = &modes.modes[1];
+    assert_eq!(m.nodes_in, vec!["meter_adapter_2".to_string()]);
+    assert_eq!(m.label, "1 node (in meter_adapter_2); strain mostly in clutch (32 %); largest motion at motor");
+    assert_eq!(modes.modes[0].label, "rigid body");
+    for (k, m) in modes.modes.iter().enumerate().skip(1) {
+        // A chain's k-th elastic mode has k vibration nodes (Sturm: the sign changes of its shape).
+        assert!(m.label.starts_with(&format!("{k} node")), "{k}: {}", m.label);
+    }
+}

@@ -118,7 +118,7 @@ fn table(model: &Model, system: &System, modes: &Modes) -> String {
     if damped {
         head.extend(["damped [Hz]", "zeta"]);
     }
-    head.extend(["most kinetic energy", "most strain energy"]);
+    head.extend(["most kinetic energy", "most strain energy", "vibration nodes in"]);
     let coupled = modes.modes.iter().any(|m| m.direction_energy.is_some());
     if coupled {
         head.extend(["kind", "torsion / bending / axial"]);
@@ -139,6 +139,11 @@ fn table(model: &Model, system: &System, modes: &Modes) -> String {
             let (sn, ss) = largest(&modes.shafts, &m.strain_energy);
             row.push(format!("{sn} {}", pct(ss)));
         }
+        row.push(match m.nodes_in.len() {
+            0 => "-".into(),
+            1..=3 => m.nodes_in.join(", "),
+            _ => format!("{}, ... ({} elements)", m.nodes_in[..2].join(", "), m.nodes_in.len()),
+        });
         if let (Some(d), Some(k)) = (&m.direction_energy, m.kind) {
             row.push(k.name().to_string());
             row.push(format!("{:.0} / {:.0} / {:.0} %", 100.0 * d.torsion, 100.0 * d.bending, 100.0 * d.axial));

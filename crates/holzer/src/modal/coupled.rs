@@ -332,14 +332,17 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
         system.crankshaft.as_ref().map_or("", |c| c.name.as_str()),
         n
     )];
-    Ok(Modes {
-        nodes: system.nodes.iter().map(|n| n.name.clone()).collect(),
-        shafts: system.shaft_names.clone(),
-        reference: system.nodes[system.reference].name.clone(),
-        method: Method::Dense,
-        modes: out,
-        notes,
-    })
+    Ok(super::labelled(
+        system,
+        Modes {
+            nodes: system.nodes.iter().map(|n| n.name.clone()).collect(),
+            shafts: system.shaft_names.clone(),
+            reference: system.nodes[system.reference].name.clone(),
+            method: Method::Dense,
+            modes: out,
+            notes,
+        },
+    ))
 }
 
 fn mode(system: &System, c: &Coupled, m: &Sparse, x: &[f64], frequency_hz: f64, rigid_body: bool) -> Mode {
@@ -381,6 +384,8 @@ fn mode(system: &System, c: &Coupled, m: &Sparse, x: &[f64], frequency_hz: f64, 
         dof_shape,
         direction_energy: Some(direction),
         kind: Some(if rigid_body { ModeKind::Torsion } else { direction.kind() }),
+        label: String::new(),
+        nodes_in: Vec::new(),
     }
 }
 

@@ -21,6 +21,7 @@ pub mod coupled;
 pub mod damped;
 mod dense;
 pub mod holzer;
+pub mod label;
 
 use serde::ser::{SerializeMap, SerializeStruct};
 use serde::{Serialize, Serializer};
@@ -127,6 +128,12 @@ pub struct Mode {
     pub direction_energy: Option<coupled::DirectionEnergy>,
     /// The direction with the largest share, for the coupled 3D model.
     pub kind: Option<coupled::ModeKind>,
+    /// What the shape says about the mode ([`label::label`]): where its vibration nodes lie, the element
+    /// with most strain energy, the inertia that swings most.
+    pub label: String,
+    /// The spring elements (shafts, dampers, couplings) that hold a vibration node, by name, in the
+    /// system's order ([`label::vibration_nodes`]).
+    pub nodes_in: Vec<String>,
 }
 
 /// The result of a modal analysis.
@@ -305,14 +312,27 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
             }
         }
     }
-    Ok(Modes {
-        nodes: system.nodes.iter().map(|n| n.name.clone()).collect(),
-        shafts: system.shaft_names.clone(),
-        reference: system.nodes[system.reference].name.clone(),
-        method,
-        modes,
-        notes,
-    })
+    Ok(labelled(
+        system,
+        Modes {
+            nodes: system.nodes.iter().map(|n| n.name.clone()).collect(),
+            shafts: system.shaft_names.clone(),
+            reference: system.nodes[system.reference].name.clone(),
+            method,
+            modes,
+            notes,
+        },
+    ))
+}
+
+/// `modes` with every mode's [`Mode::label`] set.
+pub(crate) fn labelled(system: &System, mut modes: Modes) -> Modes {
+    let labels: Vec<String> = modes.modes.iter().map(|m| label::label(system, &modes, m)).collect();
+    for (m, l) in modes.modes.iter_mut().zip(labels) {
+        m.label = l;
+        m.nodes_in = label::vibration_nodes(system, m).1.into_iter().map(|e| system.shaft_names[e].clone()).collect();
+    }
+    modes
 }
 
 /// Exact rigid-body shapes: one per free component, that component turning as one (J-normalised).
@@ -397,6 +417,8 @@ impl Layout {
             dof_shape,
             direction_energy: None,
             kind: None,
+            label: String::new(),
+            nodes_in: Vec::new(),
         }
     }
 }
@@ -426,7 +448,7 @@ struct ModeJson<'a>(&'a Modes, &'a Mode);
 impl Serialize for ModeJson<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let (all, m) = (self.0, self.1);
-        let mut st = s.serialize_struct("Mode", 9)?;
+        let mut st = s.serialize_struct("Mode", 11)?;
         st.serialize_field("index", &m.index)?;
         st.serialize_field("number", &m.number)?;
         st.serialize_field("frequency_hz", &m.frequency_hz)?;
@@ -436,6 +458,8 @@ impl Serialize for ModeJson<'_> {
         st.serialize_field("strain_energy", &Named(&all.shafts, &m.strain_energy))?;
         st.serialize_field("damped_frequency_hz", &m.damped_frequency_hz)?;
         st.serialize_field("damping_ratio", &m.damping_ratio)?;
+        st.serialize_field("label", &m.label)?;
+        st.serialize_field("nodes_in", &m.nodes_in)?;
         if let (Some(d), Some(k)) = (&m.direction_energy, &m.kind) {
             st.serialize_field("direction_energy", d)?;
             st.serialize_field("kind", k)?;

@@ -180,6 +180,10 @@ pub struct CampbellArgs {
     /// Only modes of this kind (the coupled 3D modes of a [crankshaft]; default: all).
     #[arg(long, value_enum)]
     pub kind: Option<KindArg>,
+    /// Recompute the modes at every speed (MIN:MAX:STEP of --speed, else 200 steps) with the couplings
+    /// linearised there (progressive couplings at their mean torque, damping tables), tracked by MAC.
+    #[arg(long)]
+    pub speed_dependent: bool,
 }
 
 /// A mode's kind: the direction with most kinetic energy.

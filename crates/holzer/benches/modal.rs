@@ -134,6 +134,26 @@ fn main() {
             black_box(holzer::calibrate::calibrate(&model, &measured, &bounds, &options).unwrap());
         });
     }
+    // Issue 13: the cold test with its clutch as a progressive coupling carrying a mean torque that rises
+    // with speed: 1000 speeds, each an assembly and a modal analysis, the modes tracked by MAC.
+    if run("campbell/speed-dependent") {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/cold-test.toml");
+        let text = std::fs::read_to_string(path).unwrap().replace(
+            "[[shaft]]\nname = \"clutch\"\nbetween = [\"clutch_a\", \"clutch_b\"]\nstiffness = \"1.4e5 N m/rad\"",
+            "[[coupling]]\nname = \"clutch\"\ntype = \"progressive\"\nbetween = [\"clutch_a\", \"clutch_b\"]\n\
+             twist = [\"0 deg\", \"1 deg\", \"2 deg\", \"3 deg\"]\ntorque = [0.0, 1500.0, 4000.0, 8000.0]\n\
+             mean_torque_speeds = [\"0 rpm\", \"3000 rpm\"]\nmean_torques = [\"0 N m\", \"6000 N m\"]",
+        );
+        assert!(text.contains("mean_torques"), "the clutch block of the cold test changed");
+        let study = holzer::Study::from_toml(&text, "cold-test-progressive").unwrap();
+        let mut options = holzer::campbell::CampbellOptions::default().modal(ModalOptions::default().modes(20));
+        options.speed_dependent = true;
+        options.speed_steps = Some(999);
+        options.speed_rpm = Some((0.0, 3000.0));
+        HARNESS.time("campbell/speed-dependent (19 DOF, 20 modes, 1000 speeds)", || {
+            black_box(study.campbell(&options).unwrap());
+        });
+    }
     if run("modes/all/cold-test-19") {
         let s = cold_test();
         HARNESS.time("modes/all/cold-test-19 (chain, tridiagonal)", || {

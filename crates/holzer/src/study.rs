@@ -156,6 +156,20 @@ impl Study {
             modes.modes.retain(|m| m.kind.unwrap_or(modal::coupled::ModeKind::Torsion) == kind);
             modes.notes.push(format!("only {} modes (--kind)", kind.name()));
         }
+        if options.speed_dependent {
+            let steps = options.speed_steps.unwrap_or(campbell::SPEED_STEPS);
+            let reference = self.system.nodes[self.system.reference].name.clone();
+            let modal = options.modal.clone().torsional_only(true);
+            return campbell::speed_dependent(
+                &self.model,
+                &self.system,
+                Some(&reference),
+                orders,
+                speed,
+                steps,
+                &modal,
+            );
+        }
         campbell::campbell_of(&modes, orders, speed)
     }
 

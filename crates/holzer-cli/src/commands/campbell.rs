@@ -69,6 +69,15 @@ pub fn run(a: &CampbellArgs) -> Result<(), Failure> {
     if let Some(text) = &a.speed {
         options.speed_rpm = Some(speed_range(text)?);
     }
+    options.speed_dependent = a.speed_dependent;
+    if a.speed_dependent {
+        // With a step, the speed-dependent grid takes it (else SPEED_STEPS intervals).
+        if let (Some(text), Some((lo, hi))) = (&a.speed, options.speed_rpm) {
+            if let Some(step) = text.split(':').nth(2).and_then(|s| s.trim().parse::<f64>().ok()) {
+                options.speed_steps = Some((((hi - lo) / step).round() as usize).clamp(1, 100_000));
+            }
+        }
+    }
     if let Some(k) = a.kind {
         use holzer::modal::coupled::ModeKind;
         options.kind = Some(match k {

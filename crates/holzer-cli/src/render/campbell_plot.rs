@@ -153,7 +153,14 @@ impl Figure for CampbellDiagram<'_> {
         }
         for (k, m) in c.modes.iter().filter(|m| m.frequency_hz <= ymax).enumerate() {
             let label = format!("mode {}: {:.2} Hz", m.number, m.frequency_hz);
-            line(&mut chart, [(0.0, m.frequency_hz), (xmax, m.frequency_hz)], palette(k), label)?;
+            match &m.frequencies_hz {
+                // A speed-dependent line, drawn where it is tracked.
+                Some(f) => {
+                    let pts = c.speeds_rpm.iter().zip(f).filter_map(|(&n, f)| f.map(|f| (n, f.min(ymax))));
+                    line(&mut chart, pts, palette(k), label)?
+                }
+                None => line(&mut chart, [(0.0, m.frequency_hz), (xmax, m.frequency_hz)], palette(k), label)?,
+            }
         }
         let red = RGBColor(200, 0, 0);
         chart

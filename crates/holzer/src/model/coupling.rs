@@ -191,6 +191,9 @@ pub struct Coupling {
     /// Hysteretic loss factor of the elastic part (progressive and spring couplings): forced response
     /// k (1 + i eta); time domain c = eta k_t(theta) / w_ref with the tangent stiffness k_t.
     pub loss_factor: f64,
+    /// The mean torque it carries over speed (a progressive coupling's speed-dependent stiffness, see
+    /// [`super::coupling_mean`]); `None`: the linear analyses use zero twist.
+    pub mean_torque: Option<super::coupling_mean::MeanTorque>,
     /// Where it is written in the model file.
     pub span: Option<Range<usize>>,
 }
@@ -299,11 +302,13 @@ pub(crate) struct RawCoupling {
     pub damping_speeds: Option<Spanned<Vec<Spanned<RawValue>>>>,
     pub damping_values: Option<Spanned<Vec<Spanned<RawValue>>>>,
     pub loss_factor: Option<Spanned<RawValue>>,
+    pub mean_torque_speeds: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub mean_torques: Option<Spanned<Vec<Spanned<RawValue>>>>,
 }
 
 const KINDS: &str = "\"backlash\", \"progressive\", \"clutch\" or \"spring\"";
 
-fn list(
+pub(super) fn list(
     v: &mut Validator,
     l: &Spanned<Vec<Spanned<RawValue>>>,
     q: Quantity,
@@ -596,7 +601,8 @@ pub(super) fn couplings(
                 },
                 |n| n.get_ref().clone(),
             );
-            out.push(Coupling { name, ends, law, damping, loss_factor, span: at });
+            let mean_torque = super::coupling_mean::read(v, r, &el, matches!(law, CouplingLaw::Progressive(_)));
+            out.push(Coupling { name, ends, law, damping, loss_factor, mean_torque, span: at });
         }
     }
     out

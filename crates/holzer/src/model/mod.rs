@@ -8,6 +8,7 @@
 
 pub mod bearing;
 pub mod coupling;
+pub mod coupling_mean;
 pub mod crankshaft;
 mod dynamics;
 pub mod engine;

@@ -2,13 +2,18 @@
 //!
 //! Torsional natural frequencies do not change with speed, so each mode is a horizontal line f_k; an
 //! excitation of order q (cycles per revolution of the reference node) at speed n (rpm) has frequency
-//! q n / 60. They cross at the critical speed n = 60 f_k / q. Cost O(modes x orders).
+//! q n / 60. They cross at the critical speed n = 60 f_k / q. Cost O(modes x orders). A model whose
+//! couplings stiffen with the torque they carry, or damp by speed, has lines that bend: [`speed_dependent`]
+//! recomputes and tracks them.
 
 use serde::Serialize;
 
 use crate::error::Error;
 use crate::modal::Modes;
 pub use crate::model::orders::{check_orders, default_orders, parse_orders};
+
+mod speed;
+pub use speed::{speed_dependent, SPEED_STEPS};
 
 /// A speed at which an order excites a mode.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -37,6 +42,13 @@ pub struct ModeLine {
     /// The mode's kind (torsion, bending, axial) for the coupled 3D model of a `[crankshaft]`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kind: Option<crate::modal::coupled::ModeKind>,
+    /// What its shape says ([`crate::modal::Mode::label`]; at the lowest speed for a speed-dependent
+    /// diagram).
+    pub label: String,
+    /// A speed-dependent diagram's line: the frequency at each of [`Campbell::speeds_rpm`], Hz, the mode
+    /// tracked by MAC from speed to speed (`None` where it is lost).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frequencies_hz: Option<Vec<Option<f64>>>,
 }
 
 /// The Campbell diagram: mode lines, order lines and their crossings inside the speed range.
@@ -56,6 +68,9 @@ pub struct Campbell {
     pub critical_speeds: Vec<CriticalSpeed>,
     /// What gives each order of `orders` (same order, same length).
     pub order_sources: Vec<OrderSource>,
+    /// The speeds of a speed-dependent diagram (`--speed-dependent`), rpm; empty otherwise.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub speeds_rpm: Vec<f64>,
 }
 
 /// An order of the diagram and what excites the model at it.
@@ -87,7 +102,7 @@ const SAME_ORDER: f64 = 1e-9;
 ///
 /// # Errors
 /// [`Error::Input`] for an empty list or an order that is not finite and positive.
-fn merge(mut list: Vec<OrderSource>) -> Result<Vec<OrderSource>, Error> {
+pub(super) fn merge(mut list: Vec<OrderSource>) -> Result<Vec<OrderSource>, Error> {
     check_orders(list.iter().map(|o| o.order).collect()).map_err(Error::Input)?;
     list.sort_by(|a, b| a.order.total_cmp(&b.order));
     let mut out: Vec<OrderSource> = Vec::with_capacity(list.len());
@@ -135,7 +150,14 @@ pub fn campbell_of(modes: &Modes, orders: Vec<OrderSource>, speed_rpm: (f64, f64
         .modes
         .iter()
         .filter(|m| !m.rigid_body)
-        .map(|m| ModeLine { mode: m.index, number: m.number, frequency_hz: m.frequency_hz, kind: m.kind })
+        .map(|m| ModeLine {
+            mode: m.index,
+            number: m.number,
+            frequency_hz: m.frequency_hz,
+            kind: m.kind,
+            label: m.label.clone(),
+            frequencies_hz: None,
+        })
         .collect();
     let mut critical = Vec::new();
     for l in &lines {
@@ -161,6 +183,7 @@ pub fn campbell_of(modes: &Modes, orders: Vec<OrderSource>, speed_rpm: (f64, f64
         modes: lines,
         critical_speeds: critical,
         order_sources,
+        speeds_rpm: Vec::new(),
     })
 }
 
@@ -186,6 +209,11 @@ pub struct CampbellOptions {
     /// Only the modes of this kind (coupled 3D modes of a `[crankshaft]`; every mode of a torsional model
     /// is torsion).
     pub kind: Option<crate::modal::coupled::ModeKind>,
+    /// Recompute the modes at each of `speed_steps + 1` speeds with the couplings linearised there
+    /// ([`speed_dependent`]), instead of one modal analysis.
+    pub speed_dependent: bool,
+    /// Intervals of the speed range for a speed-dependent diagram (default [`SPEED_STEPS`]).
+    pub speed_steps: Option<usize>,
 }
 
 impl CampbellOptions {

@@ -800,3 +800,59 @@ fn calibrate_bad_requests_exit_2_with_the_reason() {
         assert!(err.contains(expect), "{vary}: {err}");
     }
 }
+
+#[test]
+fn compare_reads_what_holzer_orders_writes() {
+    // simulate -> orders --output -> compare: the order file feeds straight back; JSON "orders" has one
+    // entry per signal and order with the contract's fields, and --plot overlays them. (The simulation
+    // drives the receiver at constant speed, the forced response is free-free: their amplitudes differ,
+    // which is what the comparison is for.)
+    let dir = std::env::temp_dir().join(format!("holzer-compare-orders-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (traces, orders, plot) = (dir.join("traces.csv"), dir.join("orders.csv"), dir.join("cmp.svg"));
+    let model = root().join("examples/two-mass-engine.toml");
+    let m = model.to_str().unwrap();
+    assert!(holzer(&["simulate", m, "--output", traces.to_str().unwrap()]).status.success());
+    let o = holzer(&[
+        "orders",
+        traces.to_str().unwrap(),
+        "--speed-column",
+        "speed@engine",
+        "--signal",
+        "torque@coupling",
+        "--orders",
+        "1,2",
+        "--output",
+        orders.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let c = json(&[
+        "compare",
+        m,
+        "--measured",
+        orders.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let list = c["orders"].as_array().unwrap();
+    assert_eq!(list.len(), 2);
+    for o in list {
+        assert_eq!(o["signal"], "torque@coupling");
+        for key in [
+            "order",
+            "measured_peak",
+            "measured_peak_speed_rpm",
+            "model_peak",
+            "model_peak_speed_rpm",
+            "rms_difference",
+        ] {
+            assert!(o[key].is_number(), "{key}: {o}");
+        }
+        assert_eq!(o["speeds_rpm"].as_array().unwrap().len(), o["model"].as_array().unwrap().len());
+    }
+    assert!(c["modes"].as_array().unwrap().is_empty());
+    assert!(std::fs::read_to_string(&plot).unwrap().contains("</svg>"));
+    std::fs::remove_dir_all(&dir).ok();
+}

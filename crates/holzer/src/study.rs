@@ -241,6 +241,44 @@ impl Study {
         ExcitationReport::new(engine, &modes, speed_rpm, options)
     }
 
+    /// Measured order responses against the model's forced response at the measured speeds and orders
+    /// ([`forced::compare`]); a `twist@<a>-<b>` signal adds the twist of that node pair. `torsional_only`
+    /// as in [`ForcedOptions`].
+    ///
+    /// # Errors
+    /// As [`Study::forced`].
+    pub fn compare_orders(
+        &self,
+        measured: &[forced::compare::MeasuredPoint],
+        torsional_only: bool,
+    ) -> Result<(Vec<forced::compare::OrderComparison>, Vec<String>), Error> {
+        let mut speeds: Vec<f64> = measured.iter().map(|p| p.speed_rpm).collect();
+        speeds.sort_by(f64::total_cmp);
+        speeds.dedup();
+        let mut orders: Vec<f64> = measured.iter().map(|p| p.order).collect();
+        orders.sort_by(f64::total_cmp);
+        orders.dedup();
+        let mut options = ForcedOptions::default().speed_list_rpm(&speeds).orders(&orders);
+        options.torsional_only = torsional_only;
+        for p in measured {
+            let (quantity, at, _) = forced::compare::model_quantity(&p.signal);
+            if quantity != "twist" || self.system.shaft_names.iter().any(|s| s == at) {
+                continue;
+            }
+            let pair = at
+                .match_indices('-')
+                .map(|(i, _)| (&at[..i], &at[i + 1..]))
+                .find(|(a, b)| self.system.node_index(a).is_some() && self.system.node_index(b).is_some());
+            if let Some((a, b)) = pair {
+                if !options.twists.iter().any(|(x, y)| x == a && y == b) {
+                    options.twists.push((a.to_string(), b.to_string()));
+                }
+            }
+        }
+        let response = self.forced(&options)?;
+        Ok(forced::compare::compare_orders(&response, measured))
+    }
+
     /// The steady-state forced response to the engine and the `[[excitation]]` sources. Without speeds in
     /// `options`, the model's `[analysis] speed_range` in [`DEFAULT_SPEED_STEPS`] steps; the model's
     /// `[analysis] twists` come before those of `options`.

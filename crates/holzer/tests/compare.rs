@@ -146,3 +146,67 @@ fn labels_name_the_nodes_the_strain_and_the_motion() {
         assert!(m.label.starts_with(&format!("{k} node")), "{k}: {}", m.label);
     }
 }
+
+#[test]
+fn the_models_own_order_response_compares_with_zero_error() {
+    // The forced response of the in-line four written as a measurement (torque in the rubber coupling,
+    // the pulley-flywheel twist, the pulley's speed = q w x its angle), orders 2 and 4 over 1000..4000 rpm:
+    // model and measured agree to rounding (1e-12 relative), and the peaks are where the model has them.
+    let s = Study::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/inline-four.toml")).unwrap();
+    let options = holzer::forced::ForcedOptions::default()
+        .speeds_rpm(1000.0, 4000.0, 50.0)
+        .orders(&[2.0, 4.0])
+        .twist("pulley", "flywheel");
+    let r = s.forced(&options).unwrap();
+    let mut text = String::from("signal,speed_rpm,order,amplitude,phase_deg\n");
+    for q in [2.0, 4.0] {
+        let key = holzer::forced::OrderKey::Order(q);
+        for (k, n) in r.speeds_rpm.iter().enumerate() {
+            let torque = r.find("torque", "rubber_coupling", key).unwrap().values[k];
+            let twist = r.find("twist", "pulley-flywheel", key).unwrap().values[k];
+            let speed = r.find("angle", "pulley", key).unwrap().values[k] * q * n * std::f64::consts::PI / 30.0;
+            text.push_str(&format!("torque@rubber_coupling,{n},{q},{torque},0\n"));
+            text.push_str(&format!("twist@pulley-flywheel,{n},{q},{twist},0\n"));
+            text.push_str(&format!("speed@pulley,{n},{q},{speed},0\n"));
+        }
+    }
+    let measured = holzer::forced::compare::read_measured_orders(&text, None).unwrap();
+    let (c, notes) = s.compare_orders(&measured, false).unwrap();
+    assert!(notes.is_empty(), "{notes:?}");
+    assert_eq!(c.len(), 6);
+    for o in &c {
+        assert_eq!(o.speeds_rpm.len(), 61);
+        assert!(o.rms_difference <= 1e-12 * o.measured_peak, "{}: {}", o.signal, o.rms_difference);
+        assert!(o.peak_error_percent.abs() < 1e-10);
+        assert_eq!(o.measured_peak_speed_rpm, o.model_peak_speed_rpm);
+    }
+    assert_eq!(c.iter().find(|o| o.signal == "speed@pulley").unwrap().unit, "rad/s");
+    // 10 % more measured amplitude everywhere: the model is 9.09 % low at the peak and in RMS.
+    let high: Vec<_> = measured
+        .iter()
+        .map(|p| holzer::forced::compare::MeasuredPoint { amplitude: 1.1 * p.amplitude, ..p.clone() })
+        .collect();
+    let (c, _) = s.compare_orders(&high, false).unwrap();
+    for o in &c {
+        assert!((o.peak_error_percent + 100.0 / 11.0).abs() < 1e-9, "{}", o.peak_error_percent);
+        assert!((o.rms_difference_percent - 100.0 / 11.0).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn bad_order_files_are_refused_with_the_reason() {
+    use holzer::forced::compare::read_measured_orders;
+    assert!(read_measured_orders("speed_rpm,amplitude\n1000,1\n", None).unwrap_err().contains("expected columns"));
+    assert!(read_measured_orders("speed_rpm,order,amplitude\n1000,2,1\n", None).unwrap_err().contains("--quantity"));
+    let e = read_measured_orders("signal,speed_rpm,order,amplitude\ntwist@a-b,1000,2,x\n", None).unwrap_err();
+    assert!(e.contains("line 2, column 'amplitude'"), "{e}");
+    let e = read_measured_orders("signal,speed_rpm,order,amplitude\ntwist@a-b,-5,2,1\n", None).unwrap_err();
+    assert!(e.contains("line 2"), "{e}");
+    let e = read_measured_orders("signal,speed_rpm,order,amplitude\ntwist,1000,2,1\n", None).unwrap_err();
+    assert!(e.contains("QUANTITY@PLACE"), "{e}");
+    // A place the model does not have is a note, not a silent zero.
+    let s = Study::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/inline-four.toml")).unwrap();
+    let m = read_measured_orders("signal,speed_rpm,order,amplitude\ntorque@nope,1000,2,1\n", None).unwrap();
+    let (c, notes) = s.compare_orders(&m, false).unwrap();
+    assert!(c.is_empty() && notes[0].contains("torque@nope"), "{notes:?}");
+}

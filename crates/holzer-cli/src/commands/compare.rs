@@ -5,12 +5,13 @@
 use std::path::PathBuf;
 
 use clap::Args;
+use holzer::forced::compare::{read_measured_orders, OrderComparison};
 use holzer::modal::compare::{compare_modes, read_measured_modes, ModeComparison};
 use holzer::modal::ModalOptions;
 use serde::Serialize;
 
 use crate::render::report::{columns, Report, Rows};
-use crate::render::table::{sig, Table};
+use crate::render::table::{order_label, sig, Table};
 use crate::{load, render, Failure, ModelArgs};
 
 /// Options of `holzer compare`.
@@ -18,34 +19,60 @@ use crate::{load, render, Failure, ModelArgs};
 pub struct CompareArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Measured modes (CSV): mode,frequency_hz[,damping_ratio] and optional shape@<node> columns.
-    #[arg(long, value_name = "FILE")]
-    pub measured: PathBuf,
-    /// With a [crankshaft]: compare with the equivalent torsional chain's modes instead of the 3D frame's.
+    /// Measured data (CSV), repeatable: natural frequencies (mode,frequency_hz[,damping_ratio] and optional
+    /// shape@<node> columns) or order responses (speed_rpm,order,amplitude[,phase_deg] with a signal
+    /// column QUANTITY@PLACE, as `holzer orders --output` writes them); told apart by their columns.
+    #[arg(long, value_name = "FILE", required = true)]
+    pub measured: Vec<PathBuf>,
+    /// The signal of an order-response file without a `signal` column, e.g. twist@pulley-flywheel.
+    #[arg(long, value_name = "QUANTITY@PLACE")]
+    pub quantity: Option<String>,
+    /// With a [crankshaft]: compare with the equivalent torsional chain instead of the 3D frame.
     #[arg(long)]
     pub torsional: bool,
+    /// Overlay the measured (points) and computed (lines) order responses (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
 }
 
 /// Runs the command.
 pub fn run(a: &CompareArgs) -> Result<(), Failure> {
     let study = load::study(&a.model)?;
-    let text = std::fs::read_to_string(&a.measured)
-        .map_err(|e| Failure::Input(format!("error: --measured '{}': {e}", a.measured.display())))?;
-    let measured = read_measured_modes(&text)
-        .map_err(|e| Failure::Input(format!("error: --measured '{}': {e}", a.measured.display())))?;
-    let mut options = ModalOptions::default();
-    options.torsional_only = a.torsional;
-    let modes = study.modes(&options)?;
-    let comparison = compare_modes(&modes, &measured)
-        .map_err(|e| Failure::Input(format!("error: --measured '{}': {e}", a.measured.display())))?;
+    let kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
+    load::check_outputs(&a.model, &study, &[a.plot.as_deref()], Vec::new())?;
+    let mut comparison = ModeComparison { modes: Vec::new(), mac: None, notes: Vec::new() };
+    let mut orders = Vec::new();
+    let mut notes = Vec::new();
+    for path in &a.measured {
+        let bad = |e: String| Failure::Input(format!("error: --measured '{}': {e}", path.display()));
+        let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+        let header = text.lines().next().unwrap_or("");
+        if header.split(',').any(|h| h.trim() == "frequency_hz") {
+            let measured = read_measured_modes(&text).map_err(bad)?;
+            let mut options = ModalOptions::default();
+            options.torsional_only = a.torsional;
+            let modes = study.modes(&options)?;
+            comparison = compare_modes(&modes, &measured).map_err(bad)?;
+        } else {
+            let points = read_measured_orders(&text, a.quantity.as_deref()).map_err(bad)?;
+            let (found, missing) = study.compare_orders(&points, a.torsional)?;
+            orders.extend(found);
+            notes.extend(missing);
+        }
+    }
+    if let (Some(path), Some(kind)) = (&a.plot, kind) {
+        if orders.is_empty() {
+            return Err(Failure::Input("error: --plot draws order responses: give an order-response file".into()));
+        }
+        render::compare_plot::orders(&orders, path, kind)?;
+    }
     let heading = render::table::header(study.model(), study.system(), &a.model.model);
-    let mut notes = comparison.notes.clone();
-    notes.push("order responses are not compared yet".into());
+    notes.splice(0..0, comparison.notes.iter().cloned());
     let report = CompareReport {
         comparison: &comparison,
         modes: &comparison.modes,
         mac: comparison.mac.as_ref(),
-        orders: Vec::new(),
+        orders: &orders,
         notes,
         heading,
     };
@@ -59,16 +86,15 @@ struct CompareReport<'a> {
     modes: &'a [holzer::modal::compare::ModePair],
     #[serde(skip_serializing_if = "Option::is_none")]
     mac: Option<&'a Vec<Vec<f64>>>,
-    orders: Vec<()>,
+    orders: &'a [OrderComparison],
     notes: Vec<String>,
     #[serde(skip)]
     heading: String,
 }
 
-impl Report for CompareReport<'_> {
-    fn table(&self) -> String {
-        let mut out = self.heading.clone();
-        out.push_str("\nMeasured against model modes\n");
+impl CompareReport<'_> {
+    fn modes_table(&self) -> String {
+        let mut out = String::from("\nMeasured against model modes\n");
         let mut t = Table::new(["measured mode", "measured [Hz]", "model mode", "model [Hz]", "error [%]", "MAC"]);
         for p in &self.comparison.modes {
             t.row([
@@ -81,17 +107,73 @@ impl Report for CompareReport<'_> {
             ]);
         }
         out.push_str(&t.render());
+        out
+    }
+}
+
+impl Report for CompareReport<'_> {
+    fn table(&self) -> String {
+        let mut out = self.heading.clone();
+        if !self.comparison.modes.is_empty() {
+            out.push_str(&self.modes_table());
+        }
+        if !self.orders.is_empty() {
+            out.push_str("\nMeasured against model order responses (peaks over the measured speeds)\n");
+            let mut t = Table::new([
+                "signal",
+                "order",
+                "unit",
+                "measured peak",
+                "at [rpm]",
+                "model peak",
+                "at [rpm]",
+                "peak error [%]",
+                "RMS diff [%]",
+            ]);
+            for o in self.orders {
+                t.row([
+                    o.signal.clone(),
+                    order_label(o.order),
+                    o.unit.clone(),
+                    sig(o.measured_peak, 4),
+                    format!("{:.0}", o.measured_peak_speed_rpm),
+                    sig(o.model_peak, 4),
+                    format!("{:.0}", o.model_peak_speed_rpm),
+                    format!("{:+.1}", o.peak_error_percent),
+                    format!("{:.1}", o.rms_difference_percent),
+                ]);
+            }
+            out.push_str(&t.render());
+        }
         for n in &self.notes {
             out.push_str(&format!("note: {n}\n"));
         }
         out
     }
 
+    /// Modes, one row each; a comparison of order responses only: one row per signal, order and speed.
     fn csv_header(&self) -> Vec<String> {
+        if self.comparison.modes.is_empty() && !self.orders.is_empty() {
+            return columns(&["signal", "order", "speed_rpm", "measured", "model", "unit"]);
+        }
         columns(&["measured_mode", "measured_hz", "model_mode", "model_hz", "error_percent", "mac"])
     }
 
     fn csv_rows(&self) -> Rows<'_> {
+        if self.comparison.modes.is_empty() && !self.orders.is_empty() {
+            return Box::new(self.orders.iter().flat_map(|o| {
+                (0..o.speeds_rpm.len()).map(move |k| {
+                    vec![
+                        o.signal.clone(),
+                        o.order.to_string(),
+                        o.speeds_rpm[k].to_string(),
+                        o.measured[k].to_string(),
+                        o.model[k].to_string(),
+                        o.unit.clone(),
+                    ]
+                })
+            }));
+        }
         Box::new(self.comparison.modes.iter().map(|p| {
             vec![
                 p.measured_mode.to_string(),

@@ -3,6 +3,7 @@
 pub mod bearings_plot;
 pub mod campbell_plot;
 pub mod chart;
+pub mod compare_plot;
 pub mod mode_plot;
 pub mod model_edit;
 pub mod orders_plot;

@@ -20,6 +20,7 @@
 //! Cost: O(N) per speed and order on trees (O(N^3) with loops or modal damping), plus the synthesis,
 //! O(P Q) per output per speed for P samples of the cycle and Q orders.
 
+pub mod compare;
 pub mod crank;
 pub mod engine;
 pub mod kernel;

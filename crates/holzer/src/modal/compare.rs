@@ -52,13 +52,7 @@ pub fn read_measured_modes(text: &str) -> Result<MeasuredModes, String> {
     for (k, rec) in r.records().enumerate() {
         let rec = rec.map_err(|e| e.to_string())?;
         let line = k + 2;
-        let number = |c: usize, name: &str| -> Result<f64, String> {
-            let v = rec.get(c).unwrap_or("");
-            v.parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| format!("line {line}, column '{name}': '{v}' is not a number"))
-        };
+        let number = |c: usize, name: &str| csv_number(&rec, c, name, line);
         let mode = number(cm, "mode")?;
         if mode < 1.0 || mode.fract() != 0.0 {
             return Err(format!("line {line}, column 'mode': expected a whole number >= 1, got {mode}"));
@@ -196,6 +190,16 @@ pub fn compare_modes(model: &Modes, measured: &MeasuredModes) -> Result<ModeComp
 
 fn modes_row(measured: &MeasuredModes, m: &MeasuredMode) -> usize {
     measured.modes.iter().position(|x| std::ptr::eq(x, m)).expect("a row of the file")
+}
+
+/// The finite number in column `c` (called `name`) of a CSV record on file line `line`, or the message
+/// naming both.
+pub(crate) fn csv_number(rec: &csv::StringRecord, c: usize, name: &str, line: usize) -> Result<f64, String> {
+    let v = rec.get(c).unwrap_or("");
+    v.parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite())
+        .ok_or_else(|| format!("line {line}, column '{name}': '{v}' is not a number"))
 }
 
 /// MAC of two shapes over the same points; 0 when either is zero.

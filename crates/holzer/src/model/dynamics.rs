@@ -132,6 +132,31 @@ pub(super) fn excitations(
             None => format!("excitation #{}", k + 1),
         };
         let at = node(v, &r.at, &el, span(e), names);
+        let name = r.name.as_ref().map_or_else(|| format!("excitation{}", k + 1), |n| n.get_ref().clone());
+        match r.kind.as_ref().map(|t| (t.get_ref().as_str(), t.span())) {
+            None | Some(("harmonic", _)) => {}
+            Some(("motor", _)) => {
+                if let Some(at) = at {
+                    out.extend(super::motor::sources(v, r, &el, &name, at, span(e)).unwrap_or_default());
+                }
+                continue;
+            }
+            Some((other, sp)) => {
+                v.push(&el, "kind", format!("unknown kind '{other}'; expected \"harmonic\" or \"motor\""), Some(sp));
+                continue;
+            }
+        }
+        for (field, given) in [
+            ("pole_pairs", r.pole_pairs.as_ref().map(|x| x.span())),
+            ("slip", r.slip.as_ref().map(|x| x.span())),
+            ("harmonics", r.harmonics.as_ref().map(|x| x.span())),
+            ("harmonic_amplitudes", r.harmonic_amplitudes.as_ref().map(|x| x.span())),
+            ("slip_amplitude", r.slip_amplitude.as_ref().map(|x| x.span())),
+        ] {
+            if let Some(sp) = given {
+                v.push(&el, field, "only a key of kind = \"motor\"", Some(sp));
+            }
+        }
         let mut order = v.required(&r.order, Quantity::Dimensionless, Rule::Positive, &el, "order", span(e));
         if let (Some(q), Some(sp)) = (order, r.order.as_ref()) {
             if q > MAX_ORDER {
@@ -175,7 +200,6 @@ pub(super) fn excitations(
             v.required(&r.amplitude, Quantity::Torque, Rule::NonNegative, &el, "amplitude", span(e))
         };
         if let (Some(at), Some(order), Some(amplitude), Some(scaling)) = (at, order, amplitude, scaling) {
-            let name = r.name.as_ref().map_or_else(|| format!("excitation{}", k + 1), |n| n.get_ref().clone());
             out.push(TorqueSource { name, at, order, amplitude, phase, scaling, span: span(e) });
         }
     }

@@ -100,6 +100,13 @@ pub(crate) struct RawExcitation {
     pub reference_speed: Option<Spanned<RawValue>>,
     pub speeds: Option<Spanned<Vec<Spanned<RawValue>>>>,
     pub amplitudes: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    /// `"harmonic"` (default) or `"motor"` (see `model::motor`).
+    pub kind: Option<Spanned<String>>,
+    pub pole_pairs: Option<Spanned<RawValue>>,
+    pub slip: Option<Spanned<RawValue>>,
+    pub harmonics: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub harmonic_amplitudes: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub slip_amplitude: Option<Spanned<RawValue>>,
 }
 
 /// `[damping]`: damping that is not an element's.

@@ -14,6 +14,7 @@ mod dynamics;
 pub mod engine;
 pub(crate) mod file;
 pub mod material;
+pub mod motor;
 pub mod orders;
 pub mod parameter;
 mod plausible;

@@ -24,11 +24,13 @@
 use std::path::Path;
 
 use crate::bearings::{self, BearingOptions, BearingReport};
+use crate::calibrate::{self, ExtraResiduals as _};
 use crate::campbell::{self, Campbell, CampbellOptions, OrderSource};
 use crate::error::{Diagnostic, Error};
 use crate::excitation::{order_classes, ExcitationOptions, ExcitationReport};
 use crate::forced::engine::{Combined, EngineExcitation, OnlyOrders};
 use crate::forced::{self, Excitation, ForcedOptions, ForcedResponse, TorqueSources};
+use crate::modal::compare::MeasuredModes;
 use crate::modal::{self, ModalOptions, Modes};
 use crate::model::Model;
 use crate::places::Places;
@@ -279,6 +281,33 @@ impl Study {
         Ok(forced::compare::compare_orders(&response, measured))
     }
 
+    /// Calibration ([`calibrate::calibrate_with`]) against measured natural frequencies, measured order
+    /// responses, or both: each order response's residuals are (model - measured) / RMS of its measured
+    /// series, so each series weighs the same whatever its unit; their Jacobian by central differences of
+    /// the forced response ([`Study::compare_orders`]) of each trial model.
+    ///
+    /// # Errors
+    /// As [`calibrate::calibrate_with`]; [`Error::Input`] when a measured signal or order is not in the
+    /// model's forced response.
+    pub fn calibrate(
+        &self,
+        modes: Option<&MeasuredModes>,
+        orders: &[forced::compare::MeasuredPoint],
+        torsional_only: bool,
+        bounds: &[calibrate::Bound],
+        options: &calibrate::CalibrateOptions,
+    ) -> Result<calibrate::Calibration, Error> {
+        let reference = self.system.nodes[self.system.reference].name.clone();
+        let mut options = options.clone();
+        options.reference.get_or_insert(reference.clone());
+        let extra = OrderResiduals { points: orders, torsional_only, reference };
+        if !orders.is_empty() {
+            extra.residuals(&self.model)?;
+        }
+        let extra = (!orders.is_empty()).then_some(&extra as &dyn calibrate::ExtraResiduals);
+        calibrate::calibrate_with(&self.model, modes, extra, bounds, &options)
+    }
+
     /// The steady-state forced response to the engine and the `[[excitation]]` sources. Without speeds in
     /// `options`, the model's `[analysis] speed_range` in [`DEFAULT_SPEED_STEPS`] steps; the model's
     /// `[analysis] twists` come before those of `options`.
@@ -417,5 +446,30 @@ impl Study {
     /// The name the model was read under (its file path), or `model`.
     pub fn source_name(&self) -> &str {
         self.model.source.as_ref().map_or("model", |s| s.name.as_str())
+    }
+}
+
+/// Measured order responses as calibration residuals (see [`Study::calibrate`]).
+struct OrderResiduals<'a> {
+    points: &'a [forced::compare::MeasuredPoint],
+    torsional_only: bool,
+    reference: String,
+}
+
+impl calibrate::ExtraResiduals for OrderResiduals<'_> {
+    fn residuals(&self, model: &Model) -> Result<Vec<f64>, Error> {
+        let study = Study::new(model.clone(), Some(&self.reference))?;
+        let (series, missing) = study.compare_orders(self.points, self.torsional_only)?;
+        if !missing.is_empty() {
+            return Err(Error::Input(missing.join("; ")));
+        }
+        let mut r = Vec::new();
+        for s in &series {
+            let n = s.measured.len() as f64;
+            let rms = (s.measured.iter().map(|a| a * a).sum::<f64>() / n).sqrt();
+            let scale = if rms > 0.0 { rms } else { 1.0 };
+            r.extend(s.model.iter().zip(&s.measured).map(|(m, a)| (m - a) / scale));
+        }
+        Ok(r)
     }
 }

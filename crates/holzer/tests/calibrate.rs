@@ -118,7 +118,7 @@ fn five_stiffnesses_come_back_from_five_exact_frequencies() {
         assert!(q.identifiable, "{q:?}");
         assert!((q.factor / k - 1.0).abs() < 1e-6, "{q:?} should be {k}");
     }
-    assert!(fit.rms_after_percent < 1e-6 && fit.rms_before_percent > 1.0, "{fit:?}");
+    assert!(fit.rms_after_percent.unwrap() < 1e-6 && fit.rms_before_percent.unwrap() > 1.0, "{fit:?}");
     // The calibrated model is the perturbed one: its frequencies agree with every measured one.
     for (a, b) in frequencies(&fit.model).iter().zip(&f[..5]) {
         assert!((a / b - 1.0).abs() < 1e-9);
@@ -151,7 +151,8 @@ fn with_noise_the_parameters_land_within_their_uncertainty() {
         assert!(sd > 1e-5 && sd < 0.5, "{q:?}");
         assert!((q.factor - k).abs() < 3.0 * sd, "{q:?}: truth {k}, {} sd off", (q.factor - k) / sd);
     }
-    assert!(fit.rms_after_percent > 0.1 && fit.rms_after_percent < 0.5, "{}", fit.rms_after_percent);
+    let rms = fit.rms_after_percent.unwrap();
+    assert!(rms > 0.1 && rms < 0.5, "{rms}");
 }
 
 #[test]
@@ -190,7 +191,7 @@ fn parameters_the_frequencies_cannot_determine_are_flagged_and_held() {
         assert_eq!(q.value, q.initial);
         assert!(q.uncertainty.is_none());
     }
-    assert!(fit.rms_after_percent < 1e-8, "{fit:?}");
+    assert!(fit.rms_after_percent.unwrap() < 1e-8, "{fit:?}");
     assert!(fit.notes.iter().any(|n| n.contains("do not depend on it")), "{:?}", fit.notes);
     assert!(fit.notes.iter().any(|n| n.contains("cannot tell it from")), "{:?}", fit.notes);
 }
@@ -213,4 +214,51 @@ fn bad_requests_are_refused_with_the_reason() {
     let b = bounds(&["shaft.clutch.stiffness"], 0.5, 2.0);
     let e = calibrate(&model, &too_many, &b, &CalibrateOptions::default()).unwrap_err().to_string();
     assert!(e.contains("19 measured modes"), "{e}");
+}
+
+#[test]
+fn a_damping_comes_back_from_measured_order_responses() {
+    // The in-line four with its viscous damper 1.6x as strong and crank_23 0.9x as stiff: its pulley-flywheel
+    // twist and rubber-coupling torque in orders 2 and 4 over 1500..6000 rpm as the measurement. The
+    // frequencies cannot see the damping (flagged); the order responses identify both, to 1e-6 (the
+    // residuals vanish at the truth; their central-difference Jacobian only slows the convergence).
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/inline-four-damper.toml");
+    let study = holzer::Study::from_file(path).unwrap();
+    let names = ["damper.pulley_damper.damping", "shaft.crank_23.stiffness"];
+    let factors = [1.6, 0.9];
+    let truth = holzer::Study::new(perturbed(study.model(), &names, &factors), None).unwrap();
+    let options = holzer::forced::ForcedOptions::default()
+        .speeds_rpm(1500.0, 6000.0, 150.0)
+        .orders(&[2.0, 4.0])
+        .twist("pulley", "flywheel");
+    let r = truth.forced(&options).unwrap();
+    let mut points = Vec::new();
+    for q in [2.0, 4.0] {
+        for (signal, quantity, at) in [
+            ("twist@pulley-flywheel", "twist", "pulley-flywheel"),
+            ("torque@rubber_coupling", "torque", "rubber_coupling"),
+        ] {
+            let s = r.find(quantity, at, holzer::forced::OrderKey::Order(q)).unwrap();
+            for (n, a) in r.speeds_rpm.iter().zip(&s.values) {
+                points.push(holzer::forced::compare::MeasuredPoint {
+                    signal: signal.into(),
+                    speed_rpm: *n,
+                    order: q,
+                    amplitude: *a,
+                });
+            }
+        }
+    }
+    let b = bounds(&names, 0.4, 3.0);
+    let fit = study.calibrate(None, &points, false, &b, &CalibrateOptions::default()).unwrap();
+    for (q, k) in fit.parameters.iter().zip(factors) {
+        assert!(q.identifiable, "{q:?}");
+        assert!((q.factor / k - 1.0).abs() < 1e-6, "{q:?} should be {k}");
+    }
+    assert!(fit.response_rms_before_percent.unwrap() > 1.0 && fit.response_rms_after_percent.unwrap() < 1e-6);
+    assert!(fit.rms_after_percent.is_none() && fit.residuals.is_empty());
+    // The same with the natural frequencies only: the damping is flagged and held.
+    let f = frequencies(truth.model());
+    let fit = study.calibrate(Some(&measured(&f[..4])), &[], false, &b, &CalibrateOptions::default()).unwrap();
+    assert!(!fit.parameters[0].identifiable && fit.parameters[1].identifiable, "{:?}", fit.parameters);
 }

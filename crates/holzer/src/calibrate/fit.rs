@@ -9,7 +9,7 @@ use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
 
 use super::sensitivity::{eigen_derivative, entry, Entry};
-use super::{Bound, CalibrateOptions, Calibration, FittedParameter, Residual, IDENTIFIABLE};
+use super::{Bound, CalibrateOptions, Calibration, ExtraResiduals, FittedParameter, Residual, IDENTIFIABLE};
 use crate::error::Error;
 use crate::modal::compare::{compare_modes, MeasuredModes};
 use crate::modal::{self, ModalOptions, Modes};
@@ -19,6 +19,10 @@ use crate::system::System;
 
 /// Relative step of the central differences for the parameters without a closed form.
 const STEP: f64 = 1e-6;
+
+/// Relative step of the central differences of the caller's residuals (forced responses: smooth in the
+/// parameters; truncation about 1e-10 relative).
+const EXTRA_STEP: f64 = 1e-5;
 
 /// Natural frequencies of `model` and their derivatives: `[mode][parameter]` = d f / d p (Hz per SI unit
 /// of the parameter) of every elastic mode, analytic where the closed form holds ([`super::sensitivity`]),
@@ -96,12 +100,15 @@ struct Eval {
     jx: Vec<Vec<f64>>,
     /// Model frequency and elastic mode number paired with each measured mode.
     pairs: Vec<(f64, usize)>,
+    /// How many of `r` are frequencies (the caller's residuals follow).
+    frequencies: usize,
 }
 
 /// The problem: the model, the measurement and the parameters' values in it.
 struct Problem<'a> {
     model: &'a Model,
-    measured: &'a MeasuredModes,
+    measured: Option<&'a MeasuredModes>,
+    extra: Option<&'a dyn ExtraResiduals>,
     parameters: Vec<Parameter>,
     initial: Vec<f64>,
     reference: Option<&'a str>,
@@ -122,29 +129,65 @@ impl Problem<'_> {
         x
     }
 
-    /// Residuals and Jacobian at the factors `x`.
-    fn evaluate(&self, x: &[f64]) -> Result<Eval, Error> {
+    /// The model at the factors `x`.
+    fn model_at(&self, x: &[f64]) -> Result<Model, Error> {
         let mut model = self.model.clone();
         for ((p, &v), &f) in self.parameters.iter().zip(&self.initial).zip(x) {
             model.set_parameter(p, v * f).map_err(Error::Input)?;
         }
-        let system = System::new(&model, self.reference)?;
+        Ok(model)
+    }
+
+    /// Residuals and Jacobian at the factors `x`: the frequencies' (analytic where the closed form holds),
+    /// then the caller's (central differences in the factors, relative step [`EXTRA_STEP`]).
+    fn evaluate(&self, x: &[f64]) -> Result<Eval, Error> {
+        let model = self.model_at(x)?;
+        let mut e = match self.measured {
+            Some(measured) => self.frequencies(&model, measured, x)?,
+            None => Eval { r: Vec::new(), jx: Vec::new(), pairs: Vec::new(), frequencies: 0 },
+        };
+        if let Some(extra) = self.extra {
+            let r = extra.residuals(&model)?;
+            let mut jx = vec![vec![0.0; x.len()]; r.len()];
+            for j in 0..x.len() {
+                let at = |f: f64| -> Result<Vec<f64>, Error> {
+                    let mut y = x.to_vec();
+                    y[j] *= f;
+                    extra.residuals(&self.model_at(&y)?)
+                };
+                let (up, down) = (at(1.0 + EXTRA_STEP)?, at(1.0 - EXTRA_STEP)?);
+                if up.len() != r.len() || down.len() != r.len() {
+                    return Err(Error::Analysis("calibration: the response residuals changed in number".into()));
+                }
+                for (i, row) in jx.iter_mut().enumerate() {
+                    row[j] = (up[i] - down[i]) / (2.0 * EXTRA_STEP * x[j]);
+                }
+            }
+            e.r.extend(r);
+            e.jx.extend(jx);
+        }
+        Ok(e)
+    }
+
+    /// The measured frequencies' residuals and their analytic Jacobian.
+    fn frequencies(&self, model: &Model, measured: &MeasuredModes, x: &[f64]) -> Result<Eval, Error> {
+        let system = System::new(model, self.reference)?;
         let modes = modal::modes(&system, &ModalOptions::default().skip_damped(true))?;
-        let pairs = compare_modes(&modes, self.measured).map_err(Error::Input)?;
+        let pairs = compare_modes(&modes, measured).map_err(Error::Input)?;
         let pairs: Vec<(f64, usize)> = pairs.modes.iter().map(|p| (p.model, p.model_mode)).collect();
-        let r = pairs.iter().zip(&self.measured.modes).map(|(p, m)| (p.0 - m.frequency_hz) / m.frequency_hz).collect();
+        let r = pairs.iter().zip(&measured.modes).map(|(p, m)| (p.0 - m.frequency_hz) / m.frequency_hz).collect();
         let numbers: Vec<usize> = pairs.iter().map(|p| p.1).collect();
         let mut elastic = modes;
         elastic.modes.retain(|m| !m.rigid_body);
         let mut jx = vec![vec![0.0; x.len()]; numbers.len()];
         for (j, p) in self.parameters.iter().enumerate() {
             let v = self.initial[j] * x[j];
-            let c = column(&model, &system, &elastic, &numbers, self.reference, p, v)?;
+            let c = column(model, &system, &elastic, &numbers, self.reference, p, v)?;
             for (i, d) in c.iter().enumerate() {
-                jx[i][j] = d * self.initial[j] / self.measured.modes[i].frequency_hz;
+                jx[i][j] = d * self.initial[j] / measured.modes[i].frequency_hz;
             }
         }
-        Ok(Eval { r, jx, pairs })
+        Ok(Eval { r, jx, pairs, frequencies: numbers.len() })
     }
 
     /// The evaluation at `z`, cached (the solver asks for cost, gradient and Hessian at the same point).
@@ -224,9 +267,9 @@ fn identifiable(jx: &[Vec<f64>], names: &[Parameter]) -> (Vec<usize>, Vec<String
     let notes = (0..n)
         .filter(|j| !taken.contains(j))
         .map(|j| match own[j] > 1e-12 {
-            false => format!("{}: the measured frequencies do not depend on it; held at its value", names[j]),
+            false => format!("{}: the measured data do not depend on it; held at its value", names[j]),
             true => format!(
-                "{}: the measured frequencies cannot tell it from the other parameters (it changes them as a \
+                "{}: the measured data cannot tell it from the other parameters (it changes them as a \
                  combination of the others does); held at its value",
                 names[j]
             ),
@@ -238,7 +281,8 @@ fn identifiable(jx: &[Vec<f64>], names: &[Parameter]) -> (Vec<usize>, Vec<String
 /// Fits (see [`super::calibrate`]); `initial` are the parameters' values in the model.
 pub(super) fn run(
     model: &Model,
-    measured: &MeasuredModes,
+    measured: Option<&MeasuredModes>,
+    extra: Option<&dyn ExtraResiduals>,
     bounds: &[Bound],
     initial: &[f64],
     options: &CalibrateOptions,
@@ -247,6 +291,7 @@ pub(super) fn run(
     let mut problem = Problem {
         model,
         measured,
+        extra,
         parameters: parameters.clone(),
         initial: initial.to_vec(),
         reference: options.reference.as_deref(),
@@ -297,7 +342,7 @@ pub(super) fn run(
             at_bound,
         });
     }
-    if measured.modes.iter().any(|m| m.damping_ratio.is_some()) {
+    if measured.is_some_and(|m| m.modes.iter().any(|m| m.damping_ratio.is_some())) {
         notes.push("measured damping ratios are not fitted (the residuals are the undamped frequencies)".into());
     }
     Ok(assemble(measured, &before, &after, &x, out, iterations, notes, fitted))
@@ -361,7 +406,7 @@ fn uncertainty(e: &Eval, free: &[usize], sigma: Option<f64>, notes: &mut Vec<Str
         None if m > n => e.r.iter().map(|r| r * r).sum::<f64>() / (m - n) as f64,
         None => {
             notes.push(format!(
-                "{m} measured frequencies for {n} parameters leave no scatter: give the frequencies' uncertainty \
+                "{m} residuals for {n} parameters leave no scatter: give the measurement's uncertainty \
                  (--frequency-uncertainty) for the parameters' uncertainty"
             ));
             return None;
@@ -375,7 +420,7 @@ fn uncertainty(e: &Eval, free: &[usize], sigma: Option<f64>, notes: &mut Vec<Str
 
 #[allow(clippy::too_many_arguments)]
 fn assemble(
-    measured: &MeasuredModes,
+    measured: Option<&MeasuredModes>,
     before: &Eval,
     after: &Eval,
     x: &[f64],
@@ -384,9 +429,11 @@ fn assemble(
     notes: Vec<String>,
     model: Model,
 ) -> Calibration {
-    let rms = |e: &Eval| 100.0 * (e.r.iter().map(|r| r * r).sum::<f64>() / e.r.len() as f64).sqrt();
-    let residuals = measured
-        .modes
+    let nf = after.frequencies;
+    let rms =
+        |r: &[f64]| (!r.is_empty()).then(|| 100.0 * (r.iter().map(|r| r * r).sum::<f64>() / r.len() as f64).sqrt());
+    let modes = measured.map_or(&[][..], |m| &m.modes[..]);
+    let residuals = modes
         .iter()
         .enumerate()
         .map(|(i, m)| Residual {
@@ -400,20 +447,21 @@ fn assemble(
         })
         .collect();
     // d r / d x = (1 / f_m) d f / d x; (p / f) d f / d p = x (f_m / f) d r / d x.
-    let sensitivity = after
-        .jx
+    let sensitivity = after.jx[..nf]
         .iter()
         .enumerate()
         .map(|(i, row)| {
-            let scale = measured.modes[i].frequency_hz / after.pairs[i].0;
+            let scale = modes[i].frequency_hz / after.pairs[i].0;
             row.iter().zip(x).map(|(d, xj)| d * xj * scale).collect()
         })
         .collect();
     Calibration {
         parameters,
         residuals,
-        rms_before_percent: rms(before),
-        rms_after_percent: rms(after),
+        rms_before_percent: rms(&before.r[..nf]),
+        rms_after_percent: rms(&after.r[..nf]),
+        response_rms_before_percent: rms(&before.r[nf..]),
+        response_rms_after_percent: rms(&after.r[nf..]),
         sensitivity,
         iterations,
         notes,

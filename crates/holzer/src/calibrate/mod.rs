@@ -146,10 +146,15 @@ pub struct Calibration {
     pub parameters: Vec<FittedParameter>,
     /// The measured frequencies, in file order.
     pub residuals: Vec<Residual>,
-    /// RMS of the relative frequency errors before the fit, %.
-    pub rms_before_percent: f64,
+    /// RMS of the relative frequency errors before the fit, % (`None` without measured frequencies).
+    pub rms_before_percent: Option<f64>,
     /// RMS after, %.
-    pub rms_after_percent: f64,
+    pub rms_after_percent: Option<f64>,
+    /// RMS of the caller's residuals ([`ExtraResiduals`]: the order responses' misfit relative to each
+    /// measured series' RMS) before the fit, % (`None` without them).
+    pub response_rms_before_percent: Option<f64>,
+    /// The same after the fit, %.
+    pub response_rms_after_percent: Option<f64>,
     /// Sensitivities at the fit: `sensitivity[i][j]` = (p_j / f_i) d f_i / d p_j, the relative change of
     /// measured mode i's partner per relative change of parameter j (dimensionless).
     pub sensitivity: Vec<Vec<f64>>,
@@ -160,6 +165,36 @@ pub struct Calibration {
     /// The model with the fitted values.
     #[serde(skip)]
     pub model: Model,
+}
+
+/// Residuals beyond the natural frequencies that a caller computes from a trial model (the order
+/// responses of [`crate::Study`]'s calibration, which need the forced response), dimensionless and of
+/// comparable weight (e.g. differences relative to each measured series' RMS). Their Jacobian is taken by
+/// central differences.
+pub trait ExtraResiduals {
+    /// The residuals of `model`; the same number at every trial model.
+    ///
+    /// # Errors
+    /// Whatever the analysis behind them returns.
+    fn residuals(&self, model: &Model) -> Result<Vec<f64>, Error>;
+}
+
+/// As [`calibrate`], with measured frequencies, the caller's residuals `extra`, or both.
+///
+/// # Errors
+/// As [`calibrate`]; [`Error::Input`] when neither frequencies nor `extra` are given.
+pub fn calibrate_with(
+    model: &Model,
+    measured: Option<&MeasuredModes>,
+    extra: Option<&dyn ExtraResiduals>,
+    bounds: &[Bound],
+    options: &CalibrateOptions,
+) -> Result<Calibration, Error> {
+    if measured.is_none() && extra.is_none() {
+        return Err(Error::Input("nothing measured to calibrate against".into()));
+    }
+    let initial = checked(model, measured, bounds)?;
+    fit::run(model, measured, extra, bounds, &initial, options)
 }
 
 /// Fits the `bounds`' parameters of `model` to the `measured` natural frequencies (see the module
@@ -176,10 +211,15 @@ pub fn calibrate(
     bounds: &[Bound],
     options: &CalibrateOptions,
 ) -> Result<Calibration, Error> {
+    calibrate_with(model, Some(measured), None, bounds, options)
+}
+
+/// The parameters' values in the model, after checking the request.
+fn checked(model: &Model, measured: Option<&MeasuredModes>, bounds: &[Bound]) -> Result<Vec<f64>, Error> {
     if bounds.is_empty() {
         return Err(Error::Input("nothing to calibrate: give at least one parameter (--vary NAME=LOW:HIGH)".into()));
     }
-    if measured.modes.is_empty() {
+    if measured.is_some_and(|m| m.modes.is_empty()) {
         return Err(Error::Input("the measured file has no modes".into()));
     }
     let mut initial = Vec::with_capacity(bounds.len());
@@ -201,5 +241,5 @@ pub fn calibrate(
         }
         initial.push(v);
     }
-    fit::run(model, measured, bounds, &initial, options)
+    Ok(initial)
 }

@@ -856,3 +856,17 @@ fn compare_reads_what_holzer_orders_writes() {
     assert!(std::fs::read_to_string(&plot).unwrap().contains("</svg>"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn compare_refuses_an_order_file_with_a_place_the_model_lacks() {
+    let dir = std::env::temp_dir().join(format!("holzer-compare-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("orders.csv");
+    std::fs::write(&file, "signal,speed_rpm,order,amplitude\ntorque@nope,1500,2,10\n").unwrap();
+    let model = root().join("examples/inline-four.toml");
+    let o = holzer(&["compare", model.to_str().unwrap(), "--measured", file.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("torque@nope") && err.contains("orders.csv"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

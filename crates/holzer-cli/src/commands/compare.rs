@@ -56,8 +56,13 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         } else {
             let points = read_measured_orders(&text, a.quantity.as_deref()).map_err(bad)?;
             let (found, missing) = study.compare_orders(&points, a.torsional)?;
+            if !missing.is_empty() {
+                return Err(bad(format!(
+                    "{}; places: `holzer check` lists the model's nodes and elements",
+                    missing.join("; ")
+                )));
+            }
             orders.extend(found);
-            notes.extend(missing);
         }
     }
     if let (Some(path), Some(kind)) = (&a.plot, kind) {

@@ -84,6 +84,8 @@ enum Command {
     Compare(commands::compare::CompareArgs),
     /// Fit model parameters (stiffness, inertia, damping) to measured natural frequencies.
     Calibrate(commands::calibrate::CalibrateArgs),
+    /// Design study: model variants in memory (grid, Latin hypercube, Monte Carlo), one row each.
+    Study(commands::study::StudyArgs),
 }
 
 /// Output format of results on standard output.
@@ -238,6 +240,7 @@ fn main() -> ExitCode {
         Command::BearingTable(a) => commands::bearing_table::run(&a),
         Command::Compare(a) => commands::compare::run(&a),
         Command::Calibrate(a) => commands::calibrate::run(&a),
+        Command::Study(a) => commands::study::run(&a),
     };
     let result = result.and_then(|()| {
         if STDOUT_STATE.load(std::sync::atomic::Ordering::Relaxed) == 2 {

@@ -870,3 +870,51 @@ fn compare_refuses_an_order_file_with_a_place_the_model_lacks() {
     assert!(err.contains("torque@nope") && err.contains("orders.csv"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn study_csv_contract_and_shards() {
+    // `holzer study`: CSV columns variant, each --vary name (SI values), mode<k>_hz, peak:<q>:<place>,
+    // peak_speed_rpm:<q>:<place>, error; two shards concatenate to the whole study's rows.
+    let dir = std::env::temp_dir().join(format!("holzer-study-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = root().join("examples/cold-test.toml");
+    let m = model.to_str().unwrap();
+    let run = |shard: Option<&str>, file: &str| -> String {
+        let out = dir.join(file);
+        let mut args = vec![
+            "study",
+            m,
+            "--vary",
+            "shaft.clutch.stiffness=0.9:1.1",
+            "--samples",
+            "6",
+            "--peak",
+            "twist:crank_nose",
+            "--speed",
+            "500:3000:250",
+            "--output",
+            out.to_str().unwrap(),
+        ];
+        if let Some(s) = shard {
+            args.extend(["--shard", s]);
+        }
+        let o = holzer(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(out).unwrap()
+    };
+    let all = run(None, "all.csv");
+    let header: Vec<&str> = all.lines().next().unwrap().split(',').collect();
+    assert_eq!(header[0], "variant");
+    assert_eq!(header[1], "shaft.clutch.stiffness");
+    assert_eq!(header[2], "mode0_hz");
+    assert_eq!(header[20], "mode18_hz");
+    assert_eq!(&header[21..], ["peak:twist:crank_nose", "peak_speed_rpm:twist:crank_nose", "error"]);
+    assert_eq!(all.lines().count(), 7);
+    let (a, b) = (run(Some("1/2"), "a.csv"), run(Some("2/2"), "b.csv"));
+    let joined: Vec<&str> = a.lines().chain(b.lines().skip(1)).collect();
+    assert_eq!(joined, all.lines().collect::<Vec<_>>());
+    let o = holzer(&["study", m, "--vary", "shaft.clutch.stiffness=0.9:1.1", "--shard", "3/2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--shard '3/2'"));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -110,4 +110,24 @@ fn main() {
             black_box(forced::forced_response(&system, &TorqueSources(&model.excitations), &opts).unwrap());
         });
     }
+    // Issue 14: a design study of the cold test, 100 Latin-hypercube variants of two stiffnesses, each
+    // modes + Campbell + the forced sweep (48 orders x 200 speeds, every output synthesised) and one peak;
+    // both threads (rayon's default pool).
+    let name = "study/cold-test (100 variants, 48 orders x 200 speeds each)";
+    if run(name) {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/cold-test.toml");
+        let study = holzer::Study::from_file(path).unwrap();
+        let mut o = holzer::variants::DesignOptions::default();
+        o.variations = ["shaft.clutch.stiffness=0.85:1.15", "shaft.main_coupling.stiffness=0.8:1.2"]
+            .iter()
+            .map(|v| holzer::model::parameter::Variation::parse(v).unwrap())
+            .collect();
+        o.samples = 100;
+        o.peaks = vec![("twist".into(), "crank_nose".into())];
+        o.forced =
+            ForcedOptions::default().speed_list_rpm(&(0..200).map(|i| 300.0 + 13.5 * i as f64).collect::<Vec<_>>());
+        HARNESS.time(name, || {
+            black_box(holzer::variants::design_study(&study, &o, &|| {}).unwrap());
+        });
+    }
 }

@@ -39,6 +39,7 @@ pub mod system;
 pub mod transient;
 pub mod tree;
 pub mod units;
+pub mod variants;
 
 pub use error::{Error, ModelError};
 pub use model::Model;

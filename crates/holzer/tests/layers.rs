@@ -24,6 +24,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("transient", 8),
     ("calibrate", 8),
     ("study", 9),
+    ("variants", 10),
 ];
 
 fn rank(module: &str) -> Option<u32> {

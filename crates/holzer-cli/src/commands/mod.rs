@@ -13,3 +13,4 @@ pub mod modes;
 pub mod orders;
 pub mod reconstruct;
 pub mod simulate;
+pub mod study;

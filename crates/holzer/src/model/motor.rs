@@ -32,19 +32,7 @@ pub(super) fn sources(
     at: usize,
     whole: Option<std::ops::Range<usize>>,
 ) -> Option<Vec<TorqueSource>> {
-    for (field, given) in [
-        ("order", r.order.is_some()),
-        ("amplitude", r.amplitude.is_some()),
-        ("scaling", r.scaling.is_some()),
-        ("speeds", r.speeds.is_some()),
-        ("amplitudes", r.amplitudes.is_some()),
-        ("reference_speed", r.reference_speed.is_some()),
-    ] {
-        if given {
-            let msg = "not a key of a motor excitation (its orders follow from pole_pairs, slip and harmonics)";
-            v.push(el, field, msg, whole.clone());
-        }
-    }
+    refuse_harmonic_keys(v, r, el);
     let p = v.required(&r.pole_pairs, Quantity::Dimensionless, Rule::Positive, el, "pole_pairs", whole.clone())?;
     if p.fract() != 0.0 || p > 100.0 {
         v.push(
@@ -111,6 +99,23 @@ pub(super) fn sources(
         _ => {}
     }
     Some(out)
+}
+
+/// The keys of a harmonic excitation have no meaning here: each one given is an error at its value.
+fn refuse_harmonic_keys(v: &mut Validator, r: &RawExcitation, el: &str) {
+    for (field, at) in [
+        ("order", r.order.as_ref().map(|x| x.span())),
+        ("amplitude", r.amplitude.as_ref().map(|x| x.span())),
+        ("scaling", r.scaling.as_ref().map(|x| x.span())),
+        ("speeds", r.speeds.as_ref().map(|x| x.span())),
+        ("amplitudes", r.amplitudes.as_ref().map(|x| x.span())),
+        ("reference_speed", r.reference_speed.as_ref().map(|x| x.span())),
+    ] {
+        if let Some(at) = at {
+            let msg = "not a key of a motor excitation (its orders follow from pole_pairs, slip and harmonics)";
+            v.push(el, field, msg, Some(at));
+        }
+    }
 }
 
 fn list(

@@ -278,7 +278,17 @@ fn variant(base: &Study, reference: &str, options: &DesignOptions, values: &[f64
     let campbell = study.campbell(&options.campbell.clone().modal(modal))?;
     let mut peaks = Vec::new();
     if !options.peaks.is_empty() {
-        let r = study.forced(&options.forced)?;
+        let mut forced = options.forced.clone();
+        forced.only = Some(options.peaks.clone());
+        // A pair's twist (`twist:a-b`) is an output only when the pair is asked for.
+        for (q, at) in &options.peaks {
+            if let (true, Some((a, b))) = (q == "twist", at.split_once('-')) {
+                if study.system().node_index(a).is_some() && study.system().node_index(b).is_some() {
+                    forced.twists.push((a.to_string(), b.to_string()));
+                }
+            }
+        }
+        let r = study.forced(&forced)?;
         for (q, at) in &options.peaks {
             let s = r.find(q, at, OrderKey::Synthesis).ok_or_else(|| {
                 Error::Input(format!("--peak {q}:{at}: the forced response has no synthesised {q} at '{at}'"))

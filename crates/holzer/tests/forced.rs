@@ -457,3 +457,58 @@ fn an_exact_undamped_resonance_names_the_mode() {
     let e = study.forced(&ForcedOptions::default().speed_list_rpm(&[60.0])).unwrap_err().to_string();
     assert!(e.contains("order 1 at 60 rpm") && e.contains("mode 1") && e.contains("exactly at resonance"), "{e}");
 }
+
+#[test]
+fn modal_path_equals_the_dense_solve_with_modal_damping() {
+    // Modal damping alone (the cold test: no element damping) takes the modal path, sum over the complete
+    // J-normalised basis; it equals an independent dense complex LU of K - w^2 J + i w C_modal, with
+    // C_modal = (J Phi) diag(2 zeta w_k) (J Phi)^T built here from the modes, to 1e-10 of the largest
+    // amplitude (both exact; rounding of a 19-DOF solve). A geared tree with modal damping too.
+    for file in ["cold-test.toml", "geared-branch.toml"] {
+        let path = format!("{}/../../examples/{file}", env!("CARGO_MANIFEST_DIR"));
+        let mut model = Model::from_toml(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
+        model.modal_damping = 0.03;
+        for s in &mut model.shafts {
+            s.damping = 0.0;
+            s.loss_factor = 0.0;
+        }
+        for i in &mut model.inertias {
+            i.damping = 0.0;
+        }
+        let system = System::new(&model, None).unwrap();
+        if system.inertia.iter().any(|&j| j == 0.0) {
+            continue;
+        }
+        let n = system.dofs();
+        let modes = holzer::modal::modes(&system, &holzer::modal::ModalOptions::default().skip_damped(true)).unwrap();
+        let k = system.stiffness_matrix();
+        let ds = forced::kernel::DynamicStiffness::new(&system, 0.03).unwrap();
+        assert!(ds.is_modal(), "{file}");
+        for w in [17.0, 300.0, 1234.5, 5000.0] {
+            let mut a = faer::Mat::<c64>::from_fn(n, n, |r, c| c64::new(k[(r, c)], 0.0));
+            for d in 0..n {
+                a[(d, d)] -= c64::new(w * w * system.inertia[d], 0.0);
+            }
+            for m in modes.modes.iter().filter(|m| !m.rigid_body) {
+                let g = 2.0 * 0.03 * 2.0 * PI * m.frequency_hz;
+                let jphi: Vec<f64> = (0..n).map(|d| system.inertia[d] * m.dof_shape[d]).collect();
+                for r in 0..n {
+                    for c in 0..n {
+                        a[(r, c)] += c64::new(0.0, w * g * jphi[r] * jphi[c]);
+                    }
+                }
+            }
+            let t: Vec<c64> = (0..n).map(|i| c64::new(1.0 + i as f64, -0.5 * i as f64)).collect();
+            let rhs = faer::Mat::from_fn(n, 1, |i, _| t[i]);
+            use faer::linalg::solvers::Solve;
+            let y = a.partial_piv_lu().solve(&rhs);
+            let mut x = t.clone();
+            let mut scratch = vec![c64::new(0.0, 0.0); n];
+            ds.solve(w, &mut x, &mut scratch).unwrap();
+            let scale = (0..n).map(|i| y[(i, 0)].norm()).fold(0.0, f64::max);
+            for i in 0..n {
+                assert!((x[i] - y[(i, 0)]).norm() <= 1e-10 * scale, "{file} at {w}: {} vs {}", x[i], y[(i, 0)]);
+            }
+        }
+    }
+}

@@ -6,6 +6,10 @@
 //!   Modal damping adds C_modal = (J Phi) diag(2 zeta w_k) (J Phi)^T, with Phi the J-normalised elastic
 //!   modes, to the element dampers, so that every mode gets the modal damping ratio zeta on top of what
 //!   the elements give: C = C_modal + C_elements, solved in physical coordinates without approximation.
+//! - Modal damping alone (no element or absolute damper, no loss factor, every DOF with inertia): the
+//!   system is classically damped, Phi^T D(w) Phi = diag(w_k^2 - w^2 + i 2 zeta w_k w) over the complete
+//!   J-normalised basis (rigid-body modes included), so X = sum_k phi_k (phi_k . T) / (w_k^2 - w^2 +
+//!   i 2 zeta w_k w): the same solution, O(N^2) per frequency instead of the dense LU's O(N^3).
 
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
@@ -39,6 +43,43 @@ pub struct DynamicStiffness {
     tree: Option<Tree>,
     /// Dense modal damping matrix, when `[damping] modal_ratio` is set.
     c_modal: Option<Mat<f64>>,
+    /// The complete modal basis, when modal damping is the only damping (the modal path).
+    basis: Option<Basis>,
+}
+
+/// A complete J-normalised modal basis: shapes (one row per mode), w_k^2 and 2 zeta w_k.
+#[derive(Clone, Debug)]
+struct Basis {
+    phi: Vec<Vec<f64>>,
+    w2: Vec<f64>,
+    g: Vec<f64>,
+}
+
+/// Largest system the modal path takes: its one-off check of the basis' orthonormality costs O(N^3).
+const MODAL_PATH_DOFS: usize = 600;
+
+impl Basis {
+    /// True when Phi^T J Phi = I to 1e-9: the expansion is exact only on an orthonormal basis (inverse
+    /// iteration on a cluster of close modes could leave it otherwise; the dense path then takes over).
+    fn orthonormal(&self, j: &[f64]) -> bool {
+        self.phi.iter().enumerate().all(|(a, pa)| {
+            self.phi[a..].iter().enumerate().all(|(k, pb)| {
+                let dot: f64 = pa.iter().zip(pb).zip(j).map(|((x, y), m)| x * y * m).sum();
+                (dot - if k == 0 { 1.0 } else { 0.0 }).abs() < 1e-9
+            })
+        })
+    }
+
+    /// x = sum_k phi_k (phi_k . t) / (w_k^2 - w^2 + i g_k w), in place.
+    fn solve(&self, w: f64, t: &mut [c64]) {
+        let mut x = vec![c64::new(0.0, 0.0); t.len()];
+        for ((phi, &w2), &g) in self.phi.iter().zip(&self.w2).zip(&self.g) {
+            let f: c64 = phi.iter().zip(t.iter()).map(|(p, t)| t * *p).sum();
+            let q = f / c64::new(w2 - w * w, g * w);
+            x.iter_mut().zip(phi).for_each(|(x, p)| *x += q * *p);
+        }
+        t.copy_from_slice(&x);
+    }
 }
 
 /// The tree path: the system's forest and the element sums on it.
@@ -71,9 +112,30 @@ impl DynamicStiffness {
                 eta: s.loss_factor,
             })
             .collect();
+        let mut basis = None;
         let c_modal = if modal_ratio > 0.0 {
             let modes =
                 crate::modal::modes(system, &crate::modal::ModalOptions { skip_damped: true, ..Default::default() })?;
+            let undamped = edges.iter().all(|e| e.c == 0.0 && e.eta == 0.0) && system.damping.iter().all(|&c| c == 0.0);
+            if undamped && n <= MODAL_PATH_DOFS && system.inertia.iter().all(|&j| j > 0.0) && modes.modes.len() == n {
+                basis =
+                    Some(Basis {
+                        phi: modes.modes.iter().map(|m| m.dof_shape.clone()).collect(),
+                        w2: modes.modes.iter().map(|m| (2.0 * std::f64::consts::PI * m.frequency_hz).powi(2)).collect(),
+                        g: modes
+                            .modes
+                            .iter()
+                            .map(|m| {
+                                if m.rigid_body {
+                                    0.0
+                                } else {
+                                    4.0 * std::f64::consts::PI * modal_ratio * m.frequency_hz
+                                }
+                            })
+                            .collect(),
+                    })
+                    .filter(|b| b.orthonormal(&system.inertia));
+            }
             let mut c = Mat::<f64>::zeros(n, n);
             for m in modes.modes.iter().filter(|m| !m.rigid_body) {
                 let w = 2.0 * std::f64::consts::PI * m.frequency_hz;
@@ -90,7 +152,15 @@ impl DynamicStiffness {
             None
         };
         let tree = if c_modal.is_none() { Tree::new(system, &edges) } else { None };
-        Ok(DynamicStiffness { n, j: system.inertia.clone(), c_abs: system.damping.clone(), edges, tree, c_modal })
+        Ok(DynamicStiffness {
+            n,
+            j: system.inertia.clone(),
+            c_abs: system.damping.clone(),
+            edges,
+            tree,
+            c_modal,
+            basis,
+        })
     }
 
     /// Number of DOFs.
@@ -101,6 +171,11 @@ impl DynamicStiffness {
     /// True when there are no DOFs.
     pub fn is_empty(&self) -> bool {
         self.n == 0
+    }
+
+    /// True when solves take the modal path (modal damping alone, see the module documentation).
+    pub fn is_modal(&self) -> bool {
+        self.basis.is_some()
     }
 
     /// True when solves take the O(N) tree path.
@@ -114,6 +189,10 @@ impl DynamicStiffness {
     /// [`Error::Analysis`] when D(w) is singular (an undamped system driven exactly at a natural
     /// frequency, or a free system at w = 0).
     pub fn solve(&self, w: f64, t: &mut [c64], scratch: &mut [c64]) -> Result<(), Error> {
+        if let Some(b) = &self.basis {
+            b.solve(w, t);
+            return finite_or_singular(t, w);
+        }
         let Some(tree) = &self.tree else {
             self.solve_dense(w, t)?;
             return finite_or_singular(t, w);

@@ -94,6 +94,9 @@ pub struct ForcedOptions {
     /// instead of the 3D frame's to the pin forces ([`crank`]), which [`crate::Study::forced`] gives by
     /// default.
     pub torsional_only: bool,
+    /// Compute only these `(quantity, place)` outputs (the torsional sweep; all when `None`): a study that
+    /// wants a few peaks need not synthesise every place.
+    pub only: Option<Vec<(String, String)>>,
 }
 
 impl ForcedOptions {
@@ -326,7 +329,10 @@ pub fn forced_response(
         return Err(Error::Input("no speeds to compute".into()));
     }
     let ds = DynamicStiffness::new(system, system.modal_damping)?;
-    let outs = outputs(system, &Places::new(system), &options.twists)?;
+    let mut outs = outputs(system, &Places::new(system), &options.twists)?;
+    if let Some(only) = &options.only {
+        outs.retain(|o| only.iter().any(|(q, at)| o.quantity == q && o.at == *at));
+    }
     let rpm_to_rad = crate::units::RPM_TO_RAD_S;
 
     // Loads per speed; the set of orders is the union over speeds.

@@ -793,3 +793,49 @@ fn pressure_file_with_bad_cells_order_or_span() {
         "a.csv",
     );
 }
+
+#[test]
+fn one_analyzer_over_many_speeds_equals_a_direct_transform_of_the_total_torque() {
+    // The analyzer transforms the inertia torque once (at 1 rad/s, scaled by w^2) and the gas torque per
+    // speed; reused over speeds (and with a misfire and a cut-out), each cylinder's harmonics equal a direct
+    // DFT of its total torque T(theta, w) on the same samples, to 1e-10 of the largest harmonic (both sum
+    // the same samples; the difference is the FFT's rounding).
+    let e = engine(I4);
+    let mut a = e.analyzer();
+    let n = a.samples();
+    for (rpm, options) in [
+        (800.0, ExcitationOptions::default()),
+        (2400.0, ExcitationOptions { misfire: Some(2), ..Default::default() }),
+        (1500.0, ExcitationOptions { cut_out: Some(3), ..Default::default() }),
+    ] {
+        let w = rpm * RPM;
+        let o = a.orders(w, &options).unwrap();
+        let step = o.orders[0];
+        for (j, c) in o.cylinders.iter().enumerate() {
+            let alpha = e.spec().firing_angles[j];
+            let samples: Vec<f64> = (0..n)
+                .map(|i| e.cylinder_torque(j, alpha + 4.0 * PI * i as f64 / n as f64, w, &options).unwrap().total())
+                .collect();
+            let scale = c.torque.harmonics.iter().map(|h| h.amplitude).fold(0.0, f64::max).max(1.0);
+            for (k, h) in c.torque.harmonics.iter().enumerate().take(24) {
+                // Order q = (k + 1) step per revolution: (k + 1) cycles of the local angle over the working cycle.
+                let (mut re, mut im) = (0.0, 0.0);
+                for (i, t) in samples.iter().enumerate() {
+                    let phi = 2.0 * PI * (k + 1) as f64 * i as f64 / n as f64;
+                    re += t * phi.cos();
+                    im -= t * phi.sin();
+                }
+                let direct = faer::c64::new(2.0 * re / n as f64, 2.0 * im / n as f64);
+                // The analyzer reports the harmonic in the crank's frame: the local one times exp(-i q alpha).
+                let local = h.complex() * faer::c64::from_polar(1.0, h.order * alpha);
+                assert!(
+                    (local - direct).norm() < 1e-10 * scale,
+                    "{rpm} rpm, cylinder {}, order {}: {local} vs {direct}",
+                    j + 1,
+                    h.order
+                );
+                assert!((h.order - (k + 1) as f64 * step).abs() < 1e-12);
+            }
+        }
+    }
+}

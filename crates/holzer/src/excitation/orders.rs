@@ -105,7 +105,10 @@ impl EngineOrders {
     }
 }
 
-/// Order analysis of one engine: the FFT is planned once and reused for every speed.
+/// Order analysis of one engine: the FFT is planned once and reused for every speed. The inertia torque
+/// of a cylinder at constant speed is m_rec w^2 times a function of the angle, so its spectrum is
+/// transformed once at 1 rad/s and scaled by w^2; each speed transforms only the gas torque (the pressure
+/// may depend on speed), and a cylinder's total is gas + inertia (the FFT is linear).
 pub struct OrderAnalyzer<'a> {
     engine: &'a Engine,
     fft: Arc<dyn RealToComplex<f64>>,
@@ -113,6 +116,8 @@ pub struct OrderAnalyzer<'a> {
     spectrum: Vec<c64>,
     scratch: Vec<c64>,
     max_order: f64,
+    /// The inertia torque's spectrum at 1 rad/s, for the `k_max` it was made for.
+    unit_inertia: Option<(usize, (f64, Vec<c64>))>,
 }
 
 impl<'a> OrderAnalyzer<'a> {
@@ -128,7 +133,7 @@ impl<'a> OrderAnalyzer<'a> {
         let input = fft.make_input_vec();
         let spectrum = fft.make_output_vec();
         let scratch = fft.make_scratch_vec();
-        OrderAnalyzer { engine, fft, input, spectrum, scratch, max_order: DEFAULT_MAX_ORDER }
+        OrderAnalyzer { engine, fft, input, spectrum, scratch, max_order: DEFAULT_MAX_ORDER, unit_inertia: None }
     }
 
     /// Sets the highest order analysed (per revolution); capped below the Nyquist order of the sampling.
@@ -152,7 +157,6 @@ impl<'a> OrderAnalyzer<'a> {
             *x = match part {
                 Part::Gas => t.gas,
                 Part::Inertia => t.inertia,
-                Part::Total => t.total(),
             };
         }
         self.fft
@@ -179,11 +183,20 @@ impl<'a> OrderAnalyzer<'a> {
         let nyquist = (n / 2).saturating_sub(1);
         let k_max = ((self.max_order / step + 1e-9).floor().max(0.0) as usize).min(nyquist);
         let orders: Vec<f64> = (1..=k_max).map(|k| k as f64 * step).collect();
-        let firing = self.spectrum_of(speed, CylinderState::Firing, Part::Total, k_max);
-        let misfire = options.misfire.map(|_| self.spectrum_of(speed, CylinderState::Misfire, Part::Total, k_max));
-        let cut_out = options.cut_out.map(|_| self.spectrum_of(speed, CylinderState::CutOut, Part::Total, k_max));
+        if self.unit_inertia.as_ref().is_none_or(|(k, _)| *k != k_max) {
+            let unit = self.spectrum_of(1.0, CylinderState::Firing, Part::Inertia, k_max);
+            self.unit_inertia = Some((k_max, unit));
+        }
+        let (_, (m1, c1)) = self.unit_inertia.as_ref().expect("made above");
+        let w2 = speed * speed;
+        let inertia = (m1 * w2, c1.iter().map(|c| c * w2).collect::<Vec<c64>>());
+        let plus = |(gm, gc): (f64, Vec<c64>)| -> (f64, Vec<c64>) {
+            (gm + inertia.0, gc.iter().zip(&inertia.1).map(|(g, i)| g + i).collect())
+        };
         let gas = self.spectrum_of(speed, CylinderState::Firing, Part::Gas, k_max);
-        let inertia = self.spectrum_of(speed, CylinderState::Firing, Part::Inertia, k_max);
+        let firing = plus(gas.clone());
+        let misfire = options.misfire.map(|_| plus(self.spectrum_of(speed, CylinderState::Misfire, Part::Gas, k_max)));
+        let cut_out = options.cut_out.map(|_| inertia.clone());
 
         let mut total_mean = 0.0;
         let mut total = vec![c64::new(0.0, 0.0); k_max];
@@ -243,7 +256,6 @@ impl<'a> OrderAnalyzer<'a> {
 enum Part {
     Gas,
     Inertia,
-    Total,
 }
 
 /// How strongly one order drives one mode: |sum_j a_j exp(-i q alpha_j)|.

@@ -7,11 +7,10 @@ use std::path::PathBuf;
 
 use clap::Args;
 use holzer::calibrate::{Bound, CalibrateOptions, Calibration};
-use holzer::forced::compare::read_measured_orders;
-use holzer::modal::compare::read_measured_modes;
 use holzer::model::parameter::{Spread, Variation};
 use serde::Serialize;
 
+use super::measured::MeasuredArgs;
 use crate::render::report::{columns, Report, Rows};
 use crate::render::table::{sig, Table};
 use crate::{load, render, Failure, ModelArgs};
@@ -21,17 +20,8 @@ use crate::{load, render, Failure, ModelArgs};
 pub struct CalibrateArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Measured data (CSV), repeatable: natural frequencies (mode,frequency_hz[,damping_ratio] and optional
-    /// shape@<node> columns, paired by MAC) and/or order responses (speed_rpm,order,amplitude with a
-    /// signal column, as `holzer orders --output` writes them), told apart by their columns.
-    #[arg(long, value_name = "FILE", required = true)]
-    pub measured: Vec<PathBuf>,
-    /// The signal of an order-response file without a `signal` column, e.g. twist@pulley-flywheel.
-    #[arg(long, value_name = "QUANTITY@PLACE")]
-    pub quantity: Option<String>,
-    /// With a [crankshaft]: the order responses of its equivalent torsional chain.
-    #[arg(long)]
-    pub torsional: bool,
+    #[command(flatten)]
+    pub data: MeasuredArgs,
     /// A parameter to fit and its range as factors of the model's value, e.g.
     /// shaft.coupling.stiffness=0.7:1.3 (tables: inertia, shaft, damper, damping); repeat for more.
     #[arg(long, value_name = "PARAM=LOW:HIGH", required = true)]
@@ -68,24 +58,13 @@ pub fn run(a: &CalibrateArgs) -> Result<(), Failure> {
             }
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let (mut modes, mut orders) = (None, Vec::new());
-    for path in &a.measured {
-        let bad = |e: String| Failure::Input(format!("error: --measured '{}': {e}", path.display()));
-        let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
-        if text.lines().next().unwrap_or("").split(',').any(|h| h.trim() == "frequency_hz") {
-            if modes.is_some() {
-                return Err(bad("a second file of natural frequencies: give one".into()));
-            }
-            modes = Some(read_measured_modes(&text).map_err(bad)?);
-        } else {
-            orders.extend(read_measured_orders(&text, a.quantity.as_deref()).map_err(bad)?);
-        }
-    }
+    let data = a.data.read()?;
+    let orders: Vec<_> = data.orders.into_iter().flat_map(|(_, p)| p).collect();
     let mut options = CalibrateOptions::default();
     options.reference = a.model.reference.clone();
     options.max_iterations = a.iterations;
     options.frequency_uncertainty = a.frequency_uncertainty.as_deref().map(relative).transpose()?;
-    let fit = study.calibrate(modes.as_ref(), &orders, a.torsional, &bounds, &options)?;
+    let fit = study.calibrate(data.modes.as_ref().map(|(_, m)| m), &orders, a.data.torsional, &bounds, &options)?;
     if let Some(out) = &a.output {
         write_model(a, &fit, out)?;
     }
@@ -124,7 +103,7 @@ fn write_model(a: &CalibrateArgs, fit: &Calibration, out: &std::path::Path) -> R
     let note = format!(
         "Calibrated by holzer calibrate from {} against {}: {}",
         a.model.model.display(),
-        a.measured.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "),
+        a.data.measured.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "),
         if names.is_empty() { "nothing identifiable changed".to_string() } else { names.join(", ") }
     );
     let edited = render::model_edit::scaled(&text, &fit.model, &changes, &note)

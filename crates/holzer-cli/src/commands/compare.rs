@@ -5,8 +5,10 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use holzer::forced::compare::{read_measured_orders, OrderComparison};
-use holzer::modal::compare::{compare_modes, read_measured_modes, ModeComparison};
+use holzer::forced::compare::OrderComparison;
+use holzer::modal::compare::{compare_modes, ModeComparison};
+
+use super::measured::{measured_error, MeasuredArgs};
 use holzer::modal::ModalOptions;
 use serde::Serialize;
 
@@ -19,17 +21,8 @@ use crate::{load, render, Failure, ModelArgs};
 pub struct CompareArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Measured data (CSV), repeatable: natural frequencies (mode,frequency_hz[,damping_ratio] and optional
-    /// shape@<node> columns) or order responses (speed_rpm,order,amplitude[,phase_deg] with a signal
-    /// column QUANTITY@PLACE, as `holzer orders --output` writes them); told apart by their columns.
-    #[arg(long, value_name = "FILE", required = true)]
-    pub measured: Vec<PathBuf>,
-    /// The signal of an order-response file without a `signal` column, e.g. twist@pulley-flywheel.
-    #[arg(long, value_name = "QUANTITY@PLACE")]
-    pub quantity: Option<String>,
-    /// With a [crankshaft]: compare with the equivalent torsional chain instead of the 3D frame.
-    #[arg(long)]
-    pub torsional: bool,
+    #[command(flatten)]
+    pub data: MeasuredArgs,
     /// Overlay the measured (points) and computed (lines) order responses (.svg or .png).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
@@ -43,27 +36,20 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
     let mut comparison = ModeComparison { modes: Vec::new(), mac: None, notes: Vec::new() };
     let mut orders = Vec::new();
     let mut notes = Vec::new();
-    for path in &a.measured {
-        let bad = |e: String| Failure::Input(format!("error: --measured '{}': {e}", path.display()));
-        let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
-        let header = text.lines().next().unwrap_or("");
-        if header.split(',').any(|h| h.trim() == "frequency_hz") {
-            let measured = read_measured_modes(&text).map_err(bad)?;
-            let mut options = ModalOptions::default();
-            options.torsional_only = a.torsional;
-            let modes = study.modes(&options)?;
-            comparison = compare_modes(&modes, &measured).map_err(bad)?;
-        } else {
-            let points = read_measured_orders(&text, a.quantity.as_deref()).map_err(bad)?;
-            let (found, missing) = study.compare_orders(&points, a.torsional)?;
-            if !missing.is_empty() {
-                return Err(bad(format!(
-                    "{}; places: `holzer check` lists the model's nodes and elements",
-                    missing.join("; ")
-                )));
-            }
-            orders.extend(found);
+    let data = a.data.read()?;
+    if let Some((path, measured)) = &data.modes {
+        let mut options = ModalOptions::default();
+        options.torsional_only = a.data.torsional;
+        let modes = study.modes(&options)?;
+        comparison = compare_modes(&modes, measured).map_err(|e| measured_error(path, e))?;
+    }
+    for (path, points) in &data.orders {
+        let (found, missing) = study.compare_orders(points, a.data.torsional)?;
+        if !missing.is_empty() {
+            let why = format!("{}; places: `holzer check` lists the model's nodes and elements", missing.join("; "));
+            return Err(measured_error(path, why));
         }
+        orders.extend(found);
     }
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
         if orders.is_empty() {

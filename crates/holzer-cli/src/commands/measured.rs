@@ -159,3 +159,59 @@ pub fn locate_error(e: holzer::Error, columns: &Columns) -> Failure {
         other => other.into(),
     }
 }
+
+/// The measured data of `holzer compare` and `holzer calibrate`: files of natural frequencies and of
+/// order responses, told apart by their columns.
+#[derive(clap::Args)]
+pub struct MeasuredArgs {
+    /// Measured data (CSV), repeatable: natural frequencies (mode,frequency_hz[,damping_ratio] and optional
+    /// shape@<node> columns, paired by MAC) or order responses (speed_rpm,order,amplitude[,phase_deg] with
+    /// a signal column QUANTITY@PLACE, as `holzer orders --output` writes them); told apart by their columns.
+    #[arg(long, value_name = "FILE", required = true)]
+    pub measured: Vec<std::path::PathBuf>,
+    /// The signal of an order-response file without a `signal` column, e.g. twist@pulley-flywheel.
+    #[arg(long, value_name = "QUANTITY@PLACE")]
+    pub quantity: Option<String>,
+    /// With a [crankshaft]: the equivalent torsional chain instead of the 3D frame.
+    #[arg(long)]
+    pub torsional: bool,
+}
+
+/// The files of [`MeasuredArgs`], read.
+pub struct Measured {
+    /// The natural frequencies and their file (at most one).
+    pub modes: Option<(std::path::PathBuf, holzer::modal::compare::MeasuredModes)>,
+    /// Each order-response file with its points.
+    pub orders: Vec<(std::path::PathBuf, Vec<holzer::forced::compare::MeasuredPoint>)>,
+}
+
+impl MeasuredArgs {
+    /// Reads every `--measured` file.
+    ///
+    /// # Errors
+    /// A file that cannot be read or parsed (named, with line and column), or a second file of natural
+    /// frequencies.
+    pub fn read(&self) -> Result<Measured, Failure> {
+        let mut out = Measured { modes: None, orders: Vec::new() };
+        for path in &self.measured {
+            let bad = |e: String| measured_error(path, e);
+            let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+            if text.lines().next().unwrap_or("").split(',').any(|h| h.trim() == "frequency_hz") {
+                if out.modes.is_some() {
+                    return Err(bad("a second file of natural frequencies: give one".into()));
+                }
+                out.modes = Some((path.clone(), holzer::modal::compare::read_measured_modes(&text).map_err(bad)?));
+            } else {
+                let points =
+                    holzer::forced::compare::read_measured_orders(&text, self.quantity.as_deref()).map_err(bad)?;
+                out.orders.push((path.clone(), points));
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// `error: --measured 'FILE': WHY`, an input error.
+pub fn measured_error(path: &Path, why: impl std::fmt::Display) -> Failure {
+    Failure::Input(format!("error: --measured '{}': {why}", path.display()))
+}

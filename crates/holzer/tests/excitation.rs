@@ -801,13 +801,45 @@ fn one_analyzer_over_many_speeds_equals_a_direct_transform_of_the_total_torque()
     // DFT of its total torque T(theta, w) on the same samples, to 1e-10 of the largest harmonic (both sum
     // the same samples; the difference is the FFT's rounding).
     let e = engine(I4);
+    check_against_direct_transform(
+        &e,
+        &[
+            (800.0, ExcitationOptions::default()),
+            (2400.0, ExcitationOptions { misfire: Some(2), ..Default::default() }),
+            (1500.0, ExcitationOptions { cut_out: Some(3), ..Default::default() }),
+        ],
+    );
+    // Measured curves at two speeds with different intake pressures (no `intake_pressure`, so the motored
+    // curve of a misfire starts from the measured pressure at BDC, which moves with speed): below, at, between
+    // and above the curves' speeds, where the analyzer combines per-curve and per-intake-pressure spectra.
+    let lo = engine(&i4_with("imep = \"15 bar\"", "imep = \"10 bar\""));
+    let hi = engine(&i4_with("imep = \"15 bar\"", "imep = \"20 bar\"").replace("\"2 bar\"", "\"2.6 bar\""));
+    let files = [("lo.csv", csv_of(&lo, 0.0, "pressure_bar", 1e5)), ("hi.csv", csv_of(&hi, 0.0, "pressure_bar", 1e5))];
+    let text = i4_with(
+        MEASURED,
+        "pressure = [{ file = \"lo.csv\", speed = \"1200 rpm\" }, { file = \"hi.csv\", speed = \"2200 rpm\" }]",
+    )
+    .replace("intake_pressure = \"2 bar\"\n", "");
+    let m = engine_with_files(&text, &files);
+    assert!(m.effective_intake_pressure(1700.0 * RPM) > 2.2e5, "the intake pressure moves with speed");
+    let misfire = ExcitationOptions { misfire: Some(3), ..Default::default() };
+    check_against_direct_transform(
+        &m,
+        &[
+            (900.0, misfire),
+            (1200.0, misfire),
+            (1700.0, misfire),
+            (1950.0, ExcitationOptions::default()),
+            (2600.0, misfire),
+        ],
+    );
+}
+
+/// One analyzer used at every (speed, options) in turn against a direct DFT of each cylinder's total torque.
+fn check_against_direct_transform(e: &Engine, cases: &[(f64, ExcitationOptions)]) {
     let mut a = e.analyzer();
     let n = a.samples();
-    for (rpm, options) in [
-        (800.0, ExcitationOptions::default()),
-        (2400.0, ExcitationOptions { misfire: Some(2), ..Default::default() }),
-        (1500.0, ExcitationOptions { cut_out: Some(3), ..Default::default() }),
-    ] {
+    for &(rpm, options) in cases {
         let w = rpm * RPM;
         let o = a.orders(w, &options).unwrap();
         let step = o.orders[0];

@@ -12,7 +12,7 @@ use faer::c64;
 use realfft::{RealFftPlanner, RealToComplex};
 use serde::Serialize;
 
-use super::{CylinderState, Engine, ExcitationOptions};
+use super::{CylinderState, Engine, ExcitationOptions, GasShape};
 use crate::error::Error;
 
 /// Highest order (per revolution) the analysis gives by default.
@@ -107,8 +107,10 @@ impl EngineOrders {
 
 /// Order analysis of one engine: the FFT is planned once and reused for every speed. The inertia torque
 /// of a cylinder at constant speed is m_rec w^2 times a function of the angle, so its spectrum is
-/// transformed once at 1 rad/s and scaled by w^2; each speed transforms only the gas torque (the pressure
-/// may depend on speed), and a cylinder's total is gas + inertia (the FFT is linear).
+/// transformed once at 1 rad/s and scaled by w^2; the gas torque at a speed is a weighted sum of
+/// speed-independent shapes (a measured curve or two, the built-in model, the
+/// motored curve at two intake pressures), each transformed once; a cylinder's total is gas + inertia (the
+/// FFT is linear). A sweep over speeds thus costs a few FFTs in all, then O(orders) per speed.
 pub struct OrderAnalyzer<'a> {
     engine: &'a Engine,
     fft: Arc<dyn RealToComplex<f64>>,
@@ -116,8 +118,12 @@ pub struct OrderAnalyzer<'a> {
     spectrum: Vec<c64>,
     scratch: Vec<c64>,
     max_order: f64,
-    /// The inertia torque's spectrum at 1 rad/s, for the `k_max` it was made for.
-    unit_inertia: Option<(usize, (f64, Vec<c64>))>,
+    /// The `k_max` the cached spectra were made for.
+    cached_k_max: usize,
+    /// The inertia torque's spectrum at 1 rad/s.
+    unit_inertia: Option<(f64, Vec<c64>)>,
+    /// The spectra of the gas shapes met so far (see [`Engine::gas_shapes`]): speed-independent.
+    gas_shapes: Vec<(GasShape, (f64, Vec<c64>))>,
 }
 
 impl<'a> OrderAnalyzer<'a> {
@@ -133,7 +139,17 @@ impl<'a> OrderAnalyzer<'a> {
         let input = fft.make_input_vec();
         let spectrum = fft.make_output_vec();
         let scratch = fft.make_scratch_vec();
-        OrderAnalyzer { engine, fft, input, spectrum, scratch, max_order: DEFAULT_MAX_ORDER, unit_inertia: None }
+        OrderAnalyzer {
+            engine,
+            fft,
+            input,
+            spectrum,
+            scratch,
+            max_order: DEFAULT_MAX_ORDER,
+            cached_k_max: 0,
+            unit_inertia: None,
+            gas_shapes: Vec::new(),
+        }
     }
 
     /// Sets the highest order analysed (per revolution); capped below the Nyquist order of the sampling.
@@ -147,17 +163,12 @@ impl<'a> OrderAnalyzer<'a> {
         self.input.len()
     }
 
-    /// FFT of the local torque of one cylinder state: (mean, C_k for k = 1..=k_max) of `part`.
-    fn spectrum_of(&mut self, speed: f64, state: CylinderState, part: Part, k_max: usize) -> (f64, Vec<c64>) {
-        let e = self.engine;
+    /// FFT of one sampled function of the local angle over the cycle: (mean, C_k for k = 1..=k_max).
+    fn spectrum_of(&mut self, k_max: usize, f: impl Fn(f64) -> f64) -> (f64, Vec<c64>) {
         let n = self.input.len();
-        let step = e.cycle_angle() / n as f64;
+        let step = self.engine.cycle_angle() / n as f64;
         for (i, x) in self.input.iter_mut().enumerate() {
-            let t = e.local_torque(i as f64 * step, speed, state);
-            *x = match part {
-                Part::Gas => t.gas,
-                Part::Inertia => t.inertia,
-            };
+            *x = f(i as f64 * step);
         }
         self.fft
             .process_with_scratch(&mut self.input, &mut self.spectrum, &mut self.scratch)
@@ -165,6 +176,33 @@ impl<'a> OrderAnalyzer<'a> {
         let scale = 2.0 / n as f64;
         let mean = self.spectrum[0].re / n as f64;
         let c = (1..=k_max).map(|k| self.spectrum[k] * scale).collect();
+        (mean, c)
+    }
+
+    /// The gas torque's spectrum of a cylinder in `state` at `speed`: the weighted sum of its shapes'
+    /// spectra, each transformed the first time it is met.
+    fn gas_spectrum(&mut self, speed: f64, state: CylinderState, k_max: usize) -> (f64, Vec<c64>) {
+        let mut mean = 0.0;
+        let mut c = vec![c64::new(0.0, 0.0); k_max];
+        for (shape, w) in self.engine.gas_shapes(speed, state) {
+            if w == 0.0 {
+                continue;
+            }
+            let at = match self.gas_shapes.iter().position(|(s, _)| *s == shape) {
+                Some(at) => at,
+                None => {
+                    let e = self.engine;
+                    let spectrum = self.spectrum_of(k_max, |theta| e.gas_of(shape, theta));
+                    self.gas_shapes.push((shape, spectrum));
+                    self.gas_shapes.len() - 1
+                }
+            };
+            let (m, s) = &self.gas_shapes[at].1;
+            mean += w * m;
+            for (ck, sk) in c.iter_mut().zip(s) {
+                *ck += sk * w;
+            }
+        }
         (mean, c)
     }
 
@@ -183,19 +221,20 @@ impl<'a> OrderAnalyzer<'a> {
         let nyquist = (n / 2).saturating_sub(1);
         let k_max = ((self.max_order / step + 1e-9).floor().max(0.0) as usize).min(nyquist);
         let orders: Vec<f64> = (1..=k_max).map(|k| k as f64 * step).collect();
-        if self.unit_inertia.as_ref().is_none_or(|(k, _)| *k != k_max) {
-            let unit = self.spectrum_of(1.0, CylinderState::Firing, Part::Inertia, k_max);
-            self.unit_inertia = Some((k_max, unit));
+        if self.cached_k_max != k_max || self.unit_inertia.is_none() {
+            self.gas_shapes.clear();
+            self.unit_inertia = Some(self.spectrum_of(k_max, |theta| e.inertia_torque(theta, 1.0)));
+            self.cached_k_max = k_max;
         }
-        let (_, (m1, c1)) = self.unit_inertia.as_ref().expect("made above");
+        let (m1, c1) = self.unit_inertia.as_ref().expect("made above");
         let w2 = speed * speed;
         let inertia = (m1 * w2, c1.iter().map(|c| c * w2).collect::<Vec<c64>>());
         let plus = |(gm, gc): (f64, Vec<c64>)| -> (f64, Vec<c64>) {
             (gm + inertia.0, gc.iter().zip(&inertia.1).map(|(g, i)| g + i).collect())
         };
-        let gas = self.spectrum_of(speed, CylinderState::Firing, Part::Gas, k_max);
+        let gas = self.gas_spectrum(speed, CylinderState::Firing, k_max);
         let firing = plus(gas.clone());
-        let misfire = options.misfire.map(|_| plus(self.spectrum_of(speed, CylinderState::Misfire, Part::Gas, k_max)));
+        let misfire = options.misfire.map(|_| plus(self.gas_spectrum(speed, CylinderState::Misfire, k_max)));
         let cut_out = options.cut_out.map(|_| inertia.clone());
 
         let mut total_mean = 0.0;
@@ -250,12 +289,6 @@ impl<'a> OrderAnalyzer<'a> {
             orders,
         })
     }
-}
-
-#[derive(Clone, Copy)]
-enum Part {
-    Gas,
-    Inertia,
 }
 
 /// How strongly one order drives one mode: |sum_j a_j exp(-i q alpha_j)|.

@@ -131,6 +131,15 @@ pub struct EngineSpec {
     pub pressure: PressureSource,
 }
 
+/// A speed-independent gas-torque shape of one cylinder (see [`Engine::gas_shapes`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum GasShape {
+    /// Firing on measured curve `i` (in speed order), or on the built-in model (`0`).
+    Firing(usize),
+    /// Motored (misfiring) from an intake pressure of `k` bar (0 or 1).
+    Motored(usize),
+}
+
 /// The torque of one cylinder at one crank angle and speed, N m.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct CylinderTorque {
@@ -468,6 +477,44 @@ impl Engine {
         } else {
             CylinderState::Firing
         }
+    }
+
+    /// The gas torque of a cylinder in `state` at `speed` (rad/s) as a weighted sum of speed-independent
+    /// shapes: `gas(theta, speed) = sum w_i gas_of(shape_i, theta)`, exact because the gas torque is affine in
+    /// the pressure and the weights sum to 1. A firing cylinder's pressure is one measured curve, two
+    /// neighbouring curves linear in speed, or the built-in model (independent of speed); a misfiring
+    /// cylinder's motored pressure is affine in the intake pressure, itself speed-dependent only with
+    /// measured curves. A cut-out cylinder has none (both weights 0). Lets an order analysis transform
+    /// each shape once for all speeds.
+    pub(crate) fn gas_shapes(&self, speed: f64, state: CylinderState) -> [(GasShape, f64); 2] {
+        match state {
+            CylinderState::Firing => match &self.spec.pressure {
+                PressureSource::Measured(curves) => {
+                    pressure::curve_weights(curves, speed).map(|(i, w)| (GasShape::Firing(i), w))
+                }
+                _ => [(GasShape::Firing(0), 1.0), (GasShape::Firing(0), 0.0)],
+            },
+            CylinderState::Misfire => {
+                let u = self.effective_intake_pressure(speed) / BAR;
+                [(GasShape::Motored(0), 1.0 - u), (GasShape::Motored(1), u)]
+            }
+            CylinderState::CutOut => [(GasShape::Firing(0), 0.0), (GasShape::Firing(0), 0.0)],
+        }
+    }
+
+    /// Gas torque of one [`GasShape`] at local angle `theta` (rad), N m.
+    pub(crate) fn gas_of(&self, shape: GasShape, theta: f64) -> f64 {
+        let p = match shape {
+            GasShape::Firing(i) => match &self.spec.pressure {
+                PressureSource::Measured(curves) => {
+                    let speed = curves[i].speed.unwrap_or(0.0);
+                    pressure::measured(std::slice::from_ref(&curves[i]), self, theta, speed)
+                }
+                _ => self.pressure(theta, 0.0),
+            },
+            GasShape::Motored(k) => pressure::closed_cycle_pressure_from(self, None, theta, k as f64 * BAR),
+        };
+        self.gas_torque(theta, p)
     }
 
     /// Torque of a cylinder in the given state at its local angle `theta` (rad) and speed (rad/s).

@@ -189,9 +189,18 @@ pub(crate) fn prepare_combustion(e: &Engine, c: &Combustion) -> Result<(ClosedCy
 
 /// Pressure of the built-in closed cycle (with the heat release of `firing`, or motored without), Pa.
 pub(crate) fn closed_cycle_pressure(e: &Engine, firing: Option<(&ClosedCycle, f64)>, theta: f64, speed: f64) -> f64 {
+    closed_cycle_pressure_from(e, firing, theta, e.effective_intake_pressure(speed))
+}
+
+/// [`closed_cycle_pressure`] from a given intake pressure `p_in` (Pa) at BDC: affine in `p_in`.
+pub(crate) fn closed_cycle_pressure_from(
+    e: &Engine,
+    firing: Option<(&ClosedCycle, f64)>,
+    theta: f64,
+    p_in: f64,
+) -> f64 {
     let cycle = e.cycle_angle();
     let t = wrap_positive(theta + 0.5 * cycle, cycle) - 0.5 * cycle;
-    let p_in = e.effective_intake_pressure(speed);
     if t.abs() > PI {
         return p_in;
     }
@@ -220,22 +229,26 @@ fn curve_at(c: &PressureCurve, cycle: f64, theta: f64) -> f64 {
 /// Measured pressure at local angle `theta` and `speed`: linear in speed between the curves, clamped.
 pub(crate) fn measured(curves: &[PressureCurve], e: &Engine, theta: f64, speed: f64) -> f64 {
     let cycle = e.cycle_angle();
-    if curves.len() == 1 {
-        return curve_at(&curves[0], cycle, theta);
-    }
+    curve_weights(curves, speed)
+        .into_iter()
+        .map(|(i, w)| if w == 0.0 { 0.0 } else { w * curve_at(&curves[i], cycle, theta) })
+        .sum()
+}
+
+/// The curves that make the pressure at `speed` and their weights (summing to 1): one curve at weight 1
+/// outside the speed range or with a single curve, the two neighbours linearly in speed between.
+pub(crate) fn curve_weights(curves: &[PressureCurve], speed: f64) -> [(usize, f64); 2] {
+    let last = curves.len() - 1;
     let sp = |c: &PressureCurve| c.speed.unwrap_or(0.0);
-    let first = &curves[0];
-    let last = &curves[curves.len() - 1];
-    if speed <= sp(first) {
-        return curve_at(first, cycle, theta);
+    if curves.len() == 1 || speed <= sp(&curves[0]) {
+        return [(0, 1.0), (0, 0.0)];
     }
-    if speed >= sp(last) {
-        return curve_at(last, cycle, theta);
+    if speed >= sp(&curves[last]) {
+        return [(last, 1.0), (last, 0.0)];
     }
     let i = curves.partition_point(|c| sp(c) <= speed) - 1;
-    let (c1, c2) = (&curves[i], &curves[i + 1]);
-    let w = (speed - sp(c1)) / (sp(c2) - sp(c1));
-    (1.0 - w) * curve_at(c1, cycle, theta) + w * curve_at(c2, cycle, theta)
+    let w = (speed - sp(&curves[i])) / (sp(&curves[i + 1]) - sp(&curves[i]));
+    [(i, 1.0 - w), (i + 1, w)]
 }
 
 /// Rules of measured curves given in Rust (the CSV reader checks them with line numbers first).

@@ -120,8 +120,10 @@ def median_time(call, budget, min_runs=3):
     return statistics.median(c for c, _ in runs), len(runs)
 
 
-def run_holzer(binary, model_path, kind, budget):
-    out = subprocess.run([binary, str(model_path), kind, "--budget", str(budget)], capture_output=True, text=True)
+def run_holzer(binary, model_path, kind, budget, threads=1):
+    env = dict(os.environ, RAYON_NUM_THREADS=str(threads))
+    out = subprocess.run([binary, str(model_path), kind, "--budget", str(budget)], capture_output=True, text=True,
+                         env=env)
     if out.returncode != 0:
         raise RuntimeError(f"holzer compare failed on {model_path}: {out.stderr.strip()}")
     return json.loads(out.stdout)
@@ -290,7 +292,8 @@ def main():
     print(f"BLAS: {blas_info()}")
     threads = {k: os.environ.get(k, "unset") for k in
                ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "RAYON_NUM_THREADS")}
-    print("threads: " + ", ".join(f"{k}={v}" for k, v in threads.items()) + "; holzer is single-threaded")
+    print("threads: " + ", ".join(f"{k}={v}" for k, v in threads.items())
+          + "; holzer runs on one thread (RAYON_NUM_THREADS=1) for the ratios, and once more on two beside them")
     print(f"timing: median of repeated runs, warm-up runs excluded, about {args.budget:g} s of runs per tool "
           f"and case in {ROUNDS} alternating turns (at least {ROUNDS} openTorsion and {5 * ROUNDS} holzer runs); "
           "the analysis call only; process CPU time (RATIO lines), wall clock beside it")
@@ -318,6 +321,9 @@ def main():
             h_cpu += more["runs_s"]
             h_wall += more["wall_runs_s"]
             ot_runs += timed_runs(r["ot_fn"], share, 1)
+        # Beside it, holzer on two threads (wall clock: CPU time adds up over the threads).
+        h2 = run_holzer(args.holzer, path, kind, share, threads=2)
+        r.update(h2_wall=statistics.median(h2["wall_runs_s"]))
         r.update(case=case, dofs=h["dofs"], h_call=h["timed"], h_runs=len(h_cpu), ot_runs=len(ot_runs))
         r.update(h_time=statistics.median(h_cpu), h_wall=statistics.median(h_wall))
         r.update(ot_time=statistics.median(c for c, _ in ot_runs), ot_wall=statistics.median(w for _, w in ot_runs))
@@ -331,13 +337,15 @@ def main():
 
     print()
     head = (f"| {'case':<13} | {'DOF':>5} | {'openTorsion':>11} | {'holzer':>10} | {'ratio':>8} | "
-            f"{'wall: openTorsion':>17} | {'holzer':>10} | {'ratio':>8} | {'max deviation':>13} | {'tolerance':>9} | answers  |")
+            f"{'wall: openTorsion':>17} | {'holzer':>10} | {'ratio':>8} | {'holzer, 2 threads':>17} | {'ratio':>8} | "
+            f"{'max deviation':>13} | {'tolerance':>9} | answers  |")
     print(head)
     print("|" + "|".join("-" * (len(c)) for c in head.split("|")[1:-1]) + "|")
     for r in rows:
         print(f"| {r['case']:<13} | {r['dofs']:>5} | {fmt(r['ot_time']):>11} | {fmt(r['h_time']):>10} | "
               f"{r['ot_time'] / r['h_time']:>7.1f}x | {fmt(r['ot_wall']):>17} | {fmt(r['h_wall']):>10} | "
-              f"{r['ot_wall'] / r['h_wall']:>7.1f}x | {r['deviation']:>13.1e} | {r['tolerance']:>9.0e} | "
+              f"{r['ot_wall'] / r['h_wall']:>7.1f}x | {fmt(r['h2_wall']):>17} | {r['ot_wall'] / r['h2_wall']:>7.1f}x | "
+              f"{r['deviation']:>13.1e} | {r['tolerance']:>9.0e} | "
               f"{'agree' if r['ok'] else 'DISAGREE':<8} |")
     print()
     for r in rows:

@@ -56,6 +56,10 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Threads for the parallel parts (speeds of a sweep, variants of a study); default:
+    /// RAYON_NUM_THREADS, else every core. Results are the same for any number.
+    #[arg(long, global = true, value_name = "N")]
+    threads: Option<usize>,
 }
 
 #[derive(Subcommand)]
@@ -227,6 +231,13 @@ impl From<holzer::Error> for Failure {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     interrupt::install();
+    if let Some(n) = cli.threads {
+        // 0 keeps rayon's default, as RAYON_NUM_THREADS=0 does.
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+            eprintln!("error: --threads: {e}");
+            return ExitCode::from(1);
+        }
+    }
     let result = match cli.command {
         Command::Modes(a) => commands::modes::run(&a),
         Command::Campbell(a) => commands::campbell::run(&a),

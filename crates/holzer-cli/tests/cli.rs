@@ -485,7 +485,10 @@ fn every_example_runs_every_command_that_applies() {
     // What .ci/run does, so that a new example that lacks, say, a speed range fails here first.
     for entry in std::fs::read_dir(root().join("examples")).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_none_or(|e| e != "toml") {
+        // Hidden files are other tests' temporary copies (removed while this runs), not examples; the
+        // glob examples/*.toml of .ci/run skips them too.
+        let hidden = path.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.'));
+        if hidden || path.extension().is_none_or(|e| e != "toml") {
             continue;
         }
         let text = std::fs::read_to_string(&path).unwrap();

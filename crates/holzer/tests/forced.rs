@@ -512,3 +512,54 @@ fn modal_path_equals_the_dense_solve_with_modal_damping() {
         }
     }
 }
+
+#[test]
+fn a_sweep_is_the_same_on_one_and_two_threads() {
+    // Speeds run in parallel, each on its own with its own work buffers: the response on one thread and
+    // on two is identical bit for bit (engine orders with a misfire, a damper, every output synthesised;
+    // and the cold test's modal path).
+    for (file, speeds) in [("inline-four-damper.toml", (800.0, 2400.0, 7.0)), ("cold-test.toml", (300.0, 3000.0, 9.0))]
+    {
+        let path = format!("{}/../../examples/{file}", env!("CARGO_MANIFEST_DIR"));
+        let study = holzer::Study::from_file(&path).unwrap();
+        let options = ForcedOptions::default().speeds_rpm(speeds.0, speeds.1, speeds.2);
+        let options = if file.starts_with("inline") { options.misfire(2) } else { options };
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| study.forced(&options).unwrap())
+        };
+        let (one, two) = (run(1), run(2));
+        assert!(one.speeds_rpm.len() > 100 && one.series.len() > 100, "{file}");
+        assert_eq!(one, two, "{file}");
+    }
+}
+
+#[test]
+fn many_frequencies_in_parallel_equal_single_solves_on_any_thread_count() {
+    // 1001 frequencies (above the parallel threshold, a partial block at the end) of the damped in-line
+    // four: on one thread and on two the same bits, and each equal to its own single solve (the blocks
+    // keep the groups of four lanes).
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/inline-four-damper.toml");
+    let model = Model::from_toml(&std::fs::read_to_string(path).unwrap(), path).unwrap();
+    let system = System::new(&model, None).unwrap();
+    let ds = forced::kernel::DynamicStiffness::new(&system, 0.0).unwrap();
+    let n = system.dofs();
+    let count = 1001;
+    assert!(count > forced::kernel::PARALLEL_FREQUENCIES);
+    let ws: Vec<f64> = (0..count).map(|k| 10.0 + 3.7 * k as f64).collect();
+    let rhs: Vec<Vec<c64>> = (0..count).map(|k| (0..n).map(|i| c64::new((i + k % 5) as f64, 1.0)).collect()).collect();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let mut many = rhs.clone();
+        pool.install(|| ds.solve_many(&ws, &mut many)).unwrap();
+        many
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one, two);
+    let mut s = vec![c64::new(0.0, 0.0); n];
+    for k in [0, 63, 64, 500, 999, 1000] {
+        let mut x = rhs[k].clone();
+        ds.solve(ws[k], &mut x, &mut s).unwrap();
+        assert_eq!(x, one[k], "frequency {k}");
+    }
+}

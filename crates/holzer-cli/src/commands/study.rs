@@ -57,9 +57,6 @@ pub struct StudyArgs {
     /// Run only slice K of N (contiguous, variant numbers kept: the shards' CSVs concatenate).
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
-    /// Threads (default: RAYON_NUM_THREADS, else every core).
-    #[arg(long, value_name = "N")]
-    pub threads: Option<usize>,
 }
 
 /// Runs the command.
@@ -97,23 +94,19 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
         options.forced.speeds_rpm = speeds;
     }
     options.shard = a.shard.as_deref().map(shard).transpose()?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads.unwrap_or(0))
-        .build()
-        .map_err(|e| Failure::Run(format!("error: threads: {e}")))?;
     let done = AtomicUsize::new(0);
     let bar = indicatif::ProgressBar::new(0);
     let progress = || {
         done.fetch_add(1, Ordering::Relaxed);
         bar.inc(1);
     };
-    let result = pool.install(|| {
+    let result = {
         let n = holzer::variants::factors(&options.variations, options.samples, options.sampling, options.seed)
             .map(|f| f.len())
             .unwrap_or(0);
         bar.set_length(n as u64);
         design_study(&study, &options, &progress)
-    });
+    };
     bar.finish_and_clear();
     let result = result?;
     let failed = result.rows.iter().filter(|r| r.error.is_some()).count();

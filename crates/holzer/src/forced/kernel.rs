@@ -13,6 +13,7 @@
 
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
+use rayon::prelude::*;
 
 use crate::error::Error;
 use crate::system::System;
@@ -212,9 +213,26 @@ impl DynamicStiffness {
     /// the tree path four frequencies are eliminated side by side (one [`Scalar`] of four lanes): their chains
     /// of dependent operations interleave, which hides their latency (the single solve is latency-bound).
     ///
+    /// Many frequencies (at least [`PARALLEL_FREQUENCIES`]) are split into blocks of [`FREQUENCY_BLOCK`]
+    /// solved in parallel on rayon's pool; the blocks are multiples of the four lanes, so every
+    /// frequency is eliminated beside the same others and the result is the same for any number of threads.
+    ///
     /// # Errors
-    /// As [`DynamicStiffness::solve`].
+    /// As [`DynamicStiffness::solve`]; of several failing frequencies, the first in `ws`.
     pub fn solve_many(&self, ws: &[f64], t: &mut [Vec<c64>]) -> Result<(), Error> {
+        if ws.len() < PARALLEL_FREQUENCIES {
+            return self.solve_block(ws, t);
+        }
+        let results: Vec<Result<(), Error>> = ws
+            .par_chunks(FREQUENCY_BLOCK)
+            .zip(t.par_chunks_mut(FREQUENCY_BLOCK))
+            .map(|(wc, tc)| self.solve_block(wc, tc))
+            .collect();
+        results.into_iter().collect()
+    }
+
+    /// [`DynamicStiffness::solve_many`] on one thread.
+    fn solve_block(&self, ws: &[f64], t: &mut [Vec<c64>]) -> Result<(), Error> {
         let Some(tree) = &self.tree else {
             let mut scratch = vec![c64::new(0.0, 0.0); self.n];
             for (w, x) in ws.iter().zip(t.iter_mut()) {
@@ -390,6 +408,12 @@ impl Tree {
 
 /// Frequencies eliminated side by side by [`DynamicStiffness::solve_many`].
 const LANES: usize = 4;
+
+/// Frequencies from which [`DynamicStiffness::solve_many`] runs in parallel.
+pub const PARALLEL_FREQUENCIES: usize = 256;
+
+/// Frequencies per parallel task of [`DynamicStiffness::solve_many`] (a multiple of the lanes).
+pub const FREQUENCY_BLOCK: usize = 64;
 
 /// One complex value per frequency of a [`DynamicStiffness::solve_many`] batch: the elimination runs on
 /// these element-wise, so the lanes' chains of dependent operations interleave.

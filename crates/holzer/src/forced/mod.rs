@@ -36,7 +36,8 @@ use crate::places::{Place, Places, Quantity, Read};
 use crate::system::System;
 use crate::tree::GROUND;
 use kernel::DynamicStiffness;
-use synthesis::Synthesizer;
+use rayon::prelude::*;
+use synthesis::{SynthesisScratch, Synthesizer};
 
 /// Harmonic excitation at one order: a torque on every DOF (reference frame, N m).
 #[derive(Clone, Debug, PartialEq)]
@@ -382,33 +383,23 @@ pub fn forced_response(
     let synth = Synthesizer::new(&orders);
     let nq = orders.len();
     let ns = options.speeds_rpm.len();
+    // Speeds are independent: each row is computed alone (in parallel on rayon's pool, with per-thread
+    // work buffers), so the rows do not depend on the number of threads.
+    let sweep = Sweep { system, ds: &ds, outs: &outs, orders: &orders, synth: &synth };
+    let rows: Vec<Result<Vec<f64>, Error>> = per_speed
+        .par_iter()
+        .zip(&options.speeds_rpm)
+        .with_min_len(SPEEDS_PER_TASK)
+        .map_init(|| synth.scratch(), |buf, (loads, &rpm)| sweep.row(loads, rpm, buf))
+        .collect();
     // values[output][order or synthesis (index nq)][speed]
     let mut values = vec![vec![vec![0.0; ns]; nq + 1]; outs.len()];
-    let mut amplitudes = vec![vec![c64::new(0.0, 0.0); nq]; outs.len()];
-    let mut buf = synth.scratch();
-    for (si, loads) in per_speed.iter().enumerate() {
-        let omega = options.speeds_rpm[si] * rpm_to_rad;
-        amplitudes.iter_mut().for_each(|a| a.iter_mut().for_each(|z| *z = c64::new(0.0, 0.0)));
-        let active: Vec<&Load> = loads.iter().filter(|l| l.order * omega != 0.0).collect();
-        let ws: Vec<f64> = active.iter().map(|l| l.order * omega).collect();
-        let mut xs: Vec<Vec<c64>> = active.iter().map(|l| l.torque.clone()).collect();
-        if let Err(e) = ds.solve_many(&ws, &mut xs) {
-            return Err(explain_failure(system, &ds, &active, &ws, options.speeds_rpm[si], e));
-        }
-        for ((load, x), &w) in active.iter().zip(&xs).zip(&ws) {
-            let qi = orders.iter().position(|q| (q - load.order).abs() <= ORDER_TOLERANCE * load.order).unwrap_or(0);
-            for (oi, o) in outs.iter().enumerate() {
-                let z = o.probe.read(x, w);
-                amplitudes[oi][qi] = z;
-                values[oi][qi][si] = if matches!(o.probe, Probe::Power { .. }) { z.re } else { z.norm() };
+    for (si, row) in rows.into_iter().enumerate() {
+        let row = row?;
+        for (oi, v) in values.iter_mut().enumerate() {
+            for (qi, v) in v.iter_mut().enumerate() {
+                v[si] = row[oi * (nq + 1) + qi];
             }
-        }
-        for (oi, o) in outs.iter().enumerate() {
-            values[oi][nq][si] = if matches!(o.probe, Probe::Power { .. }) {
-                amplitudes[oi].iter().map(|z| z.re).sum()
-            } else {
-                synth.half_range(&amplitudes[oi], &mut buf)
-            };
         }
     }
     // Valid but extreme values overflow or underflow: a result that is not finite is refused, not printed.
@@ -434,6 +425,53 @@ pub fn forced_response(
         orders,
         series,
     })
+}
+
+/// Speeds of a sweep handed to one parallel task at least (a row takes microseconds).
+const SPEEDS_PER_TASK: usize = 8;
+
+/// What every speed of a sweep shares.
+struct Sweep<'a> {
+    system: &'a System,
+    ds: &'a DynamicStiffness,
+    outs: &'a [Output],
+    orders: &'a [f64],
+    synth: &'a Synthesizer,
+}
+
+impl Sweep<'_> {
+    /// The values of one speed: `[output][order or synthesis]` flattened (outputs x (orders + 1)).
+    fn row(&self, loads: &[Load], rpm: f64, buf: &mut SynthesisScratch) -> Result<Vec<f64>, Error> {
+        let nq = self.orders.len();
+        let omega = rpm * crate::units::RPM_TO_RAD_S;
+        let active: Vec<&Load> = loads.iter().filter(|l| l.order * omega != 0.0).collect();
+        let ws: Vec<f64> = active.iter().map(|l| l.order * omega).collect();
+        let mut xs: Vec<Vec<c64>> = active.iter().map(|l| l.torque.clone()).collect();
+        if let Err(e) = self.ds.solve_many(&ws, &mut xs) {
+            return Err(explain_failure(self.system, self.ds, &active, &ws, rpm, e));
+        }
+        let mut row = vec![0.0; self.outs.len() * (nq + 1)];
+        let mut amplitudes = vec![c64::new(0.0, 0.0); self.outs.len() * nq];
+        for ((load, x), &w) in active.iter().zip(&xs).zip(&ws) {
+            let qi =
+                self.orders.iter().position(|q| (q - load.order).abs() <= ORDER_TOLERANCE * load.order).unwrap_or(0);
+            for (oi, o) in self.outs.iter().enumerate() {
+                let z = o.probe.read(x, w);
+                amplitudes[oi * nq + qi] = z;
+                row[oi * (nq + 1) + qi] =
+                    if matches!(o.probe, Probe::Power { .. }) { z.re } else { synthesis::magnitude(z) };
+            }
+        }
+        for (oi, o) in self.outs.iter().enumerate() {
+            let z = &amplitudes[oi * nq..(oi + 1) * nq];
+            row[oi * (nq + 1) + nq] = if matches!(o.probe, Probe::Power { .. }) {
+                z.iter().map(|z| z.re).sum()
+            } else {
+                self.synth.half_range(z, buf)
+            };
+        }
+        Ok(row)
+    }
 }
 
 /// The failed solve named: which order at which speed, and whether a natural frequency is there (an

@@ -201,7 +201,7 @@ pub fn crank_forced_response_cut(
         for oi in 0..nout {
             for qi in 0..nq {
                 let z = amplitudes[oi][qi];
-                values[oi][qi][si] = if power(oi) { z.re } else { z.norm() };
+                values[oi][qi][si] = if power(oi) { z.re } else { super::synthesis::magnitude(z) };
             }
             values[oi][nq][si] = if power(oi) {
                 amplitudes[oi].iter().map(|z| z.re).sum()

@@ -38,6 +38,7 @@ const HARNESS: Harness = Harness {
 };
 
 fn main() {
+    common::one_thread();
     let run = common::selection();
     HARNESS.header();
     // Issue 10: the virtual engine's 3D crank, 48 orders x 131 speeds, every output synthesised.
@@ -84,6 +85,15 @@ fn main() {
                 ds.solve_many(&ws, &mut rhs).unwrap();
                 black_box(&rhs);
             });
+            let two = common::pool(2);
+            HARNESS.time(&format!("{name}, 2 threads"), || {
+                for r in rhs.iter_mut() {
+                    r.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
+                    r[0] = c64::new(1.0, 0.0);
+                }
+                two.install(|| ds.solve_many(&ws, &mut rhs)).unwrap();
+                black_box(&rhs);
+            });
         }
     }
     let name = "forced/sweep/19-dof 48 orders x 1000 speeds, all outputs";
@@ -109,10 +119,16 @@ fn main() {
         HARNESS.time(name, || {
             black_box(forced::forced_response(&system, &TorqueSources(&model.excitations), &opts).unwrap());
         });
+        let two = common::pool(2);
+        HARNESS.time(&format!("{name}, 2 threads"), || {
+            two.install(|| {
+                black_box(forced::forced_response(&system, &TorqueSources(&model.excitations), &opts).unwrap())
+            });
+        });
     }
     // Issue 14: a design study of the cold test, 100 Latin-hypercube variants of two stiffnesses, each
     // modes + Campbell + the forced sweep (48 orders x 200 speeds, every output synthesised) and one peak;
-    // both threads (rayon's default pool).
+    // on two threads and on one.
     let name = "study/cold-test (100 variants, 48 orders x 200 speeds each)";
     if run(name) {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/cold-test.toml");
@@ -126,7 +142,11 @@ fn main() {
         o.peaks = vec![("twist".into(), "crank_nose".into())];
         o.forced =
             ForcedOptions::default().speed_list_rpm(&(0..200).map(|i| 300.0 + 13.5 * i as f64).collect::<Vec<_>>());
-        HARNESS.time(name, || {
+        let two = common::pool(2);
+        HARNESS.time(&format!("{name}, 2 threads"), || {
+            two.install(|| black_box(holzer::variants::design_study(&study, &o, &|| {}).unwrap()));
+        });
+        HARNESS.time(&format!("{name}, 1 thread"), || {
             black_box(holzer::variants::design_study(&study, &o, &|| {}).unwrap());
         });
     }

@@ -79,6 +79,7 @@ const HARNESS: Harness =
     Harness { width: 48, min_runs: 5, max_runs: 10_000, budget: Duration::from_secs(2), ms_decimals: 2, seconds: true };
 
 fn main() {
+    common::one_thread();
     let run = common::selection();
     let all = ModalOptions::default();
     let lowest20 = ModalOptions::default().modes(20);

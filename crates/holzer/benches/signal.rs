@@ -30,6 +30,7 @@ const HARNESS: Harness =
     Harness { width: 72, min_runs: 3, max_runs: 1_000, budget: Duration::from_secs(5), ms_decimals: 1, seconds: false };
 
 fn main() {
+    common::one_thread();
     let run = common::selection();
     HARNESS.header();
     let n = 10_000_000;

@@ -53,6 +53,7 @@ const HARNESS: Harness =
     Harness { width: 64, min_runs: 5, max_runs: 1_000, budget: Duration::from_secs(3), ms_decimals: 2, seconds: false };
 
 fn main() {
+    common::one_thread();
     let run = common::selection();
     HARNESS.header();
     let model = chain(19);

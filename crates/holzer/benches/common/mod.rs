@@ -57,6 +57,17 @@ impl Harness {
 
 /// Whether a case is selected: every case without a filter word on the command line (`cargo bench -- WORD`),
 /// else those whose name contains it.
+/// The cases run on one thread (rayon's global pool of one), so that they compare with the single-threaded
+/// history; the cases named "2 threads" install a pool of two themselves.
+pub fn one_thread() {
+    rayon::ThreadPoolBuilder::new().num_threads(1).build_global().expect("the first pool of the process");
+}
+
+/// A pool of `n` threads for the cases that say so.
+pub fn pool(n: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new().num_threads(n).build().expect("a thread pool")
+}
+
 pub fn selection() -> impl Fn(&str) -> bool {
     let filter: Option<String> = std::env::args().skip(1).find(|a| !a.starts_with('-'));
     move |name: &str| filter.as_deref().is_none_or(|f| name.contains(f))

@@ -122,6 +122,8 @@ pub struct OrderAnalyzer<'a> {
     cached_k_max: usize,
     /// The inertia torque's spectrum at 1 rad/s.
     unit_inertia: Option<(f64, Vec<c64>)>,
+    /// e^{-i q alpha_j} per cylinder j and order q.
+    phases: Vec<Vec<c64>>,
     /// The spectra of the gas shapes met so far (see [`Engine::gas_shapes`]): speed-independent.
     gas_shapes: Vec<(GasShape, (f64, Vec<c64>))>,
 }
@@ -148,6 +150,7 @@ impl<'a> OrderAnalyzer<'a> {
             max_order: DEFAULT_MAX_ORDER,
             cached_k_max: 0,
             unit_inertia: None,
+            phases: Vec::new(),
             gas_shapes: Vec::new(),
         }
     }
@@ -206,11 +209,9 @@ impl<'a> OrderAnalyzer<'a> {
         (mean, c)
     }
 
-    /// Complex order amplitudes of every cylinder at `speed` (rad/s) under `options`.
-    ///
-    /// # Errors
-    /// [`Error::Input`] for a negative or non-finite speed, or options that do not fit the engine.
-    pub fn orders(&mut self, speed: f64, options: &ExcitationOptions) -> Result<EngineOrders, Error> {
+    /// The spectra of one speed: the orders, and per cylinder state (firing, misfire, cut-out when
+    /// present under `options`) the local (mean, C_k) of its total torque.
+    fn state_spectra(&mut self, speed: f64, options: &ExcitationOptions) -> Result<Spectra, Error> {
         if !(speed.is_finite() && speed >= 0.0) {
             return Err(Error::Input(format!("the engine speed must be finite and >= 0, got {speed} rad/s")));
         }
@@ -224,6 +225,10 @@ impl<'a> OrderAnalyzer<'a> {
         if self.cached_k_max != k_max || self.unit_inertia.is_none() {
             self.gas_shapes.clear();
             self.unit_inertia = Some(self.spectrum_of(k_max, |theta| e.inertia_torque(theta, 1.0)));
+            // The firing phase e^{-i q alpha_j} of every cylinder and order: independent of speed.
+            self.phases = (e.spec().firing_angles.iter())
+                .map(|&alpha| orders.iter().map(|&q| c64::from_polar(1.0, -q * alpha)).collect())
+                .collect();
             self.cached_k_max = k_max;
         }
         let (m1, c1) = self.unit_inertia.as_ref().expect("made above");
@@ -236,7 +241,36 @@ impl<'a> OrderAnalyzer<'a> {
         let firing = plus(gas.clone());
         let misfire = options.misfire.map(|_| plus(self.gas_spectrum(speed, CylinderState::Misfire, k_max)));
         let cut_out = options.cut_out.map(|_| inertia.clone());
+        Ok(Spectra { orders, gas, inertia, firing, misfire, cut_out })
+    }
 
+    /// The complex order amplitudes A_jq of every cylinder at `speed` (rad/s) under `options`, in the
+    /// crankshaft's angle (firing phase applied): `(orders, a)` with `a[j][k]` cylinder j's at order k, N m.
+    /// What [`OrderAnalyzer::orders`] reports without the magnitudes, phases and sums: the cheap path for
+    /// a forced response over many speeds (O(cylinders x orders) per speed after the first).
+    ///
+    /// # Errors
+    /// As [`OrderAnalyzer::orders`].
+    pub fn amplitudes(&mut self, speed: f64, options: &ExcitationOptions) -> Result<(Vec<f64>, Vec<Vec<c64>>), Error> {
+        let s = self.state_spectra(speed, options)?;
+        let e = self.engine;
+        let a = (0..e.cylinder_count())
+            .map(|j| {
+                let (_, c) = s.of(e.state(j, options));
+                c.iter().zip(&self.phases[j]).map(|(ck, p)| ck * p).collect()
+            })
+            .collect();
+        Ok((s.orders, a))
+    }
+
+    /// Complex order amplitudes of every cylinder at `speed` (rad/s) under `options`.
+    ///
+    /// # Errors
+    /// [`Error::Input`] for a negative or non-finite speed, or options that do not fit the engine.
+    pub fn orders(&mut self, speed: f64, options: &ExcitationOptions) -> Result<EngineOrders, Error> {
+        let Spectra { orders, gas, inertia, firing, misfire, cut_out } = self.state_spectra(speed, options)?;
+        let e = self.engine;
+        let k_max = orders.len();
         let mut total_mean = 0.0;
         let mut total = vec![c64::new(0.0, 0.0); k_max];
         let mut cylinders = Vec::with_capacity(e.cylinder_count());
@@ -252,8 +286,9 @@ impl<'a> OrderAnalyzer<'a> {
                 .iter()
                 .zip(&orders)
                 .zip(total.iter_mut())
-                .map(|((ck, &q), tot)| {
-                    let a = ck * c64::from_polar(1.0, -q * alpha);
+                .zip(&self.phases[j])
+                .map(|(((ck, &q), tot), p)| {
+                    let a = ck * p;
                     *tot += a;
                     Harmonic::new(q, a)
                 })
@@ -288,6 +323,26 @@ impl<'a> OrderAnalyzer<'a> {
             cylinders,
             orders,
         })
+    }
+}
+
+/// The spectra of one speed, per cylinder state: (mean, C_k) in the cylinder's own angle.
+struct Spectra {
+    orders: Vec<f64>,
+    gas: (f64, Vec<c64>),
+    inertia: (f64, Vec<c64>),
+    firing: (f64, Vec<c64>),
+    misfire: Option<(f64, Vec<c64>)>,
+    cut_out: Option<(f64, Vec<c64>)>,
+}
+
+impl Spectra {
+    fn of(&self, state: CylinderState) -> &(f64, Vec<c64>) {
+        match state {
+            CylinderState::Firing => &self.firing,
+            CylinderState::Misfire => self.misfire.as_ref().expect("computed for the misfire"),
+            CylinderState::CutOut => self.cut_out.as_ref().expect("computed for the cut-out"),
+        }
     }
 }
 

@@ -39,17 +39,16 @@ impl Excitation for EngineExcitation<'_> {
         let nodes = self.engine.cylinder_nodes();
         let crank = &system.nodes[nodes[0]];
         let crank_speed = speed * crank.ratio.abs();
-        let orders = self.analyzer.borrow_mut().orders(crank_speed, &self.options)?;
+        let (orders, a) = self.analyzer.borrow_mut().amplitudes(crank_speed, &self.options)?;
         let n = system.dofs();
         Ok(orders
-            .orders
             .iter()
             .enumerate()
             .map(|(k, &q)| {
                 let mut torque = vec![c64::new(0.0, 0.0); n];
-                for (j, cyl) in orders.cylinders.iter().enumerate() {
-                    let node = &system.nodes[cyl.node];
-                    torque[node.dof] += orders.amplitude(j, k) * node.ratio;
+                for (aj, &at) in a.iter().zip(nodes) {
+                    let node = &system.nodes[at];
+                    torque[node.dof] += aj[k] * node.ratio;
                 }
                 Load { order: q * crank.ratio.abs(), torque }
             })

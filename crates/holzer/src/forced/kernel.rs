@@ -71,15 +71,18 @@ impl Basis {
         })
     }
 
-    /// x = sum_k phi_k (phi_k . t) / (w_k^2 - w^2 + i g_k w), in place.
-    fn solve(&self, w: f64, t: &mut [c64]) {
-        let mut x = vec![c64::new(0.0, 0.0); t.len()];
+    /// x = sum_k phi_k (phi_k . t) / (w_k^2 - w^2 + i g_k w), in place (`x` a work buffer of t's length).
+    /// The projections run over the nonzero torques only: an engine loads a few throws of many DOFs.
+    fn solve(&self, w: f64, t: &mut [c64], x: &mut [c64]) {
+        x.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
+        let loaded: Vec<(usize, c64)> =
+            t.iter().enumerate().filter(|(_, v)| v.re != 0.0 || v.im != 0.0).map(|(i, v)| (i, *v)).collect();
         for ((phi, &w2), &g) in self.phi.iter().zip(&self.w2).zip(&self.g) {
-            let f: c64 = phi.iter().zip(t.iter()).map(|(p, t)| t * *p).sum();
+            let f: c64 = loaded.iter().map(|&(i, t)| t * phi[i]).sum();
             let q = f / c64::new(w2 - w * w, g * w);
             x.iter_mut().zip(phi).for_each(|(x, p)| *x += q * *p);
         }
-        t.copy_from_slice(&x);
+        t.copy_from_slice(x);
     }
 }
 
@@ -191,7 +194,7 @@ impl DynamicStiffness {
     /// frequency, or a free system at w = 0).
     pub fn solve(&self, w: f64, t: &mut [c64], scratch: &mut [c64]) -> Result<(), Error> {
         if let Some(b) = &self.basis {
-            b.solve(w, t);
+            b.solve(w, t, scratch);
             return finite_or_singular(t, w);
         }
         let Some(tree) = &self.tree else {
@@ -220,7 +223,7 @@ impl DynamicStiffness {
     /// # Errors
     /// As [`DynamicStiffness::solve`]; of several failing frequencies, the first in `ws`.
     pub fn solve_many(&self, ws: &[f64], t: &mut [Vec<c64>]) -> Result<(), Error> {
-        if ws.len() < PARALLEL_FREQUENCIES {
+        if ws.len() < PARALLEL_FREQUENCIES || rayon::current_num_threads() == 1 {
             return self.solve_block(ws, t);
         }
         let results: Vec<Result<(), Error>> = ws

@@ -919,5 +919,19 @@ fn study_csv_contract_and_shards() {
     let o = holzer(&["study", m, "--vary", "shaft.clutch.stiffness=0.9:1.1", "--shard", "3/2"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--shard '3/2'"));
+    // --plot draws the histograms and scatters (on 2 threads, as --threads asks); a plot must be .svg or
+    // .png, checked before anything runs; a study whose every variant failed has nothing to draw.
+    let plot = dir.join("study.svg");
+    let vary = ["--vary", "shaft.clutch.stiffness=0.9:1.1", "--samples", "8"];
+    let o = holzer(&[&["study", m, "--threads", "2", "--plot", plot.to_str().unwrap()][..], &vary[..]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(svg.contains("mode1_hz") && svg.contains("rank correlation"), "{}", &svg[..200.min(svg.len())]);
+    let o = holzer(&[&["study", m, "--plot", "study.pdf"][..], &vary[..]].concat());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains(".svg or .png"));
+    let o = holzer(&["study", m, "--vary", "shaft.clutch.stiffness=0,0", "--plot", plot.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to draw"));
     std::fs::remove_dir_all(&dir).ok();
 }

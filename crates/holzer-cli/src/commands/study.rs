@@ -54,6 +54,10 @@ pub struct StudyArgs {
     /// Write the rows here (.csv or .json).
     #[arg(long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+    /// Draw each peak and natural frequency over the variants (.svg or .png): a histogram, and a scatter
+    /// against the parameter it follows most.
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
     /// Run only slice K of N (contiguous, variant numbers kept: the shards' CSVs concatenate).
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
@@ -65,7 +69,8 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
     let output_kind = (a.output.as_deref())
         .map(|p| render::output::by_extension(p, "--output", &[("json", Format::Json), ("csv", Format::Csv)]))
         .transpose()?;
-    load::check_outputs(&a.model, &study, &[a.output.as_deref()], Vec::new())?;
+    let plot_kind = a.plot.as_deref().map(render::output::plot_kind).transpose()?;
+    load::check_outputs(&a.model, &study, &[a.output.as_deref(), a.plot.as_deref()], Vec::new())?;
     let mut options = DesignOptions::default();
     options.variations = a
         .vary
@@ -117,6 +122,9 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
     render::report::emit(a.model.format, &report)?;
     if let (Some(path), Some(kind)) = (&a.output, output_kind) {
         render::report::write_file(path, &render::report::text(kind, &report)?)?;
+    }
+    if let (Some(path), Some(kind)) = (&a.plot, plot_kind) {
+        render::study_plot::study(&result, path, kind)?;
     }
     Ok(())
 }

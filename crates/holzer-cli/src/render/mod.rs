@@ -10,4 +10,5 @@ pub mod orders_plot;
 pub mod output;
 pub mod plot;
 pub mod report;
+pub mod study_plot;
 pub mod table;

@@ -145,3 +145,30 @@ fn sturm_counts_on_a_loop_closed_by_a_pure_damper() {
         assert_eq!(kernel.count_below(w * (1.0 + 1e-9), &mut scratch), k + 1);
     }
 }
+
+#[test]
+fn all_modes_of_a_long_chain_are_the_same_on_one_and_two_threads() {
+    // 300 DOF: the vectors (inverse iteration), the shapes and energy shares and the labels of more than
+    // 64 modes run in parallel; each mode is computed alone, so one thread and two give the same bits.
+    let spec: Vec<(usize, f64, f64, bool, bool)> = (0..300_usize)
+        .map(|i| {
+            (
+                i.saturating_sub(1),
+                0.5 + 0.37 * ((i * 7) % 11) as f64 / 11.0,
+                1e5 + 1e3 * ((i * 5) % 13) as f64,
+                false,
+                false,
+            )
+        })
+        .collect();
+    let model = random_model(&spec, None);
+    let system = System::new(&model, None).unwrap();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| modal::modes(&system, &ModalOptions::default().method(Method::Tridiagonal)).unwrap())
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.modes.len(), 300);
+    assert!(one.modes.iter().all(|m| !m.label.is_empty()));
+    assert_eq!(one, two);
+}

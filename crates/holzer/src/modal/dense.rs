@@ -5,6 +5,7 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{self, ComputeEigenvectors};
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Par, Side};
+use rayon::prelude::*;
 
 use crate::error::Error;
 use crate::system::System;
@@ -159,29 +160,35 @@ pub(crate) fn tridiagonal(system: &System, rigid: usize) -> Result<Vec<(f64, Vec
 
 /// Vectors of known, well separated eigenvalues: two steps of shifted inverse iteration each, then the
 /// Rayleigh quotient.
+///
+/// Modes are independent: many of them (at least [`PARALLEL_MODES`]) run in parallel on rayon's pool, each
+/// with its own buffers and start vector, so the result is the same on any number of threads.
 fn inverse_iteration(kernel: &TreeKernel, lambdas: &[f64]) -> Vec<(f64, Vec<f64>)> {
     let n = kernel.len();
     let jd = kernel.inertia();
-    let mut pivots = vec![0.0; n];
-    let mut kx = vec![0.0; n];
-    lambdas
-        .iter()
-        .enumerate()
-        .map(|(k, &lambda)| {
-            kernel.factor(lambda, &mut pivots);
-            let mut x = start_vector(n, k);
-            for _ in 0..2 {
-                x.iter_mut().zip(jd).for_each(|(v, j)| *v *= j);
-                kernel.solve(&pivots, &mut x);
-                let norm = x.iter().zip(jd).map(|(v, j)| v * v * j).sum::<f64>().sqrt();
-                x.iter_mut().for_each(|v| *v /= norm);
-            }
-            kernel.stiffness_times(&x, &mut kx);
-            let rq = x.iter().zip(&kx).map(|(a, b)| a * b).sum::<f64>();
-            (rq, x)
-        })
-        .collect()
+    let one = |(pivots, kx): &mut (Vec<f64>, Vec<f64>), (k, &lambda): (usize, &f64)| {
+        kernel.factor(lambda, pivots);
+        let mut x = start_vector(n, k);
+        for _ in 0..2 {
+            x.iter_mut().zip(jd).for_each(|(v, j)| *v *= j);
+            kernel.solve(pivots, &mut x);
+            let norm = x.iter().zip(jd).map(|(v, j)| v * v * j).sum::<f64>().sqrt();
+            x.iter_mut().for_each(|v| *v /= norm);
+        }
+        kernel.stiffness_times(&x, kx);
+        let rq = x.iter().zip(kx.iter()).map(|(a, b)| a * b).sum::<f64>();
+        (rq, x)
+    };
+    let buffers = || (vec![0.0; n], vec![0.0; n]);
+    if lambdas.len() < PARALLEL_MODES || rayon::current_num_threads() == 1 {
+        let mut b = buffers();
+        return lambdas.iter().enumerate().map(|m| one(&mut b, m)).collect();
+    }
+    lambdas.par_iter().enumerate().with_min_len(16).map_init(buffers, one).collect()
 }
+
+/// Modes from which [`inverse_iteration`] runs in parallel.
+const PARALLEL_MODES: usize = 64;
 
 /// A fixed pseudo-random start vector in [-1, 1) for inverse iteration (a multiplicative hash: cheap, no
 /// integer division). Signs must vary: a nearly constant vector barely contains the alternating modes at

@@ -14,11 +14,14 @@ pub fn vibration_nodes(system: &System, mode: &Mode) -> (usize, Vec<usize>) {
     if mode.rigid_body {
         return (0, with_node);
     }
+    // A flag per element, not a search of the list: the list grows with the mode number, which made all
+    // modes of a long chain O(N^3).
+    let mut seen = vec![false; system.elements.len().max(system.shaft_names.len())];
     for s in &system.springs {
         let (Some(a), Some(b)) = (s.nodes[0], s.nodes[1]) else { continue };
         if mode.shape[a] * mode.shape[b] < 0.0 {
             count += 1;
-            if !with_node.contains(&s.element) {
+            if !std::mem::replace(&mut seen[s.element], true) {
                 with_node.push(s.element);
             }
         }
@@ -29,10 +32,15 @@ pub fn vibration_nodes(system: &System, mode: &Mode) -> (usize, Vec<usize>) {
 /// The label of `mode` of `modes` (computed on `system`): `"rigid body"`, or e.g. `"1 node (in clutch);
 /// strain mostly in clutch (32 %); largest motion at motor"`; a coupled 3D mode starts with its kind.
 pub fn label(system: &System, modes: &Modes, mode: &Mode) -> String {
+    describe(system, modes, mode, &vibration_nodes(system, mode))
+}
+
+/// [`label`] from the mode's [`vibration_nodes`], computed once by the caller.
+pub(crate) fn describe(system: &System, modes: &Modes, mode: &Mode, nodes: &(usize, Vec<usize>)) -> String {
     if mode.rigid_body {
         return "rigid body".into();
     }
-    let (count, with_node) = vibration_nodes(system, mode);
+    let (count, with_node) = (nodes.0, &nodes.1);
     let names: Vec<&str> = with_node.iter().take(3).map(|&e| system.shaft_names[e].as_str()).collect();
     let more = if with_node.len() > 3 { ", ..." } else { "" };
     let nodes = match count {

@@ -283,9 +283,14 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
     for phi in &rigid {
         modes.push(layout.mode(0.0, phi.clone(), true));
     }
-    for (lambda, phi) in pairs {
-        let f = lambda.max(0.0).sqrt() / (2.0 * std::f64::consts::PI);
-        modes.push(layout.mode(f, phi, false));
+    // Shapes in own frames and energy shares, O(N) per mode and independent: in parallel when many.
+    let elastic =
+        |(lambda, phi): (f64, Vec<f64>)| layout.mode(lambda.max(0.0).sqrt() / (2.0 * std::f64::consts::PI), phi, false);
+    if pairs.len() >= 64 && rayon::current_num_threads() > 1 {
+        use rayon::prelude::*;
+        modes.par_extend(pairs.into_par_iter().with_min_len(16).map(elastic));
+    } else {
+        modes.extend(pairs.into_iter().map(elastic));
     }
     if let Some(fmax) = options.max_frequency_hz {
         modes.retain(|m| m.frequency_hz <= fmax);
@@ -327,10 +332,20 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
 
 /// `modes` with every mode's [`Mode::label`] set.
 pub(crate) fn labelled(system: &System, mut modes: Modes) -> Modes {
-    let labels: Vec<String> = modes.modes.iter().map(|m| label::label(system, &modes, m)).collect();
-    for (m, l) in modes.modes.iter_mut().zip(labels) {
+    let one = |m: &Mode| {
+        let nodes = label::vibration_nodes(system, m);
+        let names: Vec<String> = nodes.1.iter().map(|&e| system.shaft_names[e].clone()).collect();
+        (label::describe(system, &modes, m, &nodes), names)
+    };
+    let labels: Vec<(String, Vec<String>)> = if modes.modes.len() >= 64 && rayon::current_num_threads() > 1 {
+        use rayon::prelude::*;
+        modes.modes.par_iter().with_min_len(16).map(one).collect()
+    } else {
+        modes.modes.iter().map(one).collect()
+    };
+    for (m, (l, names)) in modes.modes.iter_mut().zip(labels) {
         m.label = l;
-        m.nodes_in = label::vibration_nodes(system, m).1.into_iter().map(|e| system.shaft_names[e].clone()).collect();
+        m.nodes_in = names;
     }
     modes
 }

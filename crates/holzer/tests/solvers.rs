@@ -149,7 +149,7 @@ fn sturm_counts_on_a_loop_closed_by_a_pure_damper() {
 #[test]
 fn all_modes_of_a_long_chain_are_the_same_on_one_and_two_threads() {
     // 300 DOF: the vectors (inverse iteration), the shapes and energy shares and the labels of more than
-    // 64 modes run in parallel; each mode is computed alone, so one thread and two give the same bits.
+    // 256 modes run in parallel; each mode is computed alone, so one thread and two give the same bits.
     let spec: Vec<(usize, f64, f64, bool, bool)> = (0..300_usize)
         .map(|i| {
             (

@@ -188,7 +188,7 @@ fn inverse_iteration(kernel: &TreeKernel, lambdas: &[f64]) -> Vec<(f64, Vec<f64>
 }
 
 /// Modes from which [`inverse_iteration`] runs in parallel.
-const PARALLEL_MODES: usize = 64;
+const PARALLEL_MODES: usize = 256;
 
 /// A fixed pseudo-random start vector in [-1, 1) for inverse iteration (a multiplicative hash: cheap, no
 /// integer division). Signs must vary: a nearly constant vector barely contains the alternating modes at

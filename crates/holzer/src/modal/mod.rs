@@ -286,7 +286,7 @@ pub fn modes(system: &System, options: &ModalOptions) -> Result<Modes, Error> {
     // Shapes in own frames and energy shares, O(N) per mode and independent: in parallel when many.
     let elastic =
         |(lambda, phi): (f64, Vec<f64>)| layout.mode(lambda.max(0.0).sqrt() / (2.0 * std::f64::consts::PI), phi, false);
-    if pairs.len() >= 64 && rayon::current_num_threads() > 1 {
+    if pairs.len() >= 256 && rayon::current_num_threads() > 1 {
         use rayon::prelude::*;
         modes.par_extend(pairs.into_par_iter().with_min_len(16).map(elastic));
     } else {
@@ -337,7 +337,7 @@ pub(crate) fn labelled(system: &System, mut modes: Modes) -> Modes {
         let names: Vec<String> = nodes.1.iter().map(|&e| system.shaft_names[e].clone()).collect();
         (label::describe(system, &modes, m, &nodes), names)
     };
-    let labels: Vec<(String, Vec<String>)> = if modes.modes.len() >= 64 && rayon::current_num_threads() > 1 {
+    let labels: Vec<(String, Vec<String>)> = if modes.modes.len() >= 256 && rayon::current_num_threads() > 1 {
         use rayon::prelude::*;
         modes.modes.par_iter().with_min_len(16).map(one).collect()
     } else {

@@ -49,6 +49,13 @@ fn model_inputs(path: &Path, model: &Model) -> Vec<Input> {
     }
     inputs.extend(
         model
+            .couplings
+            .iter()
+            .filter_map(|c| c.rating.as_ref().and_then(|r| r.catalogue.as_ref()))
+            .map(|f| Input { what: "coupling catalogue", path: base.join(f) }),
+    );
+    inputs.extend(
+        model
             .main_bearings
             .iter()
             .filter_map(|b| b.table.as_ref())

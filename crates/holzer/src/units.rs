@@ -36,12 +36,12 @@ pub fn speed_problem(rpm: f64) -> Option<String> {
     }
 }
 
-/// Exponents of kg, m, s and rad.
+/// Exponents of kg, m, s, rad and K (a temperature difference).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Dim([i8; 4]);
+struct Dim([i8; 5]);
 
 impl Dim {
-    const NONE: Dim = Dim([0, 0, 0, 0]);
+    const NONE: Dim = Dim([0, 0, 0, 0, 0]);
     fn mul(self, o: Dim) -> Dim {
         let mut d = self.0;
         for (a, b) in d.iter_mut().zip(o.0) {
@@ -97,30 +97,46 @@ pub enum Quantity {
     LinearStiffness,
     /// N s/m (a translational dashpot)
     LinearDamping,
+    /// W (`kW` accepted)
+    Power,
+    /// A temperature, °C: a bare number is °C, `"80 degC"` or `"353.15 K"` accepted (the one affine
+    /// quantity: K is converted with its offset, differences elsewhere are in K)
+    Temperature,
+    /// W/(m^2 K): a heat transfer coefficient
+    HeatTransfer,
+    /// m^2
+    Area,
+    /// m^2/s (`cSt` accepted): a kinematic viscosity
+    KinematicViscosity,
 }
 
 impl Quantity {
     fn dim(self) -> Dim {
         match self {
-            Quantity::Length => Dim([0, 1, 0, 0]),
-            Quantity::Mass => Dim([1, 0, 0, 0]),
-            Quantity::Inertia => Dim([1, 2, 0, 0]),
-            Quantity::Stiffness => Dim([1, 2, -2, -1]),
-            Quantity::Compliance => Dim([-1, -2, 2, 1]),
-            Quantity::Damping => Dim([1, 2, -1, -1]),
-            Quantity::Torque => Dim([1, 2, -2, 0]),
-            Quantity::Speed => Dim([0, 0, -1, 1]),
-            Quantity::Modulus | Quantity::Pressure => Dim([1, -1, -2, 0]),
-            Quantity::Density => Dim([1, -3, 0, 0]),
-            Quantity::Time => Dim([0, 0, 1, 0]),
-            Quantity::Frequency => Dim([0, 0, -1, 0]),
-            Quantity::Angle => Dim([0, 0, 0, 1]),
-            Quantity::AngularAcceleration => Dim([0, 0, -2, 1]),
-            Quantity::QuadraticDrag => Dim([1, 2, 0, -2]),
-            Quantity::Viscosity => Dim([1, -1, -1, 0]),
+            Quantity::Length => Dim([0, 1, 0, 0, 0]),
+            Quantity::Mass => Dim([1, 0, 0, 0, 0]),
+            Quantity::Inertia => Dim([1, 2, 0, 0, 0]),
+            Quantity::Stiffness => Dim([1, 2, -2, -1, 0]),
+            Quantity::Compliance => Dim([-1, -2, 2, 1, 0]),
+            Quantity::Damping => Dim([1, 2, -1, -1, 0]),
+            Quantity::Torque => Dim([1, 2, -2, 0, 0]),
+            Quantity::Speed => Dim([0, 0, -1, 1, 0]),
+            Quantity::Modulus | Quantity::Pressure => Dim([1, -1, -2, 0, 0]),
+            Quantity::Density => Dim([1, -3, 0, 0, 0]),
+            Quantity::Time => Dim([0, 0, 1, 0, 0]),
+            Quantity::Frequency => Dim([0, 0, -1, 0, 0]),
+            Quantity::Angle => Dim([0, 0, 0, 1, 0]),
+            Quantity::AngularAcceleration => Dim([0, 0, -2, 1, 0]),
+            Quantity::QuadraticDrag => Dim([1, 2, 0, -2, 0]),
+            Quantity::Viscosity => Dim([1, -1, -1, 0, 0]),
             Quantity::Dimensionless => Dim::NONE,
-            Quantity::LinearStiffness => Dim([1, 0, -2, 0]),
-            Quantity::LinearDamping => Dim([1, 0, -1, 0]),
+            Quantity::LinearStiffness => Dim([1, 0, -2, 0, 0]),
+            Quantity::LinearDamping => Dim([1, 0, -1, 0, 0]),
+            Quantity::Power => Dim([1, 2, -3, 0, 0]),
+            Quantity::Temperature => Dim([0, 0, 0, 0, 1]),
+            Quantity::HeatTransfer => Dim([1, 0, -3, 0, -1]),
+            Quantity::Area => Dim([0, 2, 0, 0, 0]),
+            Quantity::KinematicViscosity => Dim([0, 2, -1, 0, 0]),
         }
     }
 
@@ -147,6 +163,11 @@ impl Quantity {
             Quantity::Dimensionless => "a plain number",
             Quantity::LinearStiffness => "a translational stiffness",
             Quantity::LinearDamping => "a translational damping coefficient",
+            Quantity::Power => "a power",
+            Quantity::Temperature => "a temperature",
+            Quantity::HeatTransfer => "a heat transfer coefficient",
+            Quantity::Area => "an area",
+            Quantity::KinematicViscosity => "a kinematic viscosity",
         }
     }
 
@@ -172,6 +193,11 @@ impl Quantity {
             Quantity::Dimensionless => "",
             Quantity::LinearStiffness => "N/m",
             Quantity::LinearDamping => "N s/m",
+            Quantity::Power => "W",
+            Quantity::Temperature => "degC",
+            Quantity::HeatTransfer => "W/(m^2 K)",
+            Quantity::Area => "m^2",
+            Quantity::KinematicViscosity => "m^2/s",
         }
     }
 
@@ -198,6 +224,11 @@ impl Quantity {
             Quantity::Dimensionless => "\"3.2\"",
             Quantity::LinearStiffness => "\"1e9 N/m\", \"500 kN/mm\"",
             Quantity::LinearDamping => "\"2000 N s/m\"",
+            Quantity::Power => "\"620 W\", \"0.62 kW\"",
+            Quantity::Temperature => "\"80 degC\", \"353.15 K\" (a bare number is degC)",
+            Quantity::HeatTransfer => "\"60 W/(m^2 K)\"",
+            Quantity::Area => "\"0.05 m^2\", \"500 cm^2\"",
+            Quantity::KinematicViscosity => "\"60000 cSt\", \"0.06 m^2/s\"",
         }
     }
 }
@@ -245,15 +276,17 @@ impl std::error::Error for UnitError {}
 /// Scale to SI and dimension of one unit symbol. Prefixes are listed, not derived, so that `min`, `Nm` and
 /// `nm` cannot be confused.
 fn symbol(s: &str) -> Option<(f64, Dim)> {
-    const KG: Dim = Dim([1, 0, 0, 0]);
-    const M: Dim = Dim([0, 1, 0, 0]);
-    const S: Dim = Dim([0, 0, 1, 0]);
-    const RAD: Dim = Dim([0, 0, 0, 1]);
-    const N: Dim = Dim([1, 1, -2, 0]);
-    const NM: Dim = Dim([1, 2, -2, 0]);
-    const PA: Dim = Dim([1, -1, -2, 0]);
-    const HZ: Dim = Dim([0, 0, -1, 0]);
-    const W: Dim = Dim([1, 2, -3, 0]);
+    const KG: Dim = Dim([1, 0, 0, 0, 0]);
+    const M: Dim = Dim([0, 1, 0, 0, 0]);
+    const S: Dim = Dim([0, 0, 1, 0, 0]);
+    const RAD: Dim = Dim([0, 0, 0, 1, 0]);
+    const N: Dim = Dim([1, 1, -2, 0, 0]);
+    const NM: Dim = Dim([1, 2, -2, 0, 0]);
+    const PA: Dim = Dim([1, -1, -2, 0, 0]);
+    const HZ: Dim = Dim([0, 0, -1, 0, 0]);
+    const W: Dim = Dim([1, 2, -3, 0, 0]);
+    const K: Dim = Dim([0, 0, 0, 0, 1]);
+    const CST: Dim = Dim([0, 2, -1, 0, 0]);
     let r = match s {
         "kg" => (1.0, KG),
         "g" => (1e-3, KG),
@@ -302,6 +335,10 @@ fn symbol(s: &str) -> Option<(f64, Dim)> {
         "mbar" => (1e2, PA),
         "Hz" => (1.0, HZ),
         "kHz" => (1e3, HZ),
+        "K" => (1.0, K),
+        "degC" | "°C" => (1.0, K),
+        "cSt" => (1e-6, CST),
+        "St" => (1e-4, CST),
         _ => return None,
     };
     Some(r)
@@ -477,7 +514,14 @@ fn split_number(text: &str) -> Result<(f64, &str), UnitError> {
 /// ```
 pub fn parse_quantity(text: &str, expected: Quantity) -> Result<f64, UnitError> {
     let (value, unit) = split_number(text)?;
-    let si = if unit.is_empty() {
+    let si = if expected == Quantity::Temperature {
+        // The one affine unit: degC as written, K shifted; a bare number is degC (as in every catalogue).
+        match unit {
+            "" | "degC" | "°C" => value,
+            "K" => value - 273.15,
+            _ => return Err(UnitError::WrongKind { unit: unit.to_string(), expected }),
+        }
+    } else if unit.is_empty() {
         if expected.dim() != Dim::NONE {
             return Err(UnitError::MissingUnit { expected });
         }
@@ -524,6 +568,14 @@ mod tests {
             ("3.2", Quantity::Dimensionless, 3.2),
             ("-1.5e-3 m", Quantity::Length, -1.5e-3),
             ("1 kg*m^2", Quantity::Inertia, 1.0),
+            ("0.62 kW", Quantity::Power, 620.0),
+            ("60 W/(m^2 K)", Quantity::HeatTransfer, 60.0),
+            ("500 cm^2", Quantity::Area, 0.05),
+            ("60000 cSt", Quantity::KinematicViscosity, 0.06),
+            ("80 degC", Quantity::Temperature, 80.0),
+            ("80 °C", Quantity::Temperature, 80.0),
+            ("80", Quantity::Temperature, 80.0),
+            ("353.15 K", Quantity::Temperature, 80.0),
         ];
         for (text, q, want) in cases {
             let got = parse_quantity(text, q).unwrap_or_else(|e| panic!("{text}: {e}"));
@@ -543,6 +595,11 @@ mod tests {
         assert!(parse_quantity("1 rad/N m", Quantity::Compliance).is_err());
         assert!(matches!(parse_quantity("1e999 m", Quantity::Length), Err(UnitError::NotFinite)));
         assert!(parse_quantity("1 (m", Quantity::Length).is_err());
+        // A temperature is degC or K, nothing else; K alone is not a plain number.
+        assert!(parse_quantity("80 degF", Quantity::Temperature).is_err());
+        assert!(parse_quantity("80 W", Quantity::Temperature).is_err());
+        assert!(parse_quantity("3 K", Quantity::Dimensionless).is_err());
+        assert!(matches!(parse_quantity("60 W/m^2", Quantity::HeatTransfer), Err(UnitError::WrongKind { .. })));
     }
 }
 

@@ -53,14 +53,34 @@ fn document(model: &Model, system: &System) -> serde_json::Value {
         .couplings
         .iter()
         .map(|c| {
-            serde_json::json!({"name": c.name, "type": kind(&c.law),
+            let mut j = serde_json::json!({"name": c.name, "type": coupling_kind(c),
             "between": [model.end_name(c.ends[0]), model.end_name(c.ends[1])],
-            "linear_stiffness": c.linear_stiffness(), "linear_damping": c.linear_damping(), "law": law(&c.law)})
+            "linear_stiffness": c.linear_stiffness(), "linear_damping": c.linear_damping(), "law": law(&c.law)});
+            if let Some(r) = &c.rating {
+                j["rating"] = serde_json::to_value(r).unwrap_or_default();
+            }
+            j
+        })
+        .collect();
+    let dampers: Vec<_> = model
+        .dampers
+        .iter()
+        .map(|d| {
+            let mut j = serde_json::json!({"name": d.name, "type": damper_kind(d), "at": model.inertias[d.at].name,
+                "ring_inertia": d.ring_inertia, "damping": d.damping, "stiffness": d.stiffness,
+                "loss_factor": d.loss_factor});
+            if let Some(g) = &d.gap {
+                j["gap"] = serde_json::to_value(g).unwrap_or_default();
+            }
+            if let Some(h) = &d.heat {
+                j["heat"] = serde_json::to_value(h).unwrap_or_default();
+            }
+            j
         })
         .collect();
     let mut doc = serde_json::json!({"valid": true, "dofs": system.dofs(), "rigid_body_modes": rigid_body_modes(system),
         "reference": system.nodes[system.reference].name, "nodes": nodes, "shafts": shafts,
-        "couplings": couplings});
+        "couplings": couplings, "dampers": dampers});
     if let Some(c) = &model.crankshaft {
         doc["crankshaft"] = crankshaft(c);
     }
@@ -95,8 +115,12 @@ impl Report for CheckReport<'_> {
     fn csv_rows(&self) -> Rows<'_> {
         let mut rows = Vec::new();
         let throws = &self.doc["crankshaft"]["throws"];
-        let lists =
-            [("node", &self.doc["nodes"]), ("shaft", &self.doc["shafts"]), ("coupling", &self.doc["couplings"])];
+        let lists = [
+            ("node", &self.doc["nodes"]),
+            ("shaft", &self.doc["shafts"]),
+            ("coupling", &self.doc["couplings"]),
+            ("damper", &self.doc["dampers"]),
+        ];
         for (element, list) in lists.into_iter().chain([("throw", throws)]) {
             for item in list.as_array().into_iter().flatten() {
                 let name = item["name"].as_str().unwrap_or_default().to_string();
@@ -138,11 +162,13 @@ impl Report for CheckReport<'_> {
             let mut t = Table::new(["coupling", "type", "between", "linearised [N m/rad]", "law"]);
             for c in &model.couplings {
                 let between = format!("{} - {}", model.end_name(c.ends[0]), model.end_name(c.ends[1]));
-                t.row([c.name.clone(), kind(&c.law).into(), between, sig(c.linear_stiffness(), 5), law(&c.law)]);
+                t.row([c.name.clone(), coupling_kind(c).into(), between, sig(c.linear_stiffness(), 5), law(&c.law)]);
             }
             out.push('\n');
             out.push_str(&t.render());
         }
+        out.push_str(&ratings(model));
+        out.push_str(&dampers(model));
         if let Some(throws) = self.doc["crankshaft"]["throws"].as_array() {
             let mut t = Table::new(["throw stiffness [N m/rad]", "3D frame", "Carter", "Ker Wilson"]);
             for th in throws {
@@ -171,6 +197,108 @@ impl Report for CheckReport<'_> {
         }
         out
     }
+}
+
+fn coupling_kind(c: &holzer::model::Coupling) -> &'static str {
+    if c.rating.is_some() {
+        "flexible"
+    } else {
+        kind(&c.law)
+    }
+}
+
+fn damper_kind(d: &holzer::model::Damper) -> &'static str {
+    match d.kind {
+        holzer::model::DamperKind::Viscous => "viscous",
+        holzer::model::DamperKind::Tuned => "tuned",
+    }
+}
+
+/// The flexible couplings' catalogue data, in the units of a catalogue.
+fn ratings(model: &Model) -> String {
+    let rated: Vec<_> = model.couplings.iter().filter_map(|c| c.rating.as_ref().map(|r| (c, r))).collect();
+    if rated.is_empty() {
+        return String::new();
+    }
+    let opt = |x: Option<f64>, scale: f64| x.map_or("-".to_string(), |x| sig(x * scale, 4));
+    let mut t = Table::new([
+        "flexible coupling",
+        "part",
+        "values",
+        "C_Tdyn [kN m/rad]",
+        "psi",
+        "T_KN [kN m]",
+        "T_Kmax [kN m]",
+        "T_KW [kN m]",
+        "P_KV [W]",
+        "n_Kmax [rpm]",
+    ]);
+    for (c, r) in rated {
+        let condition = match r.condition {
+            holzer::model::flexible::Condition::Nominal => "nominal",
+            holzer::model::flexible::Condition::Warm => "warm",
+        };
+        t.row([
+            c.name.clone(),
+            r.part.clone().unwrap_or_else(|| "-".into()),
+            condition.into(),
+            sig(r.dynamic_stiffness / 1e3, 5),
+            sig(r.relative_damping, 4),
+            opt(r.nominal_torque, 1e-3),
+            opt(r.max_torque, 1e-3),
+            opt(r.vibratory_torque, 1e-3),
+            opt(r.power_loss_allowed, 1.0),
+            opt(r.max_speed, holzer::units::RAD_S_TO_RPM),
+        ]);
+    }
+    format!("\n{}", t.render())
+}
+
+/// The dampers: ring, coefficients, where the damping came from and the heat data.
+fn dampers(model: &Model) -> String {
+    if model.dampers.is_empty() {
+        return String::new();
+    }
+    let mut t = Table::new([
+        "damper",
+        "type",
+        "at",
+        "ring [kg m^2]",
+        "damping [N m s/rad]",
+        "stiffness [N m/rad]",
+        "damping from",
+        "heat",
+    ]);
+    for d in &model.dampers {
+        let from = match &d.gap {
+            Some(g) => format!("silicone gap, {} Pa s", sig(g.viscosity, 4)),
+            None => "given".into(),
+        };
+        let heat = match &d.heat {
+            Some(h) => {
+                let mut parts = Vec::new();
+                if let Some(p) = h.power_allowed {
+                    parts.push(format!("{} W allowed", sig(p, 4)));
+                }
+                if let Some((_, t_max, ha)) = h.temperature_model() {
+                    parts.push(format!("h A {} W/K, max {} degC", sig(ha, 4), sig(t_max, 4)));
+                }
+                parts.join(", ")
+            }
+            None => "-".into(),
+        };
+        t.row([
+            d.name.clone(),
+            damper_kind(d).into(),
+            model.inertias[d.at].name.clone(),
+            sig(d.ring_inertia, 5),
+            sig(d.damping, 5),
+            sig(d.stiffness, 5),
+            from,
+            heat,
+        ]);
+    }
+    format!("\n{}", t.render())
 }
 
 fn kind(law: &CouplingLaw) -> &'static str {

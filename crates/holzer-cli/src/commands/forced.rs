@@ -125,7 +125,31 @@ fn summary(r: &ForcedResponse) -> String {
         t.row([s.at.clone(), s.quantity.to_string(), sig(v, 5), unit.to_string(), format!("{n}"), dominant]);
     }
     out.push_str(&t.render());
+    out.push_str(&checks(r));
     out
+}
+
+/// The checks of rated couplings and dampers, each at its worst speed.
+fn checks(r: &ForcedResponse) -> String {
+    if r.checks.is_empty() {
+        return String::new();
+    }
+    let mut t = Table::new(["element", "check", "value", "limit", "unit", "at [rpm]", "utilisation", "result"]);
+    for c in &r.checks {
+        t.row([
+            format!("{} '{}'", c.kind, c.element),
+            c.criterion.to_string(),
+            sig(c.value, 5),
+            sig(c.limit, 5),
+            c.unit.to_string(),
+            format!("{}", c.speed_rpm),
+            format!("{:.3}", c.utilisation),
+            if c.pass { "pass" } else { "FAIL" }.to_string(),
+        ]);
+    }
+    let failed = r.checks.iter().filter(|c| !c.pass).count();
+    let verdict = if failed == 0 { "all pass".to_string() } else { format!("{failed} FAIL") };
+    format!("\nChecks over the speed range (worst speed; docs/checks.md): {verdict}\n\n{}", t.render())
 }
 
 /// The response, and for the table the heading naming the model.

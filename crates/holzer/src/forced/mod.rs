@@ -20,6 +20,7 @@
 //! Cost: O(N) per speed and order on trees (O(N^3) with loops or modal damping), plus the synthesis,
 //! O(P Q) per output per speed for P samples of the cycle and Q orders.
 
+pub mod checks;
 pub mod compare;
 pub mod crank;
 pub mod engine;
@@ -184,15 +185,18 @@ pub struct ForcedResponse {
     pub orders: Vec<f64>,
     /// All series.
     pub series: Vec<Series>,
+    /// The checks of rated couplings and dampers (see [`checks`]); empty when no element is rated.
+    pub checks: Vec<checks::Check>,
 }
 
 impl Serialize for ForcedResponse {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let mut st = s.serialize_struct("ForcedResponse", 4)?;
+        let mut st = s.serialize_struct("ForcedResponse", 5)?;
         st.serialize_field("reference", &self.reference)?;
         st.serialize_field("speeds_rpm", &self.speeds_rpm)?;
         st.serialize_field("orders", &self.orders)?;
         st.serialize_field("series", &self.series)?;
+        st.serialize_field("checks", &self.checks)?;
         st.end()
     }
 }
@@ -419,12 +423,15 @@ pub fn forced_response(
             series.push(Series { quantity: o.quantity, at: o.at.clone(), order, unit: o.unit, values: v });
         }
     }
-    Ok(ForcedResponse {
+    let mut response = ForcedResponse {
         reference: system.nodes[system.reference].name.clone(),
         speeds_rpm: options.speeds_rpm.clone(),
         orders,
         series,
-    })
+        checks: Vec::new(),
+    };
+    response.checks = checks::checks(system, &response);
+    Ok(response)
 }
 
 /// Speeds of a sweep handed to one parallel task at least (a row takes microseconds).

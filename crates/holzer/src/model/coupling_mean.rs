@@ -7,7 +7,8 @@
 
 use toml::Spanned;
 
-use super::coupling::{list, Characteristic, Coupling, CouplingDamping, CouplingLaw, RawCoupling};
+use super::coupling::{Characteristic, Coupling, CouplingDamping, CouplingLaw};
+use super::coupling_input::{list, RawCoupling};
 use super::file::RawValue;
 use super::validate::{span, Rule, Validator};
 use crate::units::Quantity;

@@ -84,7 +84,28 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
         };
         let at = node(v, &r.at, &el, span(d), names);
         let ring = v.required(&r.ring_inertia, Quantity::Inertia, Rule::Positive, &el, "ring_inertia", span(d));
-        let c = v.optional(&r.damping, Quantity::Damping, Rule::NonNegative, &el, "damping").unwrap_or(0.0);
+        let gap = match kind {
+            Some(DamperKind::Viscous) => super::damper::gap(v, r, &el, span(d)),
+            _ => {
+                if let Some(x) = [&r.gap_radius, &r.radial_clearance, &r.viscosity, &r.kinematic_viscosity]
+                    .into_iter()
+                    .flatten()
+                    .next()
+                {
+                    v.push(&el, "gap_radius", "the silicone gap keys belong to a viscous damper", span(x));
+                }
+                Ok(None)
+            }
+        };
+        let heat = super::damper::heat(v, r, &el, span(d));
+        let c = match (&gap, &r.damping) {
+            (Ok(Some(g)), None) => g.damping(),
+            (Ok(Some(_)), Some(x)) => {
+                v.push(&el, "damping", "give `damping` or the silicone gap it follows from, not both", span(x));
+                0.0
+            }
+            _ => v.optional(&r.damping, Quantity::Damping, Rule::NonNegative, &el, "damping").unwrap_or(0.0),
+        };
         let eta =
             v.optional(&r.loss_factor, Quantity::Dimensionless, Rule::NonNegative, &el, "loss_factor").unwrap_or(0.0);
         let stiffness = match kind {
@@ -92,8 +113,14 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
                 if let Some(s) = &r.stiffness {
                     v.push(&el, "stiffness", "a viscous damper has no spring; use type = \"tuned\"", span(s));
                 }
-                if r.damping.is_none() {
-                    v.push(&el, "damping", "missing; a viscous damper needs its film damping in N m s/rad", span(d));
+                if r.damping.is_none() && !matches!(gap, Ok(Some(_)) | Err(())) {
+                    v.push(
+                        &el,
+                        "damping",
+                        "missing; a viscous damper needs its film damping in N m s/rad (or its silicone gap: \
+                         gap_radius, gap_width, radial_clearance, viscosity)",
+                        span(d),
+                    );
                 }
                 Some(0.0)
             }
@@ -112,6 +139,8 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
                 damping: c,
                 stiffness,
                 loss_factor: eta,
+                gap: gap.ok().flatten(),
+                heat,
                 span: span(d),
             });
         }

@@ -85,6 +85,22 @@ pub(crate) struct RawDamper {
     pub damping: Option<Spanned<RawValue>>,
     pub stiffness: Option<Spanned<RawValue>>,
     pub loss_factor: Option<Spanned<RawValue>>,
+    // A viscous damper's gap (see super::damper)
+    pub gap_radius: Option<Spanned<RawValue>>,
+    pub gap_width: Option<Spanned<RawValue>>,
+    pub radial_clearance: Option<Spanned<RawValue>>,
+    pub face_inner_radius: Option<Spanned<RawValue>>,
+    pub face_outer_radius: Option<Spanned<RawValue>>,
+    pub axial_clearance: Option<Spanned<RawValue>>,
+    pub viscosity: Option<Spanned<RawValue>>,
+    pub kinematic_viscosity: Option<Spanned<RawValue>>,
+    pub density: Option<Spanned<RawValue>>,
+    // Heat
+    pub power_allowed: Option<Spanned<RawValue>>,
+    pub heat_transfer: Option<Spanned<RawValue>>,
+    pub surface_area: Option<Spanned<RawValue>>,
+    pub ambient_temperature: Option<Spanned<RawValue>>,
+    pub max_temperature: Option<Spanned<RawValue>>,
 }
 
 /// `[[excitation]]`: a harmonic torque at a node.

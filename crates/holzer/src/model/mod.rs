@@ -7,12 +7,16 @@
 //! [`crate::Study`] is made: `Study::from_file` does all three.
 
 pub mod bearing;
+mod catalogue;
 pub mod coupling;
+mod coupling_input;
 pub mod coupling_mean;
 pub mod crankshaft;
+pub mod damper;
 mod dynamics;
 pub mod engine;
 pub(crate) mod file;
+pub mod flexible;
 pub mod material;
 pub mod motor;
 pub mod orders;
@@ -226,6 +230,10 @@ pub struct Damper {
     pub stiffness: f64,
     /// Hysteretic loss factor of the spring element.
     pub loss_factor: f64,
+    /// A viscous damper's silicone gap when its `damping` was computed from it.
+    pub gap: Option<damper::ViscousGap>,
+    /// Heat data for the checks (permissible power, ring temperature).
+    pub heat: Option<damper::DamperHeat>,
     /// Where it is written in the model file.
     pub span: Option<Range<usize>>,
 }

@@ -126,7 +126,7 @@ fn list(
     el: &str,
     field: &str,
 ) -> Option<Vec<f64>> {
-    let vals = super::coupling::list(v, l, q, rule, el, field)?;
+    let vals = super::coupling_input::list(v, l, q, rule, el, field)?;
     if vals.is_empty() {
         v.push(el, field, "must not be empty", span(l));
         return None;

@@ -60,6 +60,16 @@ pub(super) fn span<T>(s: &Spanned<T>) -> Option<Range<usize>> {
 }
 
 impl Validator {
+    /// A validator of values written in `text` (a model file, or a file it names).
+    pub(super) fn new(text: &str) -> Validator {
+        Validator { diags: Vec::new(), text: text.to_string() }
+    }
+
+    /// The problems found.
+    pub(super) fn into_diagnostics(self) -> Vec<Diagnostic> {
+        self.diags
+    }
+
     pub(super) fn push(&mut self, element: &str, field: &str, message: impl Into<String>, at: Option<Range<usize>>) {
         self.diags.push(Diagnostic::new(element, field, message).at(at));
     }
@@ -139,7 +149,7 @@ pub(crate) struct RawModel {
     #[serde(default)]
     pub excitation: Vec<Spanned<RawExcitation>>,
     #[serde(default)]
-    pub coupling: Vec<Spanned<super::coupling::RawCoupling>>,
+    pub coupling: Vec<Spanned<super::coupling_input::RawCoupling>>,
     pub damping: Option<Spanned<RawDamping>>,
     pub engine: Option<Spanned<super::engine::RawEngine>>,
     pub simulation: Option<Spanned<RawSimulation>>,
@@ -229,17 +239,21 @@ fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<M
         }
     }
     let dampers = super::dynamics::dampers(&mut v, &raw.damper, &names);
-    let couplings = super::coupling::couplings(&mut v, &raw.coupling, &names, &mut |v, between, el, at| {
-        ends(v, between, el, at, &names, true)
-    });
-    unique_connection_names(&mut v, &shafts, &gears, &dampers, &couplings);
-    let excitations = super::dynamics::excitations(&mut v, &raw.excitation, &names);
-    let modal_damping = raw.damping.as_ref().map_or(0.0, |d| super::dynamics::damping(&mut v, d));
     let base = std::path::Path::new(source_name).parent().map(|p| p.to_path_buf()).unwrap_or_default();
     let load = |name: &str| -> Result<String, String> {
         let path = base.join(name);
         std::fs::read_to_string(&path).map_err(|err| format!("{err} (looked for {})", path.display()))
     };
+    let couplings = super::coupling_input::couplings(
+        &mut v,
+        &raw.coupling,
+        &names,
+        &mut |v, between, el, at| ends(v, between, el, at, &names, true),
+        &load,
+    );
+    unique_connection_names(&mut v, &shafts, &gears, &dampers, &couplings);
+    let excitations = super::dynamics::excitations(&mut v, &raw.excitation, &names);
+    let modal_damping = raw.damping.as_ref().map_or(0.0, |d| super::dynamics::damping(&mut v, d));
     let mut warnings = raw.engine.as_ref().map(|e| super::plausible::engine(e.get_ref())).unwrap_or_default();
     warnings.extend(super::crankshaft::unused_bodies(&raw, crank.as_ref().map(|(c, _)| c), &inertias));
     let engine = raw.engine.as_ref().and_then(|e| {

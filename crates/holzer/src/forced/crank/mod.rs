@@ -231,12 +231,15 @@ pub fn crank_forced_response_cut(
             series.push(Series { quantity, at: at.clone(), order, unit, values: v });
         }
     }
-    Ok(ForcedResponse {
+    let mut response = ForcedResponse {
         reference: system.nodes[system.reference].name.clone(),
         speeds_rpm: options.speeds_rpm.clone(),
         orders,
         series,
-    })
+        checks: Vec::new(),
+    };
+    response.checks = super::checks::checks(system, &response);
+    Ok(response)
 }
 
 /// The frame DOFs loads act on: every pin's lateral DOFs (the engine), and the DOFs the torque sources

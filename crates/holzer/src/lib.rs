@@ -26,6 +26,7 @@
 pub mod bearings;
 pub mod calibrate;
 pub mod campbell;
+pub mod cases;
 pub mod error;
 pub mod excitation;
 pub mod forced;

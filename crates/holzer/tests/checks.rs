@@ -393,3 +393,102 @@ fn a_viscous_damper_takes_its_damping_from_the_gap() {
     let e = error(&rated("", "ambient_temperature = 80\nmax_temperature = 60\nheat_transfer = 5\nsurface_area = 1"));
     assert!(e.contains("above the ambient"), "{e}");
 }
+
+fn genset() -> (String, String) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/genset.toml").to_string();
+    (std::fs::read_to_string(&path).unwrap(), path)
+}
+
+fn checks_of(text: &str, path: &str, misfire: Option<usize>, speeds: &[f64]) -> Vec<Check> {
+    let s = Study::new(Model::from_toml(text, path).unwrap_or_else(|e| panic!("{e}")), Some("damper_hub")).unwrap();
+    let mut o = ForcedOptions::default().speed_list_rpm(speeds);
+    o.engine.misfire = misfire;
+    s.forced(&o).unwrap().checks
+}
+
+#[test]
+fn each_operating_case_equals_the_model_changed_by_hand() {
+    use holzer::model::case;
+    let (text, path) = genset();
+    let speeds: Vec<f64> = (0..=20).map(|i| 300.0 + 25.0 * i as f64).collect();
+    let s = Study::new(Model::from_toml(&text, &path).unwrap(), None).unwrap();
+    let cases = case::standard(s.model(), 0.15, 0.2);
+    let names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names.len(), 1 + 2 + 4 + 2 + 6, "{names:?}");
+    let r = holzer::cases::run(&s, &cases, &ForcedOptions::default().speed_list_rpm(&speeds)).unwrap();
+    let of = |name: &str| &r.cases.iter().find(|c| c.case == name).unwrap_or_else(|| panic!("{name}")).checks;
+    let coupling = |extra: &str| text.replace("temperature = \"warm\"\n", extra);
+    // The damper seized by hand: its ring on the hub, the damper table gone.
+    let (start, end) = (text.find("\n[[damper]]").unwrap(), text.find("\n[engine]").unwrap());
+    let seized =
+        format!("{}{}", &text[..start], &text[end..]).replace("inertia = \"30 kg m^2\"", "inertia = \"90 kg m^2\"");
+    let removed = format!("{}{}", &text[..start], &text[end..]);
+    let by_hand: Vec<(&str, String, Option<usize>)> = vec![
+        ("as modelled", text.clone(), None),
+        ("couplings nominal", coupling("temperature = \"nominal\"\n"), None),
+        ("couplings warm", text.clone(), None),
+        (
+            "stiffness +15 %",
+            coupling(&format!("temperature = \"warm\"\ndynamic_stiffness_warm = {:?}\n", 183.75e3 * 1.15)),
+            None,
+        ),
+        ("psi -20 %", coupling(&format!("temperature = \"warm\"\nrelative_damping_warm = {:?}\n", 0.79 * 0.8)), None),
+        ("damper 'damper' seized", seized, None),
+        ("damper 'damper' removed", removed, None),
+        ("cylinder 3 misfiring", text.clone(), Some(3)),
+    ];
+    for (name, model, misfire) in by_hand {
+        let want = checks_of(&model, &path, misfire, &speeds);
+        let got = of(name);
+        assert_eq!(got.len(), want.len(), "{name}");
+        for (g, w) in got.iter().zip(&want) {
+            assert_eq!((g.criterion, g.speed_rpm), (w.criterion, w.speed_rpm), "{name}");
+            assert!(
+                (g.value - w.value).abs() <= 1e-12 * w.value.abs(),
+                "{name} {}: {} vs {}",
+                g.criterion,
+                g.value,
+                w.value
+            );
+        }
+    }
+    // The worst of each check is the largest utilisation over the cases.
+    for w in &r.worst {
+        let max = r
+            .cases
+            .iter()
+            .flat_map(|c| c.checks.iter())
+            .filter(|c| c.element == w.check.element && c.criterion == w.check.criterion)
+            .map(|c| c.utilisation)
+            .fold(0.0, f64::max);
+        assert_eq!(w.check.utilisation, max, "{} {}", w.check.element, w.check.criterion);
+    }
+    // The same on one thread and two.
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let serial =
+        one.install(|| holzer::cases::run(&s, &cases, &ForcedOptions::default().speed_list_rpm(&speeds)).unwrap());
+    assert_eq!(serial, r);
+}
+
+#[test]
+fn case_tables_are_read_and_checked() {
+    let (text, path) = genset();
+    let with = |case: &str| format!("{text}\n[[case]]\n{case}\n");
+    let m = Model::from_toml(&with("name = \"cold, seized\"\ntemperature = \"nominal\"\nseized = [\"damper\"]\nmisfire = 2\nstiffness_factor = 1.1"), &path)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let c = &m.cases[0];
+    assert_eq!(
+        (c.name.as_str(), c.seized.clone(), c.misfire, c.stiffness_factor),
+        ("cold, seized", vec!["damper".to_string()], Some(2), 1.1)
+    );
+    let err = |case: &str| match Model::from_toml(&with(case), &path) {
+        Ok(_) => panic!("accepted {case}"),
+        Err(e) => e.to_string(),
+    };
+    assert!(err("name = \"x\"\nseized = [\"tvd\"]").contains("no damper 'tvd'"));
+    assert!(err("name = \"x\"\nmisfire = 7").contains("cylinder 7 is not one of the engine's 1..6"));
+    assert!(err("name = \"x\"\nstiffness_factor = -1").contains("positive"));
+    assert!(err("misfire = 1").contains("every case needs a name"));
+    assert!(err("name = \"as modelled\"").contains("reserved"));
+    assert!(err("name = \"x\"\ncolour = 1").contains("colour"));
+}

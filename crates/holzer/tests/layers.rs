@@ -25,6 +25,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("calibrate", 8),
     ("study", 9),
     ("variants", 10),
+    ("cases", 10),
 ];
 
 fn rank(module: &str) -> Option<u32> {

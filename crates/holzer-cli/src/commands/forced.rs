@@ -44,6 +44,18 @@ pub struct ForcedArgs {
     /// Place to plot (node, shaft, damper or a twist pair `a-b`).
     #[arg(long, value_name = "PLACE")]
     pub plot_at: Option<String>,
+    /// Run operating cases together and report the worst of every check: `all` (as modelled, couplings
+    /// nominal and warm, stiffness and psi at +-tolerance, each damper seized and removed, each cylinder
+    /// misfiring, then the model's [[case]]s) or a comma list of [[case]] names. Prints the checks, not
+    /// the series.
+    #[arg(long, value_name = "all|NAMES")]
+    pub cases: Option<String>,
+    /// With --cases all: the flexible couplings' stiffness tolerance (fraction).
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.15)]
+    pub stiffness_tolerance: f64,
+    /// With --cases all: the flexible couplings' relative damping tolerance (fraction).
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.2)]
+    pub damping_tolerance: f64,
     /// Unit of angles and twists in the plot (tables, JSON and CSV stay in rad).
     #[arg(long, value_enum, value_name = "UNIT", default_value_t = crate::render::chart::PlotAngle::Rad)]
     pub angle_unit: crate::render::chart::PlotAngle,
@@ -75,6 +87,17 @@ pub fn run(a: &ForcedArgs) -> Result<(), Failure> {
     options.twists = twists.clone();
     options.engine = holzer::excitation::ExcitationOptions { misfire: a.misfire, cut_out: a.cut_out };
     options.torsional_only = a.torsional;
+    if let Some(spec) = &a.cases {
+        if a.plot.is_some() {
+            return Err(Failure::Input(
+                "error: --cases reports checks; --plot draws one case: run without --cases".into(),
+            ));
+        }
+        let cases = super::cases::select(model, spec, a.stiffness_tolerance, a.damping_tolerance)?;
+        let result = holzer::cases::run(&study, &cases, &options)?;
+        let heading = render::table::header(model, system, &a.model.model);
+        return render::report::emit(a.model.format, &super::cases::CasesReport { result: &result, heading });
+    }
     let response = study.forced(&options)?;
     let heading = render::table::header(model, system, &a.model.model);
     render::report::emit(a.model.format, &ForcedReport { response: &response, heading })?;

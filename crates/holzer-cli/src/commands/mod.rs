@@ -4,6 +4,7 @@ pub mod bearing_table;
 pub mod bearings;
 pub mod calibrate;
 pub mod campbell;
+pub mod cases;
 pub mod check;
 pub mod compare;
 pub mod excitation;

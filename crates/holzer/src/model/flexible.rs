@@ -54,12 +54,31 @@ pub struct Rating {
     pub max_speed: Option<f64>,
     /// Temperature factor S_t >= 1 on the vibratory torque (DIN 740-2: T_KW >= T_W S_t S_f); 1 by default.
     pub temperature_factor: f64,
+    /// The catalogue's nominal (C_Tdyn N m/rad, psi).
+    pub nominal: (f64, f64),
+    /// Its warm (C_Tdyn N m/rad, psi), when given.
+    pub warm: Option<(f64, f64)>,
 }
 
 impl Rating {
     /// The loss factor eta = psi / (2 pi) the linear analyses use.
     pub fn loss_factor(&self) -> f64 {
         loss_factor_of(self.relative_damping)
+    }
+
+    /// The same rating with the values of `condition`, the stiffness and psi then scaled by the factors
+    /// (an operating case's tolerances); `None` for warm values the catalogue does not give.
+    pub fn under(&self, condition: Condition, stiffness_factor: f64, damping_factor: f64) -> Option<Rating> {
+        let (c, psi) = match condition {
+            Condition::Nominal => self.nominal,
+            Condition::Warm => self.warm?,
+        };
+        Some(Rating {
+            condition,
+            dynamic_stiffness: c * stiffness_factor,
+            relative_damping: psi * damping_factor,
+            ..self.clone()
+        })
     }
 
     /// The permissible vibratory torque amplitude at frequency `f` (Hz), N m: T_KW / (S_t S_f) with the
@@ -291,6 +310,8 @@ pub(super) fn rating(
         power_loss_ambient: d.power_loss_ambient,
         max_speed: d.max_speed,
         temperature_factor,
+        nominal: (d.dynamic_stiffness.unwrap_or(c), d.relative_damping.unwrap_or(psi)),
+        warm: d.dynamic_stiffness_warm.zip(d.relative_damping_warm),
     })
 }
 

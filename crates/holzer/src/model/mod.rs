@@ -7,6 +7,7 @@
 //! [`crate::Study`] is made: `Study::from_file` does all three.
 
 pub mod bearing;
+pub mod case;
 mod catalogue;
 pub mod coupling;
 mod coupling_input;
@@ -349,6 +350,8 @@ pub struct Model {
     /// `inertias` (nodes `<name>:journal<k>`, `<name>:pin<k>`) and `shafts` (`<name>:front`,
     /// `<name>:throw<k>a`, `<name>:throw<k>b`, `<name>:rear`), so every torsional analysis runs on it.
     pub crankshaft: Option<crankshaft::Crankshaft>,
+    /// The operating cases of `[[case]]` (`holzer forced --cases`).
+    pub cases: Vec<case::OperatingCase>,
 }
 
 impl Model {

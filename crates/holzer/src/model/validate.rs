@@ -157,6 +157,8 @@ pub(crate) struct RawModel {
     #[serde(default)]
     pub main_bearing: Vec<Spanned<super::bearing::RawMainBearing>>,
     pub crankshaft: Option<Spanned<super::crankshaft::RawCrankshaft>>,
+    #[serde(default)]
+    pub case: Vec<Spanned<super::case::RawCase>>,
 }
 
 /// Parses and validates model text.
@@ -269,6 +271,9 @@ fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<M
     }
     let analysis = raw.analysis.as_ref().map(|a| super::dynamics::analysis(&mut v, a, &names)).unwrap_or_default();
     let journals = engine.as_ref().map(|e| e.throw_nodes().len() + 1);
+    let damper_names: Vec<String> = dampers.iter().map(|d| d.name.clone()).collect();
+    let cylinders = engine.as_ref().map_or(0, |e| e.throw_nodes().len());
+    let cases = super::case::cases(&mut v, &raw.case, &damper_names, cylinders);
     let main_bearings = super::bearing::main_bearings(&mut v, &raw.main_bearing, journals, &load, &mut warnings);
     if let (Some((c, _)), Some(e)) = (&crank, &engine) {
         warnings.extend(super::crankshaft::timing_warnings(c, e, &|k| names.get(c.pin_name(k).as_str()).copied()));
@@ -298,6 +303,7 @@ fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<M
         analysis,
         main_bearings,
         crankshaft,
+        cases,
         source: Some(source),
         warnings: Vec::new(),
     };

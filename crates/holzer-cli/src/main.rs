@@ -90,6 +90,8 @@ enum Command {
     Calibrate(commands::calibrate::CalibrateArgs),
     /// Design study: model variants in memory (grid, Latin hypercube, Monte Carlo), one row each.
     Study(commands::study::StudyArgs),
+    /// Damper design: ring inertia, stiffness and damping minimising an objective's peak over the speeds.
+    Tune(commands::tune::TuneArgs),
 }
 
 /// Output format of results on standard output.
@@ -252,6 +254,7 @@ fn main() -> ExitCode {
         Command::Compare(a) => commands::compare::run(&a),
         Command::Calibrate(a) => commands::calibrate::run(&a),
         Command::Study(a) => commands::study::run(&a),
+        Command::Tune(a) => commands::tune::run(&a),
     };
     let result = result.and_then(|()| {
         if STDOUT_STATE.load(std::sync::atomic::Ordering::Relaxed) == 2 {

@@ -39,6 +39,7 @@ pub mod study;
 pub mod system;
 pub mod transient;
 pub mod tree;
+pub mod tune;
 pub mod units;
 pub mod variants;
 

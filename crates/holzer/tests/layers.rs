@@ -26,6 +26,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("study", 9),
     ("variants", 10),
     ("cases", 10),
+    ("tune", 10),
 ];
 
 fn rank(module: &str) -> Option<u32> {

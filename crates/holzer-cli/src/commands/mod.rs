@@ -15,3 +15,4 @@ pub mod orders;
 pub mod reconstruct;
 pub mod simulate;
 pub mod study;
+pub mod tune;

@@ -12,3 +12,4 @@ pub mod plot;
 pub mod report;
 pub mod study_plot;
 pub mod table;
+pub mod tune_plot;

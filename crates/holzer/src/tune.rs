@@ -355,7 +355,7 @@ fn den_hartog(
                 damping: 2.0 * j * wn * (3.0 * mu / (8.0 * (1.0 + mu).powi(3))).sqrt(),
             }
         }
-        DamperKind::Viscous => DamperParameters {
+        DamperKind::Viscous | DamperKind::Pendulum => DamperParameters {
             ring_inertia: j,
             stiffness: None,
             damping: 2.0 * j * wn / (2.0 * (1.0 + mu) * (2.0 + mu)).sqrt(),
@@ -384,6 +384,12 @@ pub fn tune(study: &Study, options: &TuneOptions) -> Result<TuneResult, Error> {
         return Err(Error::Input(format!("ring range {lo}..{hi}: expected factors with 0 < low <= 1 <= high")));
     }
     let d = &base.dampers[damper];
+    if d.kind == DamperKind::Pendulum {
+        return Err(Error::Input(format!(
+            "damper '{}' is a pendulum absorber: it is tuned by its order (n = sqrt(c / r)), not by holzer tune",
+            d.name
+        )));
+    }
     let viscous = d.kind == DamperKind::Viscous;
     let initial = DamperParameters {
         ring_inertia: d.ring_inertia,

@@ -492,3 +492,48 @@ fn case_tables_are_read_and_checked() {
     assert!(err("name = \"as modelled\"").contains("reserved"));
     assert!(err("name = \"x\"\ncolour = 1").contains("colour"));
 }
+
+#[test]
+fn a_frequency_table_acts_per_order() {
+    // C_Tdyn and psi factors over frequency; orders 1 and 2 at 900 rpm are 15 and 30 Hz.
+    let table = "frequencies = [\"5 Hz\", \"20 Hz\", \"50 Hz\"]\nstiffness_factors = [1.0, 1.2, 1.5]\ndamping_factors = [1.0, 0.9, 0.8]\n";
+    let text =
+        TWO_MASS.replace("vibratory_torque = \"15 kN m\"\n", &format!("vibratory_torque = \"15 kN m\"\n{table}"));
+    let s = study(&text);
+    let speeds = [300.0, 900.0, 2000.0];
+    let r = forced(&s, &speeds);
+    // Energy balance holds with the table's stiffness and damping at each order's frequency.
+    let c = check(&r, "flex", "power_loss");
+    let system = s.system();
+    let ds = DynamicStiffness::new(system, 0.0).unwrap();
+    let engine = system.nodes[system.node_index("engine").unwrap()].dof;
+    for (i, &rpm) in speeds.iter().enumerate() {
+        let mut p_in = 0.0;
+        for (q, amp) in [(1.0, 1000.0), (2.0, 500.0)] {
+            let w = q * rpm * PI / 30.0;
+            let mut x = vec![c64::new(0.0, 0.0); system.dofs()];
+            x[engine] = c64::new(amp, 0.0);
+            let mut scratch = x.clone();
+            ds.solve(w, &mut x, &mut scratch).unwrap();
+            p_in += 0.5 * w * (c64::new(amp, 0.0) * x[engine].conj()).im;
+        }
+        assert!((c.utilisations[i] * 620.0 - p_in).abs() <= 1e-10 * p_in, "{rpm} rpm");
+    }
+    // At 900 rpm order 1 (15 Hz) sees C x (1 + 10/15 x 0.2) and psi x (1 - 10/15 x 0.1): the same twist
+    // as a constant coupling of those values.
+    let (kf, pf) = (1.0 + 0.2 * 10.0 / 15.0, 1.0 - 0.1 * 10.0 / 15.0);
+    let constant = TWO_MASS
+        .replace("dynamic_stiffness = \"262.5 kN m/rad\"", &format!("dynamic_stiffness = {:?}", 262.5e3 * kf))
+        .replace("relative_damping = 1.13", &format!("relative_damping = {:?}", 1.13 * pf));
+    let one =
+        |s: &Study| forced(s, &[900.0]).find("twist", "flex", holzer::forced::OrderKey::Order(1.0)).unwrap().values[0];
+    let (a, b) = (one(&s), one(&study(&constant)));
+    assert!((a - b).abs() <= 1e-12 * b, "{a} vs {b}");
+    // A table that does not increase, or of the wrong length, is refused.
+    let e = error(&text.replace("\"20 Hz\", \"50 Hz\"", "\"50 Hz\", \"20 Hz\""));
+    assert!(e.contains("frequencies") && e.contains("increase strictly"), "{e}");
+    let e = error(&text.replace("[1.0, 1.2, 1.5]", "[1.0, 1.2]"));
+    assert!(e.contains("one value per frequency"), "{e}");
+    let e = error(&text.replace("[1.0, 1.2, 1.5]", "[1.0, -1.2, 1.5]"));
+    assert!(e.contains("stiffness_factors") && e.contains("positive"), "{e}");
+}

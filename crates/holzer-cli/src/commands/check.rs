@@ -211,6 +211,7 @@ fn damper_kind(d: &holzer::model::Damper) -> &'static str {
     match d.kind {
         holzer::model::DamperKind::Viscous => "viscous",
         holzer::model::DamperKind::Tuned => "tuned",
+        holzer::model::DamperKind::Pendulum => "pendulum",
     }
 }
 

@@ -127,12 +127,14 @@ fn coupling(
     }
     let twists = per_order("twist");
     if let (Some(allowed), false) = (r.power_loss_allowed, twists.is_empty()) {
-        let (c, eta) = (r.dynamic_stiffness, r.loss_factor());
         let rows = (0..speeds.len())
             .map(|i| {
                 let p: f64 = twists
                     .iter()
                     .map(|(q, v)| {
+                        // C_Tdyn and psi at the order's frequency (a catalogue table's, or the constants).
+                        let (c, psi) = r.at(hz(*q, speeds[i]));
+                        let eta = crate::model::flexible::loss_factor_of(psi);
                         let w = 2.0 * std::f64::consts::PI * hz(*q, speeds[i]);
                         0.5 * (w * eta * c + w * w * viscous) * v[i] * v[i]
                     })

@@ -6,6 +6,9 @@
 //!   Modal damping adds C_modal = (J Phi) diag(2 zeta w_k) (J Phi)^T, with Phi the J-normalised elastic
 //!   modes, to the element dampers, so that every mode gets the modal damping ratio zeta on top of what
 //!   the elements give: C = C_modal + C_elements, solved in physical coordinates without approximation.
+//! - Springs with a [`SpringLaw`] (a coupling's stiffness over frequency, a pendulum absorber's
+//!   centrifugal spring over speed) are kept out of the prepared sums and added at each frequency and speed
+//!   ([`DynamicStiffness::solve_at`]); the tree path then takes one frequency at a time.
 //! - Modal damping alone (no element or absolute damper, no loss factor, every DOF with inertia): the
 //!   system is classically damped, Phi^T D(w) Phi = diag(w_k^2 - w^2 + i 2 zeta w_k w) over the complete
 //!   J-normalised basis (rigid-body modes included), so X = sum_k phi_k (phi_k . T) / (w_k^2 - w^2 +
@@ -16,7 +19,7 @@ use faer::{c64, Mat};
 use rayon::prelude::*;
 
 use crate::error::Error;
-use crate::system::System;
+use crate::system::{SpringLaw, System};
 use crate::tree::{Forest, Scalar, TreeFactor, GROUND};
 
 /// One element between two DOFs (or a DOF and the ground), reduced to the reference frame.
@@ -46,6 +49,33 @@ pub struct DynamicStiffness {
     c_modal: Option<Mat<f64>>,
     /// The complete modal basis, when modal damping is the only damping (the modal path).
     basis: Option<Basis>,
+    /// Springs whose stiffness depends on the frequency or the running speed ([`SpringLaw`]): kept out of
+    /// `edges` and the tree's sums, added per frequency.
+    laws: Vec<LawEdge>,
+}
+
+/// A spring with a [`SpringLaw`], reduced to the reference frame.
+#[derive(Clone, Debug)]
+struct LawEdge {
+    a: usize,
+    b: usize,
+    /// The DOF whose parent the other end is, on the tree path.
+    child: Option<usize>,
+    law: SpringLaw,
+    /// Speed of its frame over the reference's.
+    r: f64,
+    /// Viscous damping, reference frame, N m s/rad.
+    c: f64,
+}
+
+impl LawEdge {
+    /// Its complex stiffness in the reference frame at w (rad/s) with the reference turning at `omega`.
+    #[inline]
+    fn z(&self, w: f64, omega: f64) -> c64 {
+        let (k, ke) = self.law.at(w, self.r.abs() * omega);
+        let r2 = self.r * self.r;
+        c64::new(k * r2, ke * r2 + w * self.c)
+    }
 }
 
 /// A complete J-normalised modal basis: shapes (one row per mode), w_k^2 and 2 zeta w_k.
@@ -105,9 +135,19 @@ impl DynamicStiffness {
     /// [`Error::Analysis`] when the modes needed for modal damping cannot be computed.
     pub fn new(system: &System, modal_ratio: f64) -> Result<DynamicStiffness, Error> {
         let n = system.dofs();
+        let laws: Vec<LawEdge> = system
+            .springs
+            .iter()
+            .filter_map(|s| {
+                let (a, b) = (s.dofs[0].unwrap_or(GROUND), s.dofs[1].unwrap_or(GROUND));
+                let child = system.forest.child(a, b);
+                Some(LawEdge { a, b, child, law: s.law.clone()?, r: s.ratio, c: s.damping })
+            })
+            .collect();
         let edges: Vec<Edge> = system
             .springs
             .iter()
+            .filter(|s| s.law.is_none())
             .map(|s| Edge {
                 a: s.dofs[0].unwrap_or(GROUND),
                 b: s.dofs[1].unwrap_or(GROUND),
@@ -120,7 +160,9 @@ impl DynamicStiffness {
         let c_modal = if modal_ratio > 0.0 {
             let modes =
                 crate::modal::modes(system, &crate::modal::ModalOptions { skip_damped: true, ..Default::default() })?;
-            let undamped = edges.iter().all(|e| e.c == 0.0 && e.eta == 0.0) && system.damping.iter().all(|&c| c == 0.0);
+            let undamped = edges.iter().all(|e| e.c == 0.0 && e.eta == 0.0)
+                && system.damping.iter().all(|&c| c == 0.0)
+                && laws.is_empty();
             if undamped && n <= MODAL_PATH_DOFS && system.inertia.iter().all(|&j| j > 0.0) && modes.modes.len() == n {
                 basis =
                     Some(Basis {
@@ -164,6 +206,7 @@ impl DynamicStiffness {
             tree,
             c_modal,
             basis,
+            laws,
         })
     }
 
@@ -193,22 +236,31 @@ impl DynamicStiffness {
     /// [`Error::Analysis`] when D(w) is singular (an undamped system driven exactly at a natural
     /// frequency, or a free system at w = 0).
     pub fn solve(&self, w: f64, t: &mut [c64], scratch: &mut [c64]) -> Result<(), Error> {
+        self.solve_at(w, 0.0, t, scratch)
+    }
+
+    /// As [`DynamicStiffness::solve`] with the reference turning at `omega` (rad/s): what a speed-dependent
+    /// spring ([`SpringLaw::Centrifugal`]) needs; [`DynamicStiffness::solve`] is at standstill.
+    ///
+    /// # Errors
+    /// As [`DynamicStiffness::solve`].
+    pub fn solve_at(&self, w: f64, omega: f64, t: &mut [c64], scratch: &mut [c64]) -> Result<(), Error> {
         if let Some(b) = &self.basis {
             b.solve(w, t, scratch);
             return finite_or_singular(t, w);
         }
         let Some(tree) = &self.tree else {
-            self.solve_dense(w, t)?;
+            self.solve_dense(w, omega, t)?;
             return finite_or_singular(t, w);
         };
         let rhs = t.to_vec();
-        if Self::solve_tree(tree, w, t, scratch) && finite(t) {
+        if self.solve_tree(tree, w, omega, t, scratch) && finite(t) {
             return Ok(());
         }
         // Elimination without pivoting meets a zero pivot where w is a natural frequency of a subtree
         // clamped at its parent (an anti-resonance): D itself is regular there, so pivot densely.
         t.copy_from_slice(&rhs);
-        self.solve_dense(w, t)?;
+        self.solve_dense(w, omega, t)?;
         finite_or_singular(t, w)
     }
 
@@ -223,26 +275,43 @@ impl DynamicStiffness {
     /// # Errors
     /// As [`DynamicStiffness::solve`]; of several failing frequencies, the first in `ws`.
     pub fn solve_many(&self, ws: &[f64], t: &mut [Vec<c64>]) -> Result<(), Error> {
+        self.solve_many_at(ws, 0.0, t)
+    }
+
+    /// As [`DynamicStiffness::solve_many`] with the reference turning at `omega` (rad/s), as
+    /// [`DynamicStiffness::solve_at`].
+    ///
+    /// # Errors
+    /// As [`DynamicStiffness::solve`].
+    pub fn solve_many_at(&self, ws: &[f64], omega: f64, t: &mut [Vec<c64>]) -> Result<(), Error> {
         if ws.len() < PARALLEL_FREQUENCIES || rayon::current_num_threads() == 1 {
-            return self.solve_block(ws, t);
+            return self.solve_block(ws, omega, t);
         }
         let results: Vec<Result<(), Error>> = ws
             .par_chunks(FREQUENCY_BLOCK)
             .zip(t.par_chunks_mut(FREQUENCY_BLOCK))
-            .map(|(wc, tc)| self.solve_block(wc, tc))
+            .map(|(wc, tc)| self.solve_block(wc, omega, tc))
             .collect();
         results.into_iter().collect()
     }
 
     /// [`DynamicStiffness::solve_many`] on one thread.
-    fn solve_block(&self, ws: &[f64], t: &mut [Vec<c64>]) -> Result<(), Error> {
+    fn solve_block(&self, ws: &[f64], omega: f64, t: &mut [Vec<c64>]) -> Result<(), Error> {
         let Some(tree) = &self.tree else {
             let mut scratch = vec![c64::new(0.0, 0.0); self.n];
             for (w, x) in ws.iter().zip(t.iter_mut()) {
-                self.solve(*w, x, &mut scratch)?;
+                self.solve_at(*w, omega, x, &mut scratch)?;
             }
             return Ok(());
         };
+        if !self.laws.is_empty() {
+            // Springs with a law: one frequency at a time (their terms differ per frequency).
+            let mut scratch = vec![c64::new(0.0, 0.0); self.n];
+            for (w, x) in ws.iter().zip(t.iter_mut()) {
+                self.solve_at(*w, omega, x, &mut scratch)?;
+            }
+            return Ok(());
+        }
         let mut d = vec![Lanes::ZERO; self.n];
         let mut x = vec![Lanes::ZERO; self.n];
         let mut factor = TreeFactor::default();
@@ -272,7 +341,7 @@ impl DynamicStiffness {
                     }
                 } else {
                     // A zero pivot (anti-resonance of a subtree): pivot densely, as `solve` does.
-                    self.solve_dense(w[l], &mut tc[l])?;
+                    self.solve_dense(w[l], omega, &mut tc[l])?;
                     finite_or_singular(&tc[l], w[l])?;
                 }
             }
@@ -284,26 +353,29 @@ impl DynamicStiffness {
         c64::new(e.k, e.k * e.eta + w * e.c)
     }
 
-    fn diagonal(&self, w: f64, d: &mut [c64]) {
+    fn diagonal(&self, w: f64, omega: f64, d: &mut [c64]) {
         for ((d, j), c) in d.iter_mut().zip(&self.j).zip(&self.c_abs) {
             *d = c64::new(-w * w * j, w * c);
         }
-        for e in &self.edges {
-            let z = self.element(e, w);
-            if e.a != GROUND {
-                d[e.a] += z;
+        let laws = self.laws.iter().map(|e| (e.a, e.b, e.z(w, omega)));
+        for (a, b, z) in self.edges.iter().map(|e| (e.a, e.b, self.element(e, w))).chain(laws) {
+            if a != GROUND {
+                d[a] += z;
             }
-            if e.b != GROUND {
-                d[e.b] += z;
+            if b != GROUND {
+                d[b] += z;
             }
         }
     }
 
     /// Tree elimination; false when a pivot fell below [`PIVOT_GUARD`] of its diagonal (the driving
     /// frequency is at, or within rounding of, an anti-resonance of a subtree), so the caller pivots densely.
-    fn solve_tree(tree: &Tree, w: f64, t: &mut [c64], d: &mut [c64]) -> bool {
+    fn solve_tree(&self, tree: &Tree, w: f64, omega: f64, t: &mut [c64], d: &mut [c64]) -> bool {
         for (i, d) in d.iter_mut().enumerate() {
             *d = tree.diagonal(i, w);
+        }
+        if !self.laws.is_empty() {
+            return self.solve_tree_with_laws(tree, w, omega, t, d);
         }
         let off = |i: usize| tree.off(i, w);
         if !tree.forest.eliminate(d, off, |i, p| tree.stable(i, w, p).then_some(p)) {
@@ -313,19 +385,39 @@ impl DynamicStiffness {
         true
     }
 
-    fn solve_dense(&self, w: f64, t: &mut [c64]) -> Result<(), Error> {
+    /// The tree elimination with the springs of a law added at w and `omega` (`d` holds the rest).
+    fn solve_tree_with_laws(&self, tree: &Tree, w: f64, omega: f64, t: &mut [c64], d: &mut [c64]) -> bool {
+        let mut extra = vec![c64::new(0.0, 0.0); self.n];
+        for e in &self.laws {
+            let z = e.z(w, omega);
+            for x in [e.a, e.b].into_iter().filter(|&x| x != GROUND) {
+                d[x] += z;
+            }
+            if let Some(child) = e.child {
+                extra[child] -= z;
+            }
+        }
+        let off = |i: usize| tree.off(i, w) + extra[i];
+        if !tree.forest.eliminate(d, off, |i, p| tree.stable(i, w, p).then_some(p)) {
+            return false;
+        }
+        tree.forest.solve(d, off, t);
+        true
+    }
+
+    fn solve_dense(&self, w: f64, omega: f64, t: &mut [c64]) -> Result<(), Error> {
         let n = self.n;
         let mut a = Mat::<c64>::zeros(n, n);
         let mut d = vec![c64::new(0.0, 0.0); n];
-        self.diagonal(w, &mut d);
+        self.diagonal(w, omega, &mut d);
         for i in 0..n {
             a[(i, i)] = d[i];
         }
-        for e in &self.edges {
-            if e.a != GROUND && e.b != GROUND {
-                let z = self.element(e, w);
-                a[(e.a, e.b)] -= z;
-                a[(e.b, e.a)] -= z;
+        let laws = self.laws.iter().map(|e| (e.a, e.b, e.z(w, omega)));
+        for (ea, eb, z) in self.edges.iter().map(|e| (e.a, e.b, self.element(e, w))).chain(laws) {
+            if ea != GROUND && eb != GROUND {
+                a[(ea, eb)] -= z;
+                a[(eb, ea)] -= z;
             }
         }
         if let Some(cm) = &self.c_modal {
@@ -468,6 +560,6 @@ impl Scalar for Lanes {
 pub fn dense_reference(system: &System, w: f64, t: &[c64]) -> Vec<c64> {
     let ds = DynamicStiffness { tree: None, ..DynamicStiffness::new(system, 0.0).expect("no modal damping") };
     let mut x = t.to_vec();
-    ds.solve_dense(w, &mut x).expect("dense solve");
+    ds.solve_dense(w, 0.0, &mut x).expect("dense solve");
     x
 }

@@ -34,7 +34,7 @@ use serde::{Serialize, Serializer};
 use crate::error::Error;
 use crate::model::TorqueSource;
 use crate::places::{Place, Places, Quantity, Read};
-use crate::system::System;
+use crate::system::{SpringLaw, System};
 use crate::tree::GROUND;
 use kernel::DynamicStiffness;
 use rayon::prelude::*;
@@ -215,14 +215,23 @@ enum Probe {
     Angle { dof: usize, ratio: f64 },
     /// own-frame twist r (x[a] - x[b]); the ground is [`GROUND`].
     Twist { a: usize, b: usize, r: f64 },
-    /// Element torque, own frame: (k (1 + i eta) + i w c) r (x[a] - x[b]), scaled by `stress` for stress.
-    Torque { a: usize, b: usize, r: f64, k: f64, c: f64, eta: f64, scale: f64 },
+    /// Element torque, own frame: (k (1 + i eta) + i w c) r (x[a] - x[b]), scaled by `stress` for stress;
+    /// k and k eta from the spring's law at w and its speed when it has one.
+    Torque { a: usize, b: usize, r: f64, k: f64, c: f64, eta: f64, scale: f64, law: Option<SpringLaw> },
     /// Mean power: (w^2 c + w eta k) |r (x[a] - x[b])|^2 / 2.
-    Power { a: usize, b: usize, r: f64, k: f64, c: f64, eta: f64 },
+    Power { a: usize, b: usize, r: f64, k: f64, c: f64, eta: f64, law: Option<SpringLaw> },
+}
+
+/// (k, k eta) of a probed spring at w with the reference turning at `omega`: its law's, or the constants.
+fn stiffness(law: &Option<SpringLaw>, k: f64, eta: f64, r: f64, w: f64, omega: f64) -> (f64, f64) {
+    match law {
+        Some(l) => l.at(w, r.abs() * omega),
+        None => (k, k * eta),
+    }
 }
 
 impl Probe {
-    fn read(&self, x: &[c64], w: f64) -> c64 {
+    fn read(&self, x: &[c64], w: f64, omega: f64) -> c64 {
         let at = |d: usize| {
             if d == GROUND {
                 c64::new(0.0, 0.0)
@@ -233,10 +242,14 @@ impl Probe {
         match *self {
             Probe::Angle { dof, ratio } => x[dof] * ratio,
             Probe::Twist { a, b, r } => (at(a) - at(b)) * r,
-            Probe::Torque { a, b, r, k, c, eta, scale } => (at(a) - at(b)) * r * c64::new(k, k * eta + w * c) * scale,
-            Probe::Power { a, b, r, k, c, eta } => {
+            Probe::Torque { a, b, r, k, c, eta, scale, ref law } => {
+                let (k, ke) = stiffness(law, k, eta, r, w, omega);
+                (at(a) - at(b)) * r * c64::new(k, ke + w * c) * scale
+            }
+            Probe::Power { a, b, r, k, c, eta, ref law } => {
+                let (_, ke) = stiffness(law, k, eta, r, w, omega);
                 let d = ((at(a) - at(b)) * r).norm_sqr();
-                c64::new(0.5 * (w * w * c + w * eta * k) * d, 0.0)
+                c64::new(0.5 * (w * w * c + w * ke) * d, 0.0)
             }
         }
     }
@@ -302,10 +315,11 @@ fn probe(system: &System, p: &Place) -> Probe {
             let dof = |node: Option<usize>| node.map_or(GROUND, |i| system.nodes[i].dof);
             let (a, b, r) = (dof(s.nodes[0]), dof(s.nodes[1]), s.ratio);
             let (k, c, eta) = (s.stiffness / (r * r), s.damping / (r * r), s.loss_factor);
+            let law = s.law.clone();
             if p.quantity == Quantity::DamperPower {
-                Probe::Power { a, b, r, k, c, eta }
+                Probe::Power { a, b, r, k, c, eta, law }
             } else {
-                Probe::Torque { a, b, r, k, c, eta, scale }
+                Probe::Torque { a, b, r, k, c, eta, scale, law }
             }
         }
     }
@@ -454,7 +468,7 @@ impl Sweep<'_> {
         let active: Vec<&Load> = loads.iter().filter(|l| l.order * omega != 0.0).collect();
         let ws: Vec<f64> = active.iter().map(|l| l.order * omega).collect();
         let mut xs: Vec<Vec<c64>> = active.iter().map(|l| l.torque.clone()).collect();
-        if let Err(e) = self.ds.solve_many(&ws, &mut xs) {
+        if let Err(e) = self.ds.solve_many_at(&ws, omega, &mut xs) {
             return Err(explain_failure(self.system, self.ds, &active, &ws, rpm, e));
         }
         let mut row = vec![0.0; self.outs.len() * (nq + 1)];
@@ -463,7 +477,7 @@ impl Sweep<'_> {
             let qi =
                 self.orders.iter().position(|q| (q - load.order).abs() <= ORDER_TOLERANCE * load.order).unwrap_or(0);
             for (oi, o) in self.outs.iter().enumerate() {
-                let z = o.probe.read(x, w);
+                let z = o.probe.read(x, w, omega);
                 amplitudes[oi * nq + qi] = z;
                 row[oi * (nq + 1) + qi] =
                     if matches!(o.probe, Probe::Power { .. }) { z.re } else { synthesis::magnitude(z) };

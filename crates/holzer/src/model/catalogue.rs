@@ -40,6 +40,9 @@ struct RawPart {
     power_loss_ambient: Option<Spanned<RawValue>>,
     max_speed: Option<Spanned<RawValue>>,
     warm_stiffer: Option<Spanned<bool>>,
+    frequencies: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    stiffness_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    damping_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
 }
 
 /// The data of part `name` in catalogue `file` (read with `load`), or `None` with the problem reported on
@@ -101,6 +104,9 @@ pub(crate) fn part(
         power_loss_ambient: &r.power_loss_ambient,
         max_speed: &r.max_speed,
         warm_stiffer: &r.warm_stiffer,
+        frequencies: &r.frequencies,
+        stiffness_factors: &r.stiffness_factors,
+        damping_factors: &r.damping_factors,
     };
     // The part's values are checked in the catalogue's own text, then reported on the model's `part` key
     // with the catalogue's line (the model's spans cannot point into another file).

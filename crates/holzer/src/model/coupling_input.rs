@@ -49,6 +49,9 @@ pub(crate) struct RawCoupling {
     pub power_loss_ambient: Option<Spanned<RawValue>>,
     pub max_speed: Option<Spanned<RawValue>>,
     pub warm_stiffer: Option<Spanned<bool>>,
+    pub frequencies: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub stiffness_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub damping_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
 }
 
 impl RawCoupling {
@@ -66,6 +69,9 @@ impl RawCoupling {
             power_loss_ambient: &self.power_loss_ambient,
             max_speed: &self.max_speed,
             warm_stiffer: &self.warm_stiffer,
+            frequencies: &self.frequencies,
+            stiffness_factors: &self.stiffness_factors,
+            damping_factors: &self.damping_factors,
         }
     }
 
@@ -89,6 +95,9 @@ impl RawCoupling {
             ("power_loss_ambient", v(&self.power_loss_ambient)),
             ("max_speed", v(&self.max_speed)),
             ("warm_stiffer", self.warm_stiffer.as_ref().map(|x| x.span())),
+            ("frequencies", self.frequencies.as_ref().map(|x| x.span())),
+            ("stiffness_factors", self.stiffness_factors.as_ref().map(|x| x.span())),
+            ("damping_factors", self.damping_factors.as_ref().map(|x| x.span())),
         ]
         .into_iter()
         .filter_map(|(k, at)| at.map(|at| (k, at)))

@@ -40,6 +40,44 @@ impl ViscousGap {
     }
 }
 
+/// A centrifugal pendulum absorber's inertia about the axis and tuning order: (`ring_inertia`, `order`)
+/// as given, or from a point mass `mass` on a pendulum of `length` r pivoted at `pivot_radius` c:
+/// J_a = m (c + r)^2, n = sqrt(c / r). `Err(())` after a reported problem.
+pub(super) fn pendulum(
+    v: &mut Validator,
+    r: &RawDamper,
+    el: &str,
+    at: Option<std::ops::Range<usize>>,
+) -> Result<(f64, f64), ()> {
+    let given = (r.mass.is_some(), r.pivot_radius.is_some(), r.length.is_some());
+    match (&r.ring_inertia, &r.order, given) {
+        (Some(j), Some(n), (false, false, false)) => {
+            let j = v.quantity(j, Quantity::Inertia, Rule::Positive, el, "ring_inertia");
+            let n = v.quantity(n, Quantity::Dimensionless, Rule::Positive, el, "order");
+            j.zip(n).ok_or(())
+        }
+        (None, None, (true, true, true)) => {
+            let m = v.required(&r.mass, Quantity::Mass, Rule::Positive, el, "mass", at.clone());
+            let c = v.required(&r.pivot_radius, Quantity::Length, Rule::Positive, el, "pivot_radius", at.clone());
+            let l = v.required(&r.length, Quantity::Length, Rule::Positive, el, "length", at.clone());
+            match (m, c, l) {
+                (Some(m), Some(c), Some(l)) => Ok((m * (c + l).powi(2), (c / l).sqrt())),
+                _ => Err(()),
+            }
+        }
+        _ => {
+            v.push(
+                el,
+                "order",
+                "a pendulum absorber needs `ring_inertia` (kg m^2, its inertia about the axis) and `order` (its \
+                 tuning order, > 0), or `mass`, `pivot_radius` and `length` of its pendulum",
+                at,
+            );
+            Err(())
+        }
+    }
+}
+
 /// A damper's heat data: what it may dissipate, and how warm its ring gets.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct DamperHeat {

@@ -10,6 +10,8 @@ use super::validate::{name_ok, span, Rule, Validator};
 use super::{AnalysisSettings, Damper, DamperKind, Scaling, TorqueSource};
 use crate::units::Quantity;
 
+const DAMPER_KINDS: &str = "\"viscous\", \"tuned\" or \"pendulum\"";
+
 /// Highest excitation order accepted (per revolution of its node): far above any torsional interest, and a
 /// guard against typos that would ask the synthesis for millions of samples.
 const MAX_ORDER: f64 = 1000.0;
@@ -68,22 +70,34 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
         let kind = match r.kind.as_ref().map(|t| (t.get_ref().as_str(), t.span())) {
             Some(("viscous", _)) => Some(DamperKind::Viscous),
             Some(("tuned", _)) => Some(DamperKind::Tuned),
+            Some(("pendulum", _)) => Some(DamperKind::Pendulum),
             Some((other, sp)) => {
-                v.push(
-                    &el,
-                    "type",
-                    format!("unknown damper type '{other}'; expected \"viscous\" or \"tuned\""),
-                    Some(sp),
-                );
+                v.push(&el, "type", format!("unknown damper type '{other}'; expected {DAMPER_KINDS}"), Some(sp));
                 None
             }
             None => {
-                v.push(&el, "type", "missing; expected \"viscous\" or \"tuned\"", span(d));
+                v.push(&el, "type", format!("missing; expected {DAMPER_KINDS}"), span(d));
+                None
+            }
+        };
+        let pendulum = match kind {
+            Some(DamperKind::Pendulum) => Some(super::damper::pendulum(v, r, &el, span(d))),
+            _ => {
+                for (key, x) in
+                    [("order", &r.order), ("mass", &r.mass), ("pivot_radius", &r.pivot_radius), ("length", &r.length)]
+                {
+                    if let Some(x) = x {
+                        v.push(&el, key, "a key of a pendulum absorber (type = \"pendulum\") only", span(x));
+                    }
+                }
                 None
             }
         };
         let at = node(v, &r.at, &el, span(d), names);
-        let ring = v.required(&r.ring_inertia, Quantity::Inertia, Rule::Positive, &el, "ring_inertia", span(d));
+        let ring = match &pendulum {
+            Some(p) => p.ok().map(|(j, _)| j),
+            None => v.required(&r.ring_inertia, Quantity::Inertia, Rule::Positive, &el, "ring_inertia", span(d)),
+        };
         let gap = match kind {
             Some(DamperKind::Viscous) => super::damper::gap(v, r, &el, span(d)),
             _ => {
@@ -127,6 +141,14 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
             Some(DamperKind::Tuned) => {
                 v.required(&r.stiffness, Quantity::Stiffness, Rule::Positive, &el, "stiffness", span(d))
             }
+            Some(DamperKind::Pendulum) => {
+                for (key, x) in [("stiffness", &r.stiffness), ("loss_factor", &r.loss_factor)] {
+                    if let Some(x) = x {
+                        v.push(&el, key, "a pendulum's spring is centrifugal (J_a n^2 Omega^2): not given", span(x));
+                    }
+                }
+                Some(0.0)
+            }
             None => None,
         };
         if let (Some(kind), Some(at), Some(ring), Some(stiffness)) = (kind, at, ring, stiffness) {
@@ -139,6 +161,7 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
                 damping: c,
                 stiffness,
                 loss_factor: eta,
+                order: pendulum.and_then(Result::ok).map(|(_, n)| n),
                 gap: gap.ok().flatten(),
                 heat,
                 span: span(d),

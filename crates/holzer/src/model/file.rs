@@ -85,6 +85,11 @@ pub(crate) struct RawDamper {
     pub damping: Option<Spanned<RawValue>>,
     pub stiffness: Option<Spanned<RawValue>>,
     pub loss_factor: Option<Spanned<RawValue>>,
+    // A pendulum absorber (see super::damper)
+    pub order: Option<Spanned<RawValue>>,
+    pub mass: Option<Spanned<RawValue>>,
+    pub pivot_radius: Option<Spanned<RawValue>>,
+    pub length: Option<Spanned<RawValue>>,
     // A viscous damper's gap (see super::damper)
     pub gap_radius: Option<Spanned<RawValue>>,
     pub gap_width: Option<Spanned<RawValue>>,

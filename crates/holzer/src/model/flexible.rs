@@ -58,12 +58,37 @@ pub struct Rating {
     pub nominal: (f64, f64),
     /// Its warm (C_Tdyn N m/rad, psi), when given.
     pub warm: Option<(f64, f64)>,
+    /// C_Tdyn and psi over the frequency, as factors on the values above; `None`: constant.
+    pub frequency_table: Option<FrequencyTable>,
 }
 
 impl Rating {
     /// The loss factor eta = psi / (2 pi) the linear analyses use.
     pub fn loss_factor(&self) -> f64 {
         loss_factor_of(self.relative_damping)
+    }
+
+    /// (C_Tdyn N m/rad, psi) at frequency `f` (Hz): the table's factors interpolated linearly in f and held
+    /// beyond its ends, or the constants.
+    pub fn at(&self, f: f64) -> (f64, f64) {
+        match &self.frequency_table {
+            None => (self.dynamic_stiffness, self.relative_damping),
+            Some(t) => {
+                let i = |y: &[f64]| crate::model::coupling_mean::interpolate(&t.hz, y, f);
+                (self.dynamic_stiffness * i(&t.stiffness), self.relative_damping * i(&t.damping))
+            }
+        }
+    }
+
+    /// The spring law of a frequency table (stiffness and loss factor over f), for the forced response.
+    pub fn frequency_law(&self) -> Option<super::law::SpringLaw> {
+        let t = self.frequency_table.as_ref()?;
+        let pts: Vec<(f64, f64)> = t.hz.iter().map(|&f| self.at(f)).collect();
+        Some(super::law::SpringLaw::FrequencyTable {
+            hz: t.hz.clone(),
+            stiffness: pts.iter().map(|p| p.0).collect(),
+            loss_factor: pts.iter().map(|p| loss_factor_of(p.1)).collect(),
+        })
     }
 
     /// The same rating with the values of `condition`, the stiffness and psi then scaled by the factors
@@ -140,6 +165,9 @@ pub(crate) struct DataKeys<'a> {
     pub power_loss_ambient: &'a Option<Spanned<RawValue>>,
     pub max_speed: &'a Option<Spanned<RawValue>>,
     pub warm_stiffer: &'a Option<Spanned<bool>>,
+    pub frequencies: &'a Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub stiffness_factors: &'a Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub damping_factors: &'a Option<Spanned<Vec<Spanned<RawValue>>>>,
 }
 
 /// The data of [`DataKeys`] in SI units, each where it was given.
@@ -157,6 +185,7 @@ pub(crate) struct Data {
     pub power_loss_ambient: Option<f64>,
     pub max_speed: Option<f64>,
     pub warm_stiffer: Option<bool>,
+    pub table: Option<FrequencyTable>,
 }
 
 impl Data {
@@ -175,6 +204,7 @@ impl Data {
             power_loss_ambient: self.power_loss_ambient.or(fallback.power_loss_ambient),
             max_speed: self.max_speed.or(fallback.max_speed),
             warm_stiffer: self.warm_stiffer.or(fallback.warm_stiffer),
+            table: self.table.or(fallback.table),
         }
     }
 }
@@ -228,7 +258,68 @@ pub(super) fn read(v: &mut Validator, k: &DataKeys, el: &str) -> Data {
         power_loss_ambient: opt(v, k.power_loss_ambient, Quantity::Temperature, Rule::Any, "power_loss_ambient"),
         max_speed: opt(v, k.max_speed, Quantity::Speed, Rule::Positive, "max_speed"),
         warm_stiffer: k.warm_stiffer.as_ref().map(|b| *b.get_ref()),
+        table: table(v, k, el),
     }
+}
+
+/// `frequencies` with `stiffness_factors` (and optionally `damping_factors`): factors on C_Tdyn and psi
+/// over the frequency, strictly increasing frequencies, positive factors, one per frequency.
+fn table(v: &mut Validator, k: &DataKeys, el: &str) -> Option<FrequencyTable> {
+    let (f, s) = match (k.frequencies, k.stiffness_factors) {
+        (None, None) => {
+            if let Some(d) = k.damping_factors {
+                v.push(el, "damping_factors", "needs `frequencies` and `stiffness_factors`", span(d));
+            }
+            return None;
+        }
+        (Some(f), Some(s)) => (f, s),
+        (f, s) => {
+            let at = f.as_ref().map(|x| x.span()).or(s.as_ref().map(|x| x.span()));
+            v.push(el, "frequencies", "a frequency table needs both `frequencies` (Hz) and `stiffness_factors`", at);
+            return None;
+        }
+    };
+    let list = |v: &mut Validator, l: &Spanned<Vec<Spanned<RawValue>>>, q, field| -> Option<Vec<f64>> {
+        let vals: Vec<Option<f64>> = l.get_ref().iter().map(|x| v.quantity(x, q, Rule::Positive, el, field)).collect();
+        vals.into_iter().collect()
+    };
+    let hz = list(v, f, Quantity::Frequency, "frequencies")?;
+    let stiffness = list(v, s, Quantity::Dimensionless, "stiffness_factors")?;
+    let damping = match k.damping_factors {
+        Some(d) => Some((list(v, d, Quantity::Dimensionless, "damping_factors")?, d)),
+        None => None,
+    };
+    if let Some(i) = (1..hz.len()).find(|&i| hz[i] <= hz[i - 1]) {
+        v.push(
+            el,
+            "frequencies",
+            format!("must increase strictly, but {} Hz follows {} Hz (point {})", hz[i], hz[i - 1], i + 1),
+            span(f),
+        );
+        return None;
+    }
+    for (field, n, at) in [("stiffness_factors", stiffness.len(), span(s))]
+        .into_iter()
+        .chain(damping.as_ref().map(|(d, x)| ("damping_factors", d.len(), span(x))))
+    {
+        if n != hz.len() {
+            v.push(el, field, format!("needs one value per frequency ({} frequencies, {n} values)", hz.len()), at);
+            return None;
+        }
+    }
+    let damping = damping.map_or_else(|| vec![1.0; hz.len()], |(d, _)| d);
+    Some(FrequencyTable { hz, stiffness, damping })
+}
+
+/// C_Tdyn and psi over the frequency as factors on the catalogue values (rubber stiffens with frequency).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct FrequencyTable {
+    /// Hz, strictly increasing.
+    pub hz: Vec<f64>,
+    /// Factor on C_Tdyn at each frequency, > 0.
+    pub stiffness: Vec<f64>,
+    /// Factor on psi at each frequency, > 0 (1 when not given).
+    pub damping: Vec<f64>,
 }
 
 /// The rating from the merged data: the pair `condition` selects, and the rules between the keys (warm
@@ -312,6 +403,7 @@ pub(super) fn rating(
         temperature_factor,
         nominal: (d.dynamic_stiffness.unwrap_or(c), d.relative_damping.unwrap_or(psi)),
         warm: d.dynamic_stiffness_warm.zip(d.relative_damping_warm),
+        frequency_table: d.table,
     })
 }
 

@@ -18,6 +18,7 @@ mod dynamics;
 pub mod engine;
 pub(crate) mod file;
 pub mod flexible;
+pub mod law;
 pub mod material;
 pub mod motor;
 pub mod orders;
@@ -212,6 +213,9 @@ pub enum DamperKind {
     Viscous,
     /// A ring on a rubber (or spring) element with damping: a tuned absorber.
     Tuned,
+    /// A centrifugal pendulum absorber: its "ring" is the pendulum mass's inertia about the axis,
+    /// J_a = m (c + r)^2, held by the centrifugal spring J_a n^2 Omega^2 of its tuning order n.
+    Pendulum,
 }
 
 /// A torsional damper: a ring (own node `<name>#ring`) coupled to the hub node `at`.
@@ -231,6 +235,8 @@ pub struct Damper {
     pub stiffness: f64,
     /// Hysteretic loss factor of the spring element.
     pub loss_factor: f64,
+    /// A pendulum absorber's tuning order n = sqrt(c / r) (per revolution of its hub); `None` otherwise.
+    pub order: Option<f64>,
     /// A viscous damper's silicone gap when its `damping` was computed from it.
     pub gap: Option<damper::ViscousGap>,
     /// Heat data for the checks (permissible power, ring temperature).

@@ -23,6 +23,7 @@ struct Piece {
     coupling: Option<usize>,
     /// Speed of `b` over speed of `a` (the last piece of an element carries its speed ratio).
     speed_ratio: f64,
+    law: Option<super::SpringLaw>,
 }
 
 /// Neighbours over springs and gears: (node, factor n_neighbour / n_this, what joins them).
@@ -134,7 +135,8 @@ fn lay_out(model: &Model, kinds: &[(String, ElementKind)]) -> (Vec<Node>, Vec<Pi
             }
             let speed_ratio = if p == last { layout.speed_ratio } else { 1.0 };
             let eta = layout.loss_factor;
-            pieces.push(Piece { a: prev, b: next, k, c, eta, element, segment: p, coupling, speed_ratio });
+            let law = layout.law.clone();
+            pieces.push(Piece { a: prev, b: next, k, c, eta, element, segment: p, coupling, speed_ratio, law });
             prev = next;
         }
     }
@@ -317,6 +319,7 @@ fn reduce(nodes: &[Node], pieces: &[Piece]) -> Vec<Spring> {
                 element: e.element,
                 segment: e.segment,
                 coupling: e.coupling,
+                law: e.law.clone(),
             })
         })
         .collect()

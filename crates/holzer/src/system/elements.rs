@@ -73,6 +73,8 @@ pub(crate) struct Layout {
     pub pieces: Vec<(f64, f64, f64)>,
     pub loss_factor: f64,
     pub speed_ratio: f64,
+    /// A stiffness that depends on frequency or speed (one piece only).
+    pub law: Option<super::SpringLaw>,
 }
 
 impl ElementKind {
@@ -85,12 +87,14 @@ impl ElementKind {
                 pieces: s.elements(),
                 loss_factor: s.loss_factor,
                 speed_ratio: 1.0,
+                law: None,
             }),
             ElementKind::Damper(d) => Some(Layout {
                 ends: [LayoutEnd::Node(d.at), LayoutEnd::Own { suffix: "ring", inertia: d.ring_inertia }],
                 pieces: vec![(d.stiffness, d.damping, 0.0)],
                 loss_factor: d.loss_factor,
                 speed_ratio: 1.0,
+                law: d.order.map(|n| super::SpringLaw::Centrifugal { kappa: d.ring_inertia * n * n }),
             }),
             // The linearisation (see `Coupling::linear_stiffness`); the time domain uses the true law.
             ElementKind::Coupling(c) => Some(Layout {
@@ -98,6 +102,7 @@ impl ElementKind {
                 pieces: vec![(c.linear_stiffness(), c.linear_damping(), 0.0)],
                 loss_factor: c.loss_factor,
                 speed_ratio: 1.0,
+                law: c.rating.as_ref().and_then(|r| r.frequency_law()),
             }),
             ElementKind::Gear(_) | ElementKind::Throw { .. } | ElementKind::Source(_) => None,
         }

@@ -63,7 +63,13 @@ pub struct Spring {
     pub segment: usize,
     /// Index into [`Model::couplings`] when this is a coupling's linearisation.
     pub coupling: Option<usize>,
+    /// How its stiffness depends on the driving frequency or the running speed, when it does (the forced
+    /// response evaluates it per frequency and speed; `stiffness` and `loss_factor` are then the values
+    /// the other analyses use).
+    pub law: Option<SpringLaw>,
 }
+
+pub use crate::model::law::SpringLaw;
 
 /// Structure of the DOF graph of springs.
 #[derive(Clone, Debug, PartialEq)]

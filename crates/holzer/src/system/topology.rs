@@ -117,7 +117,7 @@ impl Forest {
     /// coupling even when its linearisation is zero (the time domain gives it a stiffness, so the
     /// transient kernel needs its edge).
     pub fn of_springs(n: usize, springs: &[Spring]) -> Forest {
-        let shaping = |s: &&Spring| s.stiffness != 0.0 || s.damping != 0.0 || s.coupling.is_some();
+        let shaping = |s: &&Spring| s.stiffness != 0.0 || s.damping != 0.0 || s.coupling.is_some() || s.law.is_some();
         Forest::new(n, springs.iter().filter(shaping).map(spring_ends))
     }
 }

@@ -93,6 +93,15 @@ pub fn crank_forced_response(
     engine: Option<(&Engine, ExcitationOptions, Option<&[f64]>)>,
     options: &ForcedOptions,
 ) -> Result<ForcedResponse, Error> {
+    // The frame's modal basis holds constant springs; a frequency- or speed-dependent one (a pendulum
+    // absorber, a coupling's frequency table) is solved exactly on the torsional chain.
+    if let Some(s) = system.springs.iter().find(|s| s.law.is_some()) {
+        return Err(Error::Input(format!(
+            "'{}' depends on frequency or speed, which the 3D crankshaft's forced response does not model yet: \
+             run it with --torsional (the crank's equivalent chain)",
+            system.shaft_names[s.element]
+        )));
+    }
     crank_forced_response_cut(system, sources, engine, options, CUTOFF_FACTOR)
 }
 
@@ -170,7 +179,7 @@ pub fn crank_forced_response_cut(
             let x = red.solve(f, w)?;
             let xs = system_dofs(&weights, &x);
             for (oi, o) in torsional.iter().enumerate() {
-                amplitudes[oi][qi] = o.probe.read(&xs, w);
+                amplitudes[oi][qi] = o.probe.read(&xs, w, omega);
             }
             for (b, slot) in bearing_amplitudes.iter_mut().enumerate() {
                 slot[qi] = bearings.load(&x, b, w);

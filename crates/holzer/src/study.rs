@@ -430,6 +430,7 @@ impl Study {
             let mut traces = transient::crank::crank_run(&self.system, &run)?;
             progress(1.0);
             traces.notes.extend(notes);
+            transient::peak_checks(&self.system, &mut traces);
             return Ok(traces);
         }
         let mut traces = transient::simulate_with_progress(&self.system, spec, progress)?;
@@ -440,6 +441,7 @@ impl Study {
                 c.name
             ));
         }
+        transient::peak_checks(&self.system, &mut traces);
         Ok(traces)
     }
 

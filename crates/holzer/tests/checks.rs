@@ -537,3 +537,35 @@ fn a_frequency_table_acts_per_order() {
     let e = error(&text.replace("[1.0, 1.2, 1.5]", "[1.0, -1.2, 1.5]"));
     assert!(e.contains("stiffness_factors") && e.contains("positive"), "{e}");
 }
+
+#[test]
+fn a_simulation_checks_the_coupling_peak_against_t_kmax() {
+    // The two masses run up from rest under the sources; the coupling's largest |torque| over the run
+    // against T_Kmax1 and T_Kmax2, exactly at the limit and below it.
+    let run = |limits: &str| {
+        let coupling = TWO_MASS
+            .replace("vibratory_torque = \"15 kN m\"\n", &format!("vibratory_torque = \"15 kN m\"\n{limits}\n"));
+        let text = format!(
+            "{coupling}\n[simulation]\nduration = \"0.2 s\"\nstep = \"50 us\"\ninitial_speed = \"1500 rpm\"\nrecord = [\"torque@flex\", \"speed@engine\"]\n"
+        );
+        study(&text).simulate(&holzer::transient::SimulateOptions::default()).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let t = run("max_torque = [\"10 kN m\", \"20 kN m\"]");
+    let peak = t.find("torque", "flex").unwrap().values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    assert_eq!(t.checks.len(), 2, "{:?}", t.checks);
+    let (k1, k2) = (&t.checks[0], &t.checks[1]);
+    assert_eq!((k1.criterion, k2.criterion), ("max_torque", "max_torque_rare"));
+    assert_eq!((k1.value, k1.limit, k2.limit), (peak, 10e3, 20e3));
+    assert!(k1.time_s.is_some() && k1.speed_rpm > 0.0);
+    let exact = run(&format!("max_torque = {peak:?}"));
+    assert_eq!((exact.checks[0].utilisation, exact.checks[0].pass), (1.0, true));
+    let below = run(&format!("max_torque = {:?}", peak * (1.0 - 1e-9)));
+    assert!(!below.checks[0].pass);
+    // Not recorded: a note instead of a check.
+    let coupling =
+        TWO_MASS.replace("vibratory_torque = \"15 kN m\"\n", "vibratory_torque = \"15 kN m\"\nmax_torque = 1e4\n");
+    let text =
+        format!("{coupling}\n[simulation]\nduration = \"0.01 s\"\nstep = \"50 us\"\nrecord = [\"speed@engine\"]\n");
+    let t = study(&text).simulate(&holzer::transient::SimulateOptions::default()).unwrap();
+    assert!(t.checks.is_empty() && t.notes.iter().any(|n| n.contains("record torque@flex")), "{:?}", t.notes);
+}

@@ -233,7 +233,7 @@ impl Report for SimulationReport<'_> {
     const JSON: JsonLayout = JsonLayout::Compact;
 
     fn table(&self) -> String {
-        self.heading.clone() + &summary(self.traces) + &comparison_table(self.comparisons)
+        self.heading.clone() + &summary(self.traces) + &comparison_table(self.comparisons) + &checks(self.traces)
     }
 
     /// `time_s`, then one column per trace named `<quantity>@<place>`, then `crank_angle_deg` if asked for.
@@ -318,4 +318,24 @@ fn summary(t: &Traces) -> String {
         out.push_str(&format!("\nnote: {n}\n"));
     }
     out
+}
+
+/// Rated couplings' transient peaks against T_Kmax1 and T_Kmax2.
+fn checks(t: &Traces) -> String {
+    if t.checks.is_empty() {
+        return String::new();
+    }
+    let mut table = Table::new(["coupling", "check", "peak [N m]", "limit [N m]", "at [s]", "utilisation", "result"]);
+    for c in &t.checks {
+        table.row([
+            c.element.clone(),
+            c.criterion.to_string(),
+            sig(c.value, 5),
+            sig(c.limit, 5),
+            sig(c.time_s.unwrap_or(0.0), 5),
+            format!("{:.3}", c.utilisation),
+            if c.pass { "pass" } else { "FAIL" }.to_string(),
+        ]);
+    }
+    format!("\nTransient peaks against the catalogue's maximum torques (docs/checks.md)\n\n{}", table.render())
 }

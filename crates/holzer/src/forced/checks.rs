@@ -39,8 +39,13 @@ pub struct Check {
     pub utilisation: f64,
     /// utilisation <= 1.
     pub pass: bool,
-    /// The utilisation at every speed, aligned with [`ForcedResponse::speeds_rpm`].
+    /// The utilisation at every speed, aligned with [`ForcedResponse::speeds_rpm`] (empty for a time-domain
+    /// check).
     pub utilisations: Vec<f64>,
+    /// A time-domain check's time of the peak, s (then `speed_rpm` is the reference's speed there, when
+    /// recorded, else 0).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_s: Option<f64>,
 }
 
 /// Per speed: value, limit, utilisation.
@@ -67,6 +72,7 @@ fn check(
         utilisation,
         pass: utilisation <= 1.0,
         utilisations: rows.iter().map(|r| r.2).collect(),
+        time_s: None,
     })
 }
 

@@ -122,6 +122,7 @@ mod tests {
             hysteresis_frequency: None,
             hysteresis_frequencies: vec![],
             notes: vec![],
+            checks: vec![],
         };
         let c = compare(&tr, "torque@a", "torque@b", 0.0).unwrap();
         assert!((c.rms_reference - 0.5_f64.sqrt()).abs() < 1e-7);

@@ -129,6 +129,46 @@ pub fn check(system: &System, spec: &SimulationSpec) -> Result<(), Error> {
     Ok(())
 }
 
+/// The transient peaks of rated couplings (`type = "flexible"` with `max_torque`): the largest |torque| of
+/// each recorded `torque@<coupling>` against T_Kmax1 (`max_torque`, normal transients such as passing a
+/// resonance) and T_Kmax2 (`max_torque_rare`). A rated coupling whose torque is not recorded gets a note.
+pub fn peak_checks(system: &System, traces: &mut Traces) {
+    use crate::forced::checks::Check;
+    let speed = traces.find("speed", &traces.reference).map(|s| s.values.clone());
+    let mut out = Vec::new();
+    for e in &system.elements {
+        let crate::system::ElementKind::Coupling(c) = &e.kind else { continue };
+        let Some(r) = c.rating.as_ref().filter(|r| r.max_torque.is_some() || r.max_torque_rare.is_some()) else {
+            continue;
+        };
+        let Some(t) = traces.find("torque", &e.name) else {
+            traces.notes.push(format!("coupling '{}': record torque@{} to check its T_Kmax", e.name, e.name));
+            continue;
+        };
+        let Some((i, peak)) = t.values.iter().map(|v| v.abs()).enumerate().max_by(|a, b| a.1.total_cmp(&b.1)) else {
+            continue;
+        };
+        let rpm = speed.as_ref().and_then(|s| s.get(i)).map_or(0.0, |w| w * crate::units::RAD_S_TO_RPM);
+        for (criterion, limit) in [("max_torque", r.max_torque), ("max_torque_rare", r.max_torque_rare)] {
+            let Some(limit) = limit else { continue };
+            out.push(Check {
+                element: e.name.clone(),
+                kind: "coupling",
+                criterion,
+                value: peak,
+                limit,
+                unit: "N m",
+                speed_rpm: rpm,
+                utilisation: peak / limit,
+                pass: peak <= limit,
+                utilisations: Vec::new(),
+                time_s: Some(traces.time[i]),
+            });
+        }
+    }
+    traces.checks = out;
+}
+
 /// A centrifugal pendulum's restoring spring follows the running speed, which the time step does not
 /// model yet (a catalogue coupling's frequency table is used at its constant values).
 fn no_pendulum(system: &System) -> Result<(), Error> {

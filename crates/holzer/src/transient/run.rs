@@ -262,5 +262,6 @@ pub(super) fn run(
         hysteresis_frequency: setup.loss.single,
         hysteresis_frequencies: setup.loss.used,
         notes: setup.notes,
+        checks: Vec::new(),
     })
 }

@@ -42,6 +42,9 @@ pub struct Traces {
     pub hysteresis_frequencies: Vec<(String, f64)>,
     /// Remarks (what was approximated or left out).
     pub notes: Vec<String>,
+    /// Peaks of rated couplings against their maximum torques (T_Kmax1, T_Kmax2); none without one.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub checks: Vec<crate::forced::checks::Check>,
 }
 
 impl Traces {

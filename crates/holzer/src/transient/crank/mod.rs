@@ -290,6 +290,7 @@ pub fn crank_run(system: &System, run: &CrankRun) -> Result<Traces, Error> {
         hysteresis_frequency: None,
         notes,
         hysteresis_frequencies: w_refs,
+        checks: Vec::new(),
     })
 }
 

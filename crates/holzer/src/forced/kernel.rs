@@ -141,7 +141,9 @@ impl DynamicStiffness {
             .filter_map(|s| {
                 let (a, b) = (s.dofs[0].unwrap_or(GROUND), s.dofs[1].unwrap_or(GROUND));
                 let child = system.forest.child(a, b);
-                Some(LawEdge { a, b, child, law: s.law.clone()?, r: s.ratio, c: s.damping })
+                let law = s.law.clone()?;
+                let c = if law.holds_damping() { 0.0 } else { s.damping };
+                Some(LawEdge { a, b, child, law, r: s.ratio, c })
             })
             .collect();
         let edges: Vec<Edge> = system

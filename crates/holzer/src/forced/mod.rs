@@ -316,6 +316,8 @@ fn probe(system: &System, p: &Place) -> Probe {
             let (a, b, r) = (dof(s.nodes[0]), dof(s.nodes[1]), s.ratio);
             let (k, c, eta) = (s.stiffness / (r * r), s.damping / (r * r), s.loss_factor);
             let law = s.law.clone();
+            // A law that holds the damping (a Maxwell silicone) gives the whole impedance.
+            let c = if law.as_ref().is_some_and(SpringLaw::holds_damping) { 0.0 } else { c };
             if p.quantity == Quantity::DamperPower {
                 Probe::Power { a, b, r, k, c, eta, law }
             } else {

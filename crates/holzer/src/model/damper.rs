@@ -78,6 +78,41 @@ pub(super) fn pendulum(
     }
 }
 
+/// A viscous damper's silicone elasticity: `maxwell_stiffness` (N m/rad) as given, or from the silicone's
+/// `shear_modulus` G with a gap: the gap's geometric factor kappa = c / mu gives k = kappa G (the same
+/// shear flow carries the elastic stress). `Ok(None)` for a plain dashpot; `Err(())` after a reported
+/// problem.
+pub(super) fn maxwell(v: &mut Validator, r: &RawDamper, el: &str, gap: Option<&ViscousGap>) -> Result<Option<f64>, ()> {
+    match (&r.maxwell_stiffness, &r.shear_modulus, gap) {
+        (None, None, _) => Ok(None),
+        (Some(k), None, _) => {
+            v.quantity(k, Quantity::Stiffness, Rule::Positive, el, "maxwell_stiffness").map(Some).ok_or(())
+        }
+        (None, Some(g), Some(gap)) => {
+            let g = v.quantity(g, Quantity::Modulus, Rule::Positive, el, "shear_modulus").ok_or(())?;
+            Ok(Some(gap.damping() / gap.viscosity * g))
+        }
+        (None, Some(g), None) => {
+            v.push(
+                el,
+                "shear_modulus",
+                "the silicone's shear modulus needs the gap it fills (gap_radius, ...)",
+                span(g),
+            );
+            Err(())
+        }
+        (Some(k), Some(_), _) => {
+            v.push(
+                el,
+                "maxwell_stiffness",
+                "give `maxwell_stiffness` or the silicone's `shear_modulus`, not both",
+                span(k),
+            );
+            Err(())
+        }
+    }
+}
+
 /// A damper's heat data: what it may dissipate, and how warm its ring gets.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct DamperHeat {

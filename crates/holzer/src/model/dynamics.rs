@@ -112,6 +112,17 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
             }
         };
         let heat = super::damper::heat(v, r, &el, span(d));
+        let maxwell = match kind {
+            Some(DamperKind::Viscous) => super::damper::maxwell(v, r, &el, gap.as_ref().ok().and_then(|g| g.as_ref())),
+            _ => {
+                for (key, x) in [("maxwell_stiffness", &r.maxwell_stiffness), ("shear_modulus", &r.shear_modulus)] {
+                    if let Some(x) = x {
+                        v.push(&el, key, "the silicone's elasticity belongs to a viscous damper", span(x));
+                    }
+                }
+                Ok(None)
+            }
+        };
         let c = match (&gap, &r.damping) {
             (Ok(Some(g)), None) => g.damping(),
             (Ok(Some(_)), Some(x)) => {
@@ -162,6 +173,7 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
                 stiffness,
                 loss_factor: eta,
                 order: pendulum.and_then(Result::ok).map(|(_, n)| n),
+                maxwell_stiffness: maxwell.ok().flatten(),
                 gap: gap.ok().flatten(),
                 heat,
                 span: span(d),

@@ -85,6 +85,9 @@ pub(crate) struct RawDamper {
     pub damping: Option<Spanned<RawValue>>,
     pub stiffness: Option<Spanned<RawValue>>,
     pub loss_factor: Option<Spanned<RawValue>>,
+    // A viscous damper's silicone elasticity (see super::damper)
+    pub maxwell_stiffness: Option<Spanned<RawValue>>,
+    pub shear_modulus: Option<Spanned<RawValue>>,
     // A pendulum absorber (see super::damper)
     pub order: Option<Spanned<RawValue>>,
     pub mass: Option<Spanned<RawValue>>,

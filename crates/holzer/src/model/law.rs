@@ -23,14 +23,37 @@ pub enum SpringLaw {
         /// Loss factor at each frequency.
         loss_factor: Vec<f64>,
     },
+    /// A Maxwell element: a spring `stiffness` (N m/rad) in series with a dashpot `damping` (N m s/rad),
+    /// a viscous damper's silicone with its elasticity (relaxation time damping / stiffness). It replaces
+    /// the spring's own viscous damping: Z = k i w c / (k + i w c).
+    Maxwell {
+        /// N m/rad, > 0.
+        stiffness: f64,
+        /// N m s/rad, >= 0.
+        damping: f64,
+    },
 }
 
 impl SpringLaw {
+    /// True when the law holds the element's whole damping (its viscous `damping` is not added again).
+    pub fn holds_damping(&self) -> bool {
+        matches!(self, SpringLaw::Maxwell { .. })
+    }
+
     /// (k, k eta) in the element's own frame at driving frequency `w` (rad/s) and own running speed
     /// `omega` (rad/s).
     pub fn at(&self, w: f64, omega: f64) -> (f64, f64) {
         match self {
             SpringLaw::Centrifugal { kappa } => (kappa * omega * omega, 0.0),
+            SpringLaw::Maxwell { stiffness: k, damping: c } => {
+                let wc = w * c;
+                let d = k * k + wc * wc;
+                if d == 0.0 {
+                    (0.0, 0.0)
+                } else {
+                    (k * wc * wc / d, k * k * wc / d)
+                }
+            }
             SpringLaw::FrequencyTable { hz, stiffness, loss_factor } => {
                 let f = w.abs() / (2.0 * std::f64::consts::PI);
                 let k = super::coupling_mean::interpolate(hz, stiffness, f);

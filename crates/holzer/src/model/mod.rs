@@ -235,6 +235,9 @@ pub struct Damper {
     pub stiffness: f64,
     /// Hysteretic loss factor of the spring element.
     pub loss_factor: f64,
+    /// A viscous damper's silicone elasticity: the spring (N m/rad) in series with its `damping` (a
+    /// Maxwell element); `None`: a plain dashpot.
+    pub maxwell_stiffness: Option<f64>,
     /// A pendulum absorber's tuning order n = sqrt(c / r) (per revolution of its hub); `None` otherwise.
     pub order: Option<f64>,
     /// A viscous damper's silicone gap when its `damping` was computed from it.

@@ -94,7 +94,10 @@ impl ElementKind {
                 pieces: vec![(d.stiffness, d.damping, 0.0)],
                 loss_factor: d.loss_factor,
                 speed_ratio: 1.0,
-                law: d.order.map(|n| super::SpringLaw::Centrifugal { kappa: d.ring_inertia * n * n }),
+                law: d
+                    .order
+                    .map(|n| super::SpringLaw::Centrifugal { kappa: d.ring_inertia * n * n })
+                    .or(d.maxwell_stiffness.map(|k| super::SpringLaw::Maxwell { stiffness: k, damping: d.damping })),
             }),
             // The linearisation (see `Coupling::linear_stiffness`); the time domain uses the true law.
             ElementKind::Coupling(c) => Some(Layout {

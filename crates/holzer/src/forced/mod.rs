@@ -215,22 +215,21 @@ enum Probe {
     Angle { dof: usize, ratio: f64 },
     /// own-frame twist r (x[a] - x[b]); the ground is [`GROUND`].
     Twist { a: usize, b: usize, r: f64 },
-    /// Element torque, own frame: (k (1 + i eta) + i w c) r (x[a] - x[b]), scaled by `stress` for stress;
-    /// k and k eta from the spring's law at w and its speed when it has one.
-    Torque { a: usize, b: usize, r: f64, k: f64, c: f64, eta: f64, scale: f64, law: Option<SpringLaw> },
+    /// Element torque, own frame: (k (1 + i eta) + i w c) r (x[a] - x[b]), scaled by `stress` for stress.
+    Torque { a: usize, b: usize, r: f64, k: f64, c: f64, eta: f64, scale: f64 },
     /// Mean power: (w^2 c + w eta k) |r (x[a] - x[b])|^2 / 2.
-    Power { a: usize, b: usize, r: f64, k: f64, c: f64, eta: f64, law: Option<SpringLaw> },
-}
-
-/// (k, k eta) of a probed spring at w with the reference turning at `omega`: its law's, or the constants.
-fn stiffness(law: &Option<SpringLaw>, k: f64, eta: f64, r: f64, w: f64, omega: f64) -> (f64, f64) {
-    match law {
-        Some(l) => l.at(w, r.abs() * omega),
-        None => (k, k * eta),
-    }
+    Power { a: usize, b: usize, r: f64, k: f64, c: f64, eta: f64 },
+    /// As `Torque` (`power` false) or `Power` for a spring with a law: k and k eta from it at w and its
+    /// speed (boxed and apart, so that the common probes stay small).
+    Law { a: usize, b: usize, r: f64, c: f64, power: bool, law: Box<SpringLaw> },
 }
 
 impl Probe {
+    /// A mean power (summed over the orders), not an amplitude.
+    fn is_power(&self) -> bool {
+        matches!(self, Probe::Power { .. } | Probe::Law { power: true, .. })
+    }
+
     fn read(&self, x: &[c64], w: f64, omega: f64) -> c64 {
         let at = |d: usize| {
             if d == GROUND {
@@ -242,14 +241,18 @@ impl Probe {
         match *self {
             Probe::Angle { dof, ratio } => x[dof] * ratio,
             Probe::Twist { a, b, r } => (at(a) - at(b)) * r,
-            Probe::Torque { a, b, r, k, c, eta, scale, ref law } => {
-                let (k, ke) = stiffness(law, k, eta, r, w, omega);
-                (at(a) - at(b)) * r * c64::new(k, ke + w * c) * scale
-            }
-            Probe::Power { a, b, r, k, c, eta, ref law } => {
-                let (_, ke) = stiffness(law, k, eta, r, w, omega);
+            Probe::Torque { a, b, r, k, c, eta, scale } => (at(a) - at(b)) * r * c64::new(k, k * eta + w * c) * scale,
+            Probe::Power { a, b, r, k, c, eta } => {
                 let d = ((at(a) - at(b)) * r).norm_sqr();
-                c64::new(0.5 * (w * w * c + w * ke) * d, 0.0)
+                c64::new(0.5 * (w * w * c + w * eta * k) * d, 0.0)
+            }
+            Probe::Law { a, b, r, c, power, ref law } => {
+                let (k, ke) = law.at(w, r.abs() * omega);
+                if power {
+                    c64::new(0.5 * (w * w * c + w * ke) * ((at(a) - at(b)) * r).norm_sqr(), 0.0)
+                } else {
+                    (at(a) - at(b)) * r * c64::new(k, ke + w * c)
+                }
             }
         }
     }
@@ -315,13 +318,15 @@ fn probe(system: &System, p: &Place) -> Probe {
             let dof = |node: Option<usize>| node.map_or(GROUND, |i| system.nodes[i].dof);
             let (a, b, r) = (dof(s.nodes[0]), dof(s.nodes[1]), s.ratio);
             let (k, c, eta) = (s.stiffness / (r * r), s.damping / (r * r), s.loss_factor);
-            let law = s.law.clone();
-            // A law that holds the damping (a Maxwell silicone) gives the whole impedance.
-            let c = if law.as_ref().is_some_and(SpringLaw::holds_damping) { 0.0 } else { c };
-            if p.quantity == Quantity::DamperPower {
-                Probe::Power { a, b, r, k, c, eta, law }
-            } else {
-                Probe::Torque { a, b, r, k, c, eta, scale, law }
+            let power = p.quantity == Quantity::DamperPower;
+            match &s.law {
+                // A law that holds the damping (a Maxwell silicone) gives the whole impedance.
+                Some(law) => {
+                    let c = if law.holds_damping() { 0.0 } else { c };
+                    Probe::Law { a, b, r, c, power, law: Box::new(law.clone()) }
+                }
+                None if power => Probe::Power { a, b, r, k, c, eta },
+                None => Probe::Torque { a, b, r, k, c, eta, scale },
             }
         }
     }
@@ -481,17 +486,13 @@ impl Sweep<'_> {
             for (oi, o) in self.outs.iter().enumerate() {
                 let z = o.probe.read(x, w, omega);
                 amplitudes[oi * nq + qi] = z;
-                row[oi * (nq + 1) + qi] =
-                    if matches!(o.probe, Probe::Power { .. }) { z.re } else { synthesis::magnitude(z) };
+                row[oi * (nq + 1) + qi] = if o.probe.is_power() { z.re } else { synthesis::magnitude(z) };
             }
         }
         for (oi, o) in self.outs.iter().enumerate() {
             let z = &amplitudes[oi * nq..(oi + 1) * nq];
-            row[oi * (nq + 1) + nq] = if matches!(o.probe, Probe::Power { .. }) {
-                z.iter().map(|z| z.re).sum()
-            } else {
-                self.synth.half_range(z, buf)
-            };
+            row[oi * (nq + 1) + nq] =
+                if o.probe.is_power() { z.iter().map(|z| z.re).sum() } else { self.synth.half_range(z, buf) };
         }
         Ok(row)
     }

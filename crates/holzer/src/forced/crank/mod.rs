@@ -206,7 +206,7 @@ pub fn crank_forced_response_cut(
                     cycle_max(mean, amps, &orders, cycle, |y, z, theta| to_block(y, z, theta)[part].abs());
             }
         }
-        let power = |oi: usize| oi < torsional.len() && matches!(torsional[oi].probe, super::Probe::Power { .. });
+        let power = |oi: usize| oi < torsional.len() && torsional[oi].probe.is_power();
         for oi in 0..nout {
             for qi in 0..nq {
                 let z = amplitudes[oi][qi];

@@ -1,4 +1,4 @@
-//! A viscous damper with the silicone's elasticity (a Maxwell element: spring in series with the dashpot)
+//! Damper laws over frequency. A viscous damper with the silicone's elasticity (a Maxwell element: spring in series with the dashpot)
 //! against the closed form of a ring on a prescribed housing motion (Andre & Spurk 1982: at w lambda = 1
 //! the best damping is sqrt(2) I w and dissipates 1.207 I w^2 |theta|^2 w / 2 against 0.5 for a Newtonian
 //! fluid at c = I w), and its limit of a stiff silicone, the plain viscous ring.
@@ -80,4 +80,43 @@ fn a_stiff_silicone_is_the_plain_viscous_ring() {
     assert!((d.maxwell_stiffness.unwrap() - d.damping / 50.0 * 2e4).abs() < 1e-9 * d.damping);
     let bad = text.replace("shear_modulus = \"20 kPa\"\n", "shear_modulus = \"20 kPa\"\nmaxwell_stiffness = 5.0\n");
     assert!(holzer::Model::from_toml(&bad, "t").unwrap_err().to_string().contains("not both"));
+}
+
+/// One inertia on a spring with a tuned rubber damper; `rubber` its stiffness/loss keys.
+fn tuned(rubber: &str) -> Study {
+    let text = format!(
+        "[[inertia]]\nname = \"hub\"\ninertia = 1.0\n[[shaft]]\nname = \"s\"\nbetween = [\"ground\", \"hub\"]\nstiffness = 1e4\n\
+         [[damper]]\nname = \"tvd\"\ntype = \"tuned\"\nat = \"hub\"\nring_inertia = 0.1\n{rubber}\n\
+         [[excitation]]\nat = \"hub\"\norder = 1.0\namplitude = 1.0\n"
+    );
+    Study::from_toml(&text, "t").unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn a_rubber_table_acts_at_each_frequency_as_the_constant_damper_of_its_values() {
+    let table = "stiffness = 900.0\nloss_factor = 0.2\nfrequencies = [\"10 Hz\", \"15 Hz\", \"25 Hz\"]\nstiffness_factors = [0.8, 1.0, 1.3]\nloss_factors = [0.3, 0.25, 0.15]";
+    let s = tuned(table);
+    let at = |s: &Study, hz: f64| {
+        let rpm = hz * 60.0;
+        let r = s.forced(&ForcedOptions::default().speed_list_rpm(&[rpm])).unwrap();
+        r.find("angle", "hub", OrderKey::Order(1.0)).unwrap().values[0]
+    };
+    // At a point (15 Hz), between points (20 Hz: halfway), beyond the ends (5 and 40 Hz: held).
+    for (hz, k, eta) in [(15.0, 900.0, 0.25), (20.0, 900.0 * 1.15, 0.2), (5.0, 720.0, 0.3), (40.0, 1170.0, 0.15)] {
+        let constant = tuned(&format!("stiffness = {k:?}\nloss_factor = {eta:?}"));
+        let (a, b) = (at(&s, hz), at(&constant, hz));
+        assert!((a - b).abs() <= 1e-12 * b, "{hz} Hz: {a} vs {b}");
+    }
+    let bad = |t: &str| {
+        match holzer::Model::from_toml(
+        &format!("[[inertia]]\nname = \"hub\"\ninertia = 1.0\n[[damper]]\nname = \"tvd\"\ntype = \"tuned\"\nat = \"hub\"\nring_inertia = 0.1\nstiffness = 900.0\n{t}\n"),
+        "t",
+    ) {
+        Ok(_) => panic!("accepted {t}"),
+        Err(e) => e.to_string(),
+    }
+    };
+    assert!(bad("frequencies = [20.0, 10.0]\nstiffness_factors = [1.0, 1.0]").contains("increase strictly"));
+    assert!(bad("frequencies = [10.0, 20.0]\nstiffness_factors = [1.0]").contains("one value per frequency"));
+    assert!(bad("loss_factors = [0.1]").contains("needs `frequencies`"));
 }

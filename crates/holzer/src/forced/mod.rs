@@ -230,6 +230,7 @@ impl Probe {
         matches!(self, Probe::Power { .. } | Probe::Law { power: true, .. })
     }
 
+    #[inline(always)]
     fn read(&self, x: &[c64], w: f64, omega: f64) -> c64 {
         let at = |d: usize| {
             if d == GROUND {
@@ -247,14 +248,20 @@ impl Probe {
                 c64::new(0.5 * (w * w * c + w * eta * k) * d, 0.0)
             }
             Probe::Law { a, b, r, c, power, ref law } => {
-                let (k, ke) = law.at(w, r.abs() * omega);
-                if power {
-                    c64::new(0.5 * (w * w * c + w * ke) * ((at(a) - at(b)) * r).norm_sqr(), 0.0)
-                } else {
-                    (at(a) - at(b)) * r * c64::new(k, ke + w * c)
-                }
+                read_law((at(a) - at(b)) * r, c, power, law, w, r.abs() * omega)
             }
         }
+    }
+}
+
+/// A law spring's torque or mean power from its own-frame twist `d` (kept out of line: rare).
+#[inline(never)]
+fn read_law(d: c64, c: f64, power: bool, law: &SpringLaw, w: f64, omega: f64) -> c64 {
+    let (k, ke) = law.at(w, omega);
+    if power {
+        c64::new(0.5 * (w * w * c + w * ke) * d.norm_sqr(), 0.0)
+    } else {
+        d * c64::new(k, ke + w * c)
     }
 }
 

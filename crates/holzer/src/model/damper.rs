@@ -113,6 +113,66 @@ pub(super) fn maxwell(v: &mut Validator, r: &RawDamper, el: &str, gap: Option<&V
     }
 }
 
+/// A tuned damper's rubber over frequency: `frequencies` (Hz, strictly increasing), `stiffness_factors`
+/// (on `stiffness`, > 0) and optionally `loss_factors` (tan delta at each frequency, >= 0; default the
+/// damper's `loss_factor`). `Ok(None)` without a table, `Err(())` after a reported problem.
+pub(super) fn rubber(
+    v: &mut Validator,
+    r: &RawDamper,
+    el: &str,
+    eta: f64,
+) -> Result<Option<(Vec<f64>, Vec<f64>, Vec<f64>)>, ()> {
+    let (f, s) = match (&r.frequencies, &r.stiffness_factors) {
+        (None, None) => {
+            if let Some(l) = &r.loss_factors {
+                v.push(el, "loss_factors", "needs `frequencies` and `stiffness_factors`", span(l));
+                return Err(());
+            }
+            return Ok(None);
+        }
+        (Some(f), Some(s)) => (f, s),
+        (f, s) => {
+            let at = f.as_ref().map(|x| x.span()).or(s.as_ref().map(|x| x.span()));
+            v.push(el, "frequencies", "a rubber table needs both `frequencies` (Hz) and `stiffness_factors`", at);
+            return Err(());
+        }
+    };
+    let list = |v: &mut Validator, l: &Spanned<Vec<Spanned<RawValue>>>, q, rule, field| -> Option<Vec<f64>> {
+        let vals: Vec<Option<f64>> = l.get_ref().iter().map(|x| v.quantity(x, q, rule, el, field)).collect();
+        vals.into_iter().collect()
+    };
+    let hz = list(v, f, Quantity::Frequency, Rule::Positive, "frequencies").ok_or(())?;
+    let k = list(v, s, Quantity::Dimensionless, Rule::Positive, "stiffness_factors").ok_or(())?;
+    let eta = match &r.loss_factors {
+        Some(l) => list(v, l, Quantity::Dimensionless, Rule::NonNegative, "loss_factors").ok_or(())?,
+        None => vec![eta; hz.len()],
+    };
+    if let Some(i) = (1..hz.len()).find(|&i| hz[i] <= hz[i - 1]) {
+        v.push(
+            el,
+            "frequencies",
+            format!("must increase strictly, but {} Hz follows {} Hz", hz[i], hz[i - 1]),
+            span(f),
+        );
+        return Err(());
+    }
+    if k.len() != hz.len() || eta.len() != hz.len() {
+        v.push(
+            el,
+            "stiffness_factors",
+            format!(
+                "needs one value per frequency ({} frequencies, {} stiffness factors, {} loss factors)",
+                hz.len(),
+                k.len(),
+                eta.len()
+            ),
+            span(s),
+        );
+        return Err(());
+    }
+    Ok(Some((hz, k, eta)))
+}
+
 /// A damper's heat data: what it may dissipate, and how warm its ring gets.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct DamperHeat {

@@ -133,6 +133,21 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
         };
         let eta =
             v.optional(&r.loss_factor, Quantity::Dimensionless, Rule::NonNegative, &el, "loss_factor").unwrap_or(0.0);
+        let rubber = match kind {
+            Some(DamperKind::Tuned) => super::damper::rubber(v, r, &el, eta),
+            _ => {
+                for (key, x) in [
+                    ("frequencies", &r.frequencies),
+                    ("stiffness_factors", &r.stiffness_factors),
+                    ("loss_factors", &r.loss_factors),
+                ] {
+                    if let Some(x) = x {
+                        v.push(&el, key, "a rubber table belongs to a tuned damper", span(x));
+                    }
+                }
+                Ok(None)
+            }
+        };
         let stiffness = match kind {
             Some(DamperKind::Viscous) => {
                 if let Some(s) = &r.stiffness {
@@ -174,6 +189,7 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
                 loss_factor: eta,
                 order: pendulum.and_then(Result::ok).map(|(_, n)| n),
                 maxwell_stiffness: maxwell.ok().flatten(),
+                rubber_table: rubber.ok().flatten(),
                 gap: gap.ok().flatten(),
                 heat,
                 span: span(d),

@@ -85,6 +85,10 @@ pub(crate) struct RawDamper {
     pub damping: Option<Spanned<RawValue>>,
     pub stiffness: Option<Spanned<RawValue>>,
     pub loss_factor: Option<Spanned<RawValue>>,
+    // A tuned (rubber) damper over frequency (see super::damper)
+    pub frequencies: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub stiffness_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub loss_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
     // A viscous damper's silicone elasticity (see super::damper)
     pub maxwell_stiffness: Option<Spanned<RawValue>>,
     pub shear_modulus: Option<Spanned<RawValue>>,

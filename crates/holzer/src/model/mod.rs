@@ -235,6 +235,9 @@ pub struct Damper {
     pub stiffness: f64,
     /// Hysteretic loss factor of the spring element.
     pub loss_factor: f64,
+    /// A tuned damper's rubber over frequency: (Hz, factor on `stiffness`, loss factor) at each point,
+    /// linear between them and held beyond; `None`: constant.
+    pub rubber_table: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
     /// A viscous damper's silicone elasticity: the spring (N m/rad) in series with its `damping` (a
     /// Maxwell element); `None`: a plain dashpot.
     pub maxwell_stiffness: Option<f64>,

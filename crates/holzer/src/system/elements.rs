@@ -94,10 +94,7 @@ impl ElementKind {
                 pieces: vec![(d.stiffness, d.damping, 0.0)],
                 loss_factor: d.loss_factor,
                 speed_ratio: 1.0,
-                law: d
-                    .order
-                    .map(|n| super::SpringLaw::Centrifugal { kappa: d.ring_inertia * n * n })
-                    .or(d.maxwell_stiffness.map(|k| super::SpringLaw::Maxwell { stiffness: k, damping: d.damping })),
+                law: damper_law(d),
             }),
             // The linearisation (see `Coupling::linear_stiffness`); the time domain uses the true law.
             ElementKind::Coupling(c) => Some(Layout {
@@ -110,6 +107,21 @@ impl ElementKind {
             ElementKind::Gear(_) | ElementKind::Throw { .. } | ElementKind::Source(_) => None,
         }
     }
+}
+
+/// A damper's spring law: a pendulum's centrifugal spring, a Maxwell silicone, a rubber table.
+fn damper_law(d: &Damper) -> Option<super::SpringLaw> {
+    if let Some(n) = d.order {
+        return Some(super::SpringLaw::Centrifugal { kappa: d.ring_inertia * n * n });
+    }
+    if let Some(k) = d.maxwell_stiffness {
+        return Some(super::SpringLaw::Maxwell { stiffness: k, damping: d.damping });
+    }
+    d.rubber_table.as_ref().map(|(hz, k, eta)| super::SpringLaw::FrequencyTable {
+        hz: hz.clone(),
+        stiffness: k.iter().map(|f| f * d.stiffness).collect(),
+        loss_factor: eta.clone(),
+    })
 }
 
 /// The spring elements of `model` with their names, in the order of [`super::Spring::element`]: shafts,

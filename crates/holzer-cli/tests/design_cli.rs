@@ -122,3 +122,35 @@ fn tune_prints_the_contract_writes_the_model_and_draws_both_curves() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no damper 'tvd'"));
 }
+
+#[test]
+fn a_pendulum_absorber_is_listed_and_solved() {
+    let dir = std::env::temp_dir().join(format!("holzer-pendulum-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = dir.join("cpva.toml");
+    std::fs::write(
+        &model,
+        "[[inertia]]\nname = \"hub\"\ninertia = 1.0\ndamping = 5.0\n[[shaft]]\nname = \"s\"\nbetween = [\"ground\", \"hub\"]\n\
+         stiffness = 2e4\n[[damper]]\nname = \"cpva\"\ntype = \"pendulum\"\nat = \"hub\"\nmass = \"0.5 kg\"\n\
+         pivot_radius = \"100 mm\"\nlength = \"25 mm\"\ndamping = 0.01\n[[excitation]]\nat = \"hub\"\norder = 2.0\namplitude = 1.0\n",
+    )
+    .unwrap();
+    let m = model.to_str().unwrap();
+    let check = json(&["check", m, "--format", "json"]);
+    assert_eq!(check["dampers"][0]["type"], "pendulum");
+    assert!((check["dampers"][0]["order"].as_f64().unwrap() - 2.0).abs() < 1e-12);
+    assert!((check["dampers"][0]["ring_inertia"].as_f64().unwrap() - 0.5 * 0.125 * 0.125).abs() < 1e-15);
+    let r = json(&["forced", m, "--speed", "500:1500:500", "--format", "json"]);
+    let angle = r["series"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["quantity"] == "angle" && s["at"] == "hub" && s["order"] == 2.0)
+        .unwrap();
+    // Below the hub's response without the absorber at every speed (it holds its tuning order).
+    for (v, rpm) in angle["values"].as_array().unwrap().iter().zip([500.0, 1000.0, 1500.0]) {
+        let w: f64 = 2.0 * rpm * std::f64::consts::PI / 30.0;
+        let without = 1.0 / ((2e4 - w * w).powi(2) + (5.0 * w).powi(2)).sqrt();
+        assert!(v.as_f64().unwrap() < 0.9 * without, "{rpm} rpm: {v} vs {without}");
+    }
+}

@@ -72,6 +72,16 @@ fn document(model: &Model, system: &System) -> serde_json::Value {
             if let Some(g) = &d.gap {
                 j["gap"] = serde_json::to_value(g).unwrap_or_default();
             }
+            if let Some(n) = d.order {
+                j["order"] = n.into();
+            }
+            if let Some(k) = d.maxwell_stiffness {
+                j["maxwell_stiffness"] = k.into();
+            }
+            if let Some((hz, k, eta)) = &d.rubber_table {
+                j["rubber_table"] =
+                    serde_json::json!({"frequencies_hz": hz, "stiffness_factors": k, "loss_factors": eta});
+            }
             if let Some(h) = &d.heat {
                 j["heat"] = serde_json::to_value(h).unwrap_or_default();
             }
@@ -271,9 +281,15 @@ fn dampers(model: &Model) -> String {
         "heat",
     ]);
     for d in &model.dampers {
-        let from = match &d.gap {
-            Some(g) => format!("silicone gap, {} Pa s", sig(g.viscosity, 4)),
-            None => "given".into(),
+        let from = match (&d.gap, d.order, d.maxwell_stiffness) {
+            (_, Some(n), _) => format!("pendulum, order {}", sig(n, 4)),
+            (Some(g), _, None) => format!("silicone gap, {} Pa s", sig(g.viscosity, 4)),
+            (Some(g), _, Some(k)) => {
+                format!("silicone gap, {} Pa s, Maxwell {} N m/rad", sig(g.viscosity, 4), sig(k, 4))
+            }
+            (None, _, Some(k)) => format!("given, Maxwell {} N m/rad", sig(k, 4)),
+            (None, None, None) if d.rubber_table.is_some() => "given, rubber table over frequency".into(),
+            (None, None, None) => "given".into(),
         };
         let heat = match &d.heat {
             Some(h) => {

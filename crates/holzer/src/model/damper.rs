@@ -5,6 +5,7 @@ use toml::Spanned;
 
 use super::file::{RawDamper, RawValue};
 use super::validate::{span, Rule, Validator};
+use super::DamperKind;
 use crate::units::Quantity;
 
 /// Density of damper silicone (PDMS), kg/m^3: the default that turns a kinematic viscosity into a dynamic
@@ -171,6 +172,82 @@ pub(super) fn rubber(
         return Err(());
     }
     Ok(Some((hz, k, eta)))
+}
+
+/// What a damper's kind adds beyond ring, spring and coefficient, each `Err(())` after a reported
+/// problem; the keys of the other kinds are refused.
+pub(super) struct KindData {
+    /// A pendulum's (J_a, n).
+    pub pendulum: Option<Result<(f64, f64), ()>>,
+    /// A viscous damper's silicone gap.
+    pub gap: Result<Option<ViscousGap>, ()>,
+    /// A viscous damper's Maxwell stiffness, N m/rad.
+    pub maxwell: Result<Option<f64>, ()>,
+    /// A tuned damper's rubber table.
+    pub rubber: Result<Option<(Vec<f64>, Vec<f64>, Vec<f64>)>, ()>,
+}
+
+/// Reads the [`KindData`] of a damper of `kind` (`eta` its loss factor, the rubber table's default).
+pub(super) fn kind_data(
+    v: &mut Validator,
+    r: &RawDamper,
+    el: &str,
+    kind: Option<DamperKind>,
+    at: Option<std::ops::Range<usize>>,
+    eta: f64,
+) -> KindData {
+    let (el, d_span) = (el.to_string(), at);
+    let pendulum = match kind {
+        Some(DamperKind::Pendulum) => Some(pendulum(v, r, &el, d_span.clone())),
+        _ => {
+            for (key, x) in
+                [("order", &r.order), ("mass", &r.mass), ("pivot_radius", &r.pivot_radius), ("length", &r.length)]
+            {
+                if let Some(x) = x {
+                    v.push(&el, key, "a key of a pendulum absorber (type = \"pendulum\") only", span(x));
+                }
+            }
+            None
+        }
+    };
+    let gap = match kind {
+        Some(DamperKind::Viscous) => gap(v, r, &el, d_span.clone()),
+        _ => {
+            if let Some(x) =
+                [&r.gap_radius, &r.radial_clearance, &r.viscosity, &r.kinematic_viscosity].into_iter().flatten().next()
+            {
+                v.push(&el, "gap_radius", "the silicone gap keys belong to a viscous damper", span(x));
+            }
+            Ok(None)
+        }
+    };
+    let maxwell = match kind {
+        Some(DamperKind::Viscous) => maxwell(v, r, &el, gap.as_ref().ok().and_then(|g| g.as_ref())),
+        _ => {
+            for (key, x) in [("maxwell_stiffness", &r.maxwell_stiffness), ("shear_modulus", &r.shear_modulus)] {
+                if let Some(x) = x {
+                    v.push(&el, key, "the silicone's elasticity belongs to a viscous damper", span(x));
+                }
+            }
+            Ok(None)
+        }
+    };
+    let rubber = match kind {
+        Some(DamperKind::Tuned) => rubber(v, r, &el, eta),
+        _ => {
+            for (key, x) in [
+                ("frequencies", &r.frequencies),
+                ("stiffness_factors", &r.stiffness_factors),
+                ("loss_factors", &r.loss_factors),
+            ] {
+                if let Some(x) = x {
+                    v.push(&el, key, "a rubber table belongs to a tuned damper", span(x));
+                }
+            }
+            Ok(None)
+        }
+    };
+    KindData { pendulum, gap, maxwell, rubber }
 }
 
 /// A damper's heat data: what it may dissipate, and how warm its ring gets.

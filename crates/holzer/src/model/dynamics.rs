@@ -80,49 +80,16 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
                 None
             }
         };
-        let pendulum = match kind {
-            Some(DamperKind::Pendulum) => Some(super::damper::pendulum(v, r, &el, span(d))),
-            _ => {
-                for (key, x) in
-                    [("order", &r.order), ("mass", &r.mass), ("pivot_radius", &r.pivot_radius), ("length", &r.length)]
-                {
-                    if let Some(x) = x {
-                        v.push(&el, key, "a key of a pendulum absorber (type = \"pendulum\") only", span(x));
-                    }
-                }
-                None
-            }
-        };
+        let eta =
+            v.optional(&r.loss_factor, Quantity::Dimensionless, Rule::NonNegative, &el, "loss_factor").unwrap_or(0.0);
+        let super::damper::KindData { pendulum, gap, maxwell, rubber } =
+            super::damper::kind_data(v, r, &el, kind, span(d), eta);
         let at = node(v, &r.at, &el, span(d), names);
         let ring = match &pendulum {
             Some(p) => p.ok().map(|(j, _)| j),
             None => v.required(&r.ring_inertia, Quantity::Inertia, Rule::Positive, &el, "ring_inertia", span(d)),
         };
-        let gap = match kind {
-            Some(DamperKind::Viscous) => super::damper::gap(v, r, &el, span(d)),
-            _ => {
-                if let Some(x) = [&r.gap_radius, &r.radial_clearance, &r.viscosity, &r.kinematic_viscosity]
-                    .into_iter()
-                    .flatten()
-                    .next()
-                {
-                    v.push(&el, "gap_radius", "the silicone gap keys belong to a viscous damper", span(x));
-                }
-                Ok(None)
-            }
-        };
         let heat = super::damper::heat(v, r, &el, span(d));
-        let maxwell = match kind {
-            Some(DamperKind::Viscous) => super::damper::maxwell(v, r, &el, gap.as_ref().ok().and_then(|g| g.as_ref())),
-            _ => {
-                for (key, x) in [("maxwell_stiffness", &r.maxwell_stiffness), ("shear_modulus", &r.shear_modulus)] {
-                    if let Some(x) = x {
-                        v.push(&el, key, "the silicone's elasticity belongs to a viscous damper", span(x));
-                    }
-                }
-                Ok(None)
-            }
-        };
         let c = match (&gap, &r.damping) {
             (Ok(Some(g)), None) => g.damping(),
             (Ok(Some(_)), Some(x)) => {
@@ -130,23 +97,6 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
                 0.0
             }
             _ => v.optional(&r.damping, Quantity::Damping, Rule::NonNegative, &el, "damping").unwrap_or(0.0),
-        };
-        let eta =
-            v.optional(&r.loss_factor, Quantity::Dimensionless, Rule::NonNegative, &el, "loss_factor").unwrap_or(0.0);
-        let rubber = match kind {
-            Some(DamperKind::Tuned) => super::damper::rubber(v, r, &el, eta),
-            _ => {
-                for (key, x) in [
-                    ("frequencies", &r.frequencies),
-                    ("stiffness_factors", &r.stiffness_factors),
-                    ("loss_factors", &r.loss_factors),
-                ] {
-                    if let Some(x) = x {
-                        v.push(&el, key, "a rubber table belongs to a tuned damper", span(x));
-                    }
-                }
-                Ok(None)
-            }
         };
         let stiffness = match kind {
             Some(DamperKind::Viscous) => {

@@ -6,7 +6,7 @@ use holzer::Model;
 use serde::Serialize;
 
 use crate::render::report::{columns, Report, Rows};
-use crate::render::table::{sig, Table};
+use crate::render::table::Table;
 use crate::Failure;
 
 /// The cases `--cases` names: `all` (the standard set, then the model's `[[case]]`s) or a comma list of
@@ -77,18 +77,7 @@ impl Report for CasesReport<'_> {
             "result",
         ]);
         for w in &r.worst {
-            let c = &w.check;
-            t.row([
-                format!("{} '{}'", c.kind, c.element),
-                c.criterion.to_string(),
-                w.case.clone(),
-                sig(c.value, 5),
-                sig(c.limit, 5),
-                c.unit.to_string(),
-                format!("{}", c.speed_rpm),
-                format!("{:.3}", c.utilisation),
-                if c.pass { "pass" } else { "FAIL" }.to_string(),
-            ]);
+            t.row(super::forced::check_row(&w.check, Some(&w.case)));
         }
         out.push_str(&t.render());
         let failed: Vec<&str> = r.cases.iter().filter(|c| c.error.is_some()).map(|c| c.case.as_str()).collect();

@@ -159,20 +159,27 @@ fn checks(r: &ForcedResponse) -> String {
     }
     let mut t = Table::new(["element", "check", "value", "limit", "unit", "at [rpm]", "utilisation", "result"]);
     for c in &r.checks {
-        t.row([
-            format!("{} '{}'", c.kind, c.element),
-            c.criterion.to_string(),
-            sig(c.value, 5),
-            sig(c.limit, 5),
-            c.unit.to_string(),
-            format!("{}", c.speed_rpm),
-            format!("{:.3}", c.utilisation),
-            if c.pass { "pass" } else { "FAIL" }.to_string(),
-        ]);
+        t.row(check_row(c, None));
     }
     let failed = r.checks.iter().filter(|c| !c.pass).count();
     let verdict = if failed == 0 { "all pass".to_string() } else { format!("{failed} FAIL") };
     format!("\nChecks over the speed range (worst speed; docs/checks.md): {verdict}\n\n{}", t.render())
+}
+
+/// A check's table cells: element, check, (the case, when given), value, limit, unit, speed, utilisation,
+/// result.
+pub(crate) fn check_row(c: &holzer::forced::checks::Check, case: Option<&str>) -> Vec<String> {
+    let mut row = vec![format!("{} '{}'", c.kind, c.element), c.criterion.to_string()];
+    row.extend(case.map(str::to_string));
+    row.extend([
+        sig(c.value, 5),
+        sig(c.limit, 5),
+        c.unit.to_string(),
+        format!("{}", c.speed_rpm),
+        format!("{:.3}", c.utilisation),
+        if c.pass { "pass" } else { "FAIL" }.to_string(),
+    ]);
+    row
 }
 
 /// The response, and for the table the heading naming the model.

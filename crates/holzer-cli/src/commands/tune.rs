@@ -75,11 +75,12 @@ pub fn run(a: &TuneArgs) -> Result<(), Failure> {
         .and_then(|(l, h)| Some((l.trim().parse().ok()?, h.trim().parse().ok()?)))
         .ok_or_else(|| input("--ring-range", format!("'{}': expected LOW:HIGH factors, e.g. 0.5:2", a.ring_range)))?;
     let result = holzer::tune::tune(&study, &options)?;
+    // The design is printed first, so that a model file that cannot be written back loses nothing.
+    let heading = render::table::header(study.model(), study.system(), &a.model.model);
+    render::report::emit(a.model.format, &TuneReport { r: &result, heading })?;
     if let Some(out) = &a.output {
         write_model(a, study.model(), &result, out)?;
     }
-    let heading = render::table::header(study.model(), study.system(), &a.model.model);
-    render::report::emit(a.model.format, &TuneReport { r: &result, heading })?;
     if let (Some(path), Some(kind)) = (&a.plot, kind) {
         render::tune_plot::tune(study.model(), &result, a.angle_unit, path, kind)?;
     }

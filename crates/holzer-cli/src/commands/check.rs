@@ -246,19 +246,33 @@ fn ratings(model: &Model) -> String {
     ]);
     for (c, r) in rated {
         let condition = match r.condition {
-            holzer::model::flexible::Condition::Nominal => "nominal",
-            holzer::model::flexible::Condition::Warm => "warm",
+            holzer::model::flexible::Condition::Nominal => "nominal".to_string(),
+            holzer::model::flexible::Condition::Warm => "warm".to_string(),
+            holzer::model::flexible::Condition::Temperature(t) => format!("{} degC", sig(t, 4)),
+        };
+        let tables: Vec<&str> = [
+            (r.frequency_table.is_some(), "frequency"),
+            (r.temperature_table.is_some(), "temperature"),
+            (r.load_table.is_some() && c.mean_torque.is_some(), "load"),
+        ]
+        .into_iter()
+        .filter_map(|(given, name)| given.then_some(name))
+        .collect();
+        let condition = if tables.is_empty() { condition } else { format!("{condition}; over {}", tables.join(", ")) };
+        let p_kv = match (r.power_loss_allowed, r.power_loss_limit(), r.ambient_temperature) {
+            (Some(p), Some(l), Some(t)) if l != p => format!("{} ({} at {} degC)", sig(p, 4), sig(l, 4), sig(t, 4)),
+            (p, _, _) => opt(p, 1.0),
         };
         t.row([
             c.name.clone(),
             r.part.clone().unwrap_or_else(|| "-".into()),
-            condition.into(),
+            condition,
             sig(r.dynamic_stiffness / 1e3, 5),
             sig(r.relative_damping, 4),
             opt(r.nominal_torque, 1e-3),
             opt(r.max_torque, 1e-3),
             opt(r.vibratory_torque, 1e-3),
-            opt(r.power_loss_allowed, 1.0),
+            p_kv,
             opt(r.max_speed, holzer::units::RAD_S_TO_RPM),
         ]);
     }

@@ -8,6 +8,9 @@
 //!   largest torque amplitude at that speed, S_f = max(1, sqrt(f / 10 Hz));
 //! - `power_loss`: sum over the orders of the mean power of its damping, pi eta C theta_k^2 f_k (= psi
 //!   T_W,k^2 f_k / (2 C) with the elastic torque T_W,k = C theta_k), against P_KV;
+//!   (at the ambient temperature in service, see [`crate::model::flexible::Rating::power_loss_limit`]);
+//! - `nominal_torque`: the mean torque the coupling carries at that speed (`mean_torques`) against
+//!   T_KN / S_t;
 //! - `max_speed`: the coupling's speed against n_Kmax;
 //! - `damper_power`: a damper's mean dissipated power (all orders) against its `power_allowed`;
 //! - `ring_temperature`: the steady ring temperature T_amb + P / (h A) against `max_temperature`; its
@@ -25,7 +28,8 @@ pub struct Check {
     pub element: String,
     /// Its kind as the model file names it: `coupling` or `damper`.
     pub kind: &'static str,
-    /// `vibratory_torque`, `power_loss`, `max_speed`, `damper_power` or `ring_temperature`.
+    /// `vibratory_torque`, `power_loss`, `nominal_torque`, `max_speed`, `damper_power` or
+    /// `ring_temperature` (forced); `max_torque`, `max_torque_rare` or `torque_range` (time domain).
     pub criterion: &'static str,
     /// The value at the worst speed, in `unit`.
     pub value: f64,
@@ -84,7 +88,8 @@ pub fn checks(system: &System, response: &ForcedResponse) -> Vec<Check> {
             ElementKind::Coupling(c) => {
                 let Some(rating) = &c.rating else { continue };
                 let ratio = e.springs.clone().next().map_or(1.0, |s| system.springs[s].ratio);
-                out.extend(coupling(&e.name, rating, c.damping.at(0.0), ratio, response));
+                let rated = Rated { rating, mean_torque: c.mean_torque.as_ref(), viscous: c.damping.at(0.0), ratio };
+                out.extend(coupling(&e.name, &rated, response));
             }
             ElementKind::Damper(d) => out.extend(damper(&e.name, d, response)),
             _ => {}
@@ -98,13 +103,25 @@ fn hz(q: f64, rpm: f64) -> f64 {
     q * rpm / 60.0
 }
 
-fn coupling(
-    name: &str,
-    r: &crate::model::flexible::Rating,
+/// A rated coupling as its checks see it.
+struct Rated<'a> {
+    rating: &'a crate::model::flexible::Rating,
+    mean_torque: Option<&'a crate::model::coupling_mean::MeanTorque>,
+    /// Its viscous damping, N m s/rad.
     viscous: f64,
+    /// Its speed over the reference's.
     ratio: f64,
-    response: &ForcedResponse,
-) -> Vec<Check> {
+}
+
+impl Rated<'_> {
+    /// The mean torque it carries at `rpm` of the reference, N m (0 without `mean_torques`).
+    fn mean_at(&self, rpm: f64) -> f64 {
+        self.mean_torque.map_or(0.0, |m| m.at(rpm * self.ratio / crate::units::RAD_S_TO_RPM))
+    }
+}
+
+fn coupling(name: &str, rated: &Rated, response: &ForcedResponse) -> Vec<Check> {
+    let (r, viscous, ratio) = (rated.rating, rated.viscous, rated.ratio);
     let speeds = &response.speeds_rpm;
     let per_order = |quantity: &str| -> Vec<(f64, &Vec<f64>)> {
         response
@@ -132,14 +149,16 @@ fn coupling(
         out.extend(check(name, "coupling", "vibratory_torque", "N m", speeds, rows));
     }
     let twists = per_order("twist");
-    if let (Some(allowed), false) = (r.power_loss_allowed, twists.is_empty()) {
+    if let (Some(allowed), false) = (r.power_loss_limit(), twists.is_empty()) {
         let rows = (0..speeds.len())
             .map(|i| {
+                let mean = rated.mean_at(speeds[i]);
                 let p: f64 = twists
                     .iter()
                     .map(|(q, v)| {
-                        // C_Tdyn and psi at the order's frequency (a catalogue table's, or the constants).
-                        let (c, psi) = r.at(hz(*q, speeds[i]));
+                        // C_Tdyn and psi at the order's frequency and the mean torque (the tables', or the
+                        // constants).
+                        let (c, psi) = r.at_load(hz(*q, speeds[i]), mean);
                         let eta = crate::model::flexible::loss_factor_of(psi);
                         let w = 2.0 * std::f64::consts::PI * hz(*q, speeds[i]);
                         0.5 * (w * eta * c + w * w * viscous) * v[i] * v[i]
@@ -149,6 +168,17 @@ fn coupling(
             })
             .collect();
         out.extend(check(name, "coupling", "power_loss", "W", speeds, rows));
+    }
+    if let (Some(t_kn), Some(_)) = (r.nominal_torque, rated.mean_torque) {
+        let limit = t_kn / r.temperature_factor;
+        let rows = speeds
+            .iter()
+            .map(|&n| {
+                let t = rated.mean_at(n).abs();
+                (t, limit, t / limit)
+            })
+            .collect();
+        out.extend(check(name, "coupling", "nominal_torque", "N m", speeds, rows));
     }
     if let Some(n_max) = r.max_speed {
         let n_max = n_max * crate::units::RAD_S_TO_RPM;

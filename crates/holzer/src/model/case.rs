@@ -54,9 +54,13 @@ impl OperatingCase {
         for c in m.couplings.iter_mut() {
             let Some(r) = &c.rating else { continue };
             let condition = self.temperature.unwrap_or(r.condition);
-            let r = r
-                .under(condition, self.stiffness_factor, self.damping_factor)
-                .ok_or_else(|| format!("case '{}': coupling '{}' has no warm values", self.name, c.name))?;
+            let r = r.under(condition, self.stiffness_factor, self.damping_factor).ok_or_else(|| {
+                let lacks = match condition {
+                    Condition::Temperature(_) => "no temperature table",
+                    _ => "no warm values",
+                };
+                format!("case '{}': coupling '{}' has {lacks}", self.name, c.name)
+            })?;
             c.law = CouplingLaw::Spring { stiffness: r.dynamic_stiffness };
             c.loss_factor = r.loss_factor();
             c.rating = Some(r);
@@ -79,7 +83,7 @@ impl OperatingCase {
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawCase {
     pub name: Option<Spanned<String>>,
-    pub temperature: Option<Spanned<String>>,
+    pub temperature: Option<Spanned<RawValue>>,
     pub stiffness_factor: Option<Spanned<RawValue>>,
     pub damping_factor: Option<Spanned<RawValue>>,
     #[serde(default)]

@@ -1,7 +1,8 @@
 //! A parts catalogue of flexible couplings: a TOML file of `[[part]]` tables, each a `name` and the data
 //! keys of a `type = "flexible"` coupling (`dynamic_stiffness`, `relative_damping`, their `_warm` values,
 //! `nominal_torque`, `max_torque`, `vibratory_torque`, `power_loss_allowed`, `power_loss_ambient`,
-//! `max_speed`, `warm_stiffer`), plus an optional `maker` and `note`. A model names it with
+//! `max_speed`, `warm_stiffer`, the tables over frequency, temperature and load torque, `max_temperature`),
+//! plus an optional `maker` and `note`. A model names it with
 //! `catalogue = "couplings.toml"` (relative to the model file) and `part = "..."`; a data key written in the
 //! model as well overrides the part's (a measured stiffness, say). `examples/data/couplings.toml` is one.
 
@@ -36,6 +37,7 @@ struct RawPart {
     nominal_torque: Option<Spanned<RawValue>>,
     max_torque: Option<Spanned<RawMaxTorque>>,
     vibratory_torque: Option<Spanned<RawValue>>,
+    max_torque_range: Option<Spanned<RawValue>>,
     power_loss_allowed: Option<Spanned<RawValue>>,
     power_loss_ambient: Option<Spanned<RawValue>>,
     max_speed: Option<Spanned<RawValue>>,
@@ -43,6 +45,13 @@ struct RawPart {
     frequencies: Option<Spanned<Vec<Spanned<RawValue>>>>,
     stiffness_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
     damping_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    temperatures: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    stiffness_temperature_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    damping_temperature_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    load_torques: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    stiffness_load_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    damping_load_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    max_temperature: Option<Spanned<RawValue>>,
 }
 
 /// The data of part `name` in catalogue `file` (read with `load`), or `None` with the problem reported on
@@ -100,6 +109,7 @@ pub(crate) fn part(
         nominal_torque: &r.nominal_torque,
         max_torque: &r.max_torque,
         vibratory_torque: &r.vibratory_torque,
+        max_torque_range: &r.max_torque_range,
         power_loss_allowed: &r.power_loss_allowed,
         power_loss_ambient: &r.power_loss_ambient,
         max_speed: &r.max_speed,
@@ -107,6 +117,13 @@ pub(crate) fn part(
         frequencies: &r.frequencies,
         stiffness_factors: &r.stiffness_factors,
         damping_factors: &r.damping_factors,
+        temperatures: &r.temperatures,
+        stiffness_temperature_factors: &r.stiffness_temperature_factors,
+        damping_temperature_factors: &r.damping_temperature_factors,
+        load_torques: &r.load_torques,
+        stiffness_load_factors: &r.stiffness_load_factors,
+        damping_load_factors: &r.damping_load_factors,
+        max_temperature: &r.max_temperature,
     };
     // The part's values are checked in the catalogue's own text, then reported on the model's `part` key
     // with the catalogue's line (the model's spans cannot point into another file).

@@ -36,7 +36,7 @@ pub(crate) struct RawCoupling {
     // type = "flexible" (see super::flexible)
     pub catalogue: Option<Spanned<String>>,
     pub part: Option<Spanned<String>>,
-    pub temperature: Option<Spanned<String>>,
+    pub temperature: Option<Spanned<RawValue>>,
     pub temperature_factor: Option<Spanned<RawValue>>,
     pub dynamic_stiffness: Option<Spanned<RawValue>>,
     pub dynamic_stiffness_warm: Option<Spanned<RawValue>>,
@@ -45,6 +45,7 @@ pub(crate) struct RawCoupling {
     pub nominal_torque: Option<Spanned<RawValue>>,
     pub max_torque: Option<Spanned<super::flexible::RawMaxTorque>>,
     pub vibratory_torque: Option<Spanned<RawValue>>,
+    pub max_torque_range: Option<Spanned<RawValue>>,
     pub power_loss_allowed: Option<Spanned<RawValue>>,
     pub power_loss_ambient: Option<Spanned<RawValue>>,
     pub max_speed: Option<Spanned<RawValue>>,
@@ -52,6 +53,14 @@ pub(crate) struct RawCoupling {
     pub frequencies: Option<Spanned<Vec<Spanned<RawValue>>>>,
     pub stiffness_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
     pub damping_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub temperatures: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub stiffness_temperature_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub damping_temperature_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub load_torques: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub stiffness_load_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub damping_load_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub max_temperature: Option<Spanned<RawValue>>,
+    pub ambient_temperature: Option<Spanned<RawValue>>,
 }
 
 impl RawCoupling {
@@ -65,6 +74,7 @@ impl RawCoupling {
             nominal_torque: &self.nominal_torque,
             max_torque: &self.max_torque,
             vibratory_torque: &self.vibratory_torque,
+            max_torque_range: &self.max_torque_range,
             power_loss_allowed: &self.power_loss_allowed,
             power_loss_ambient: &self.power_loss_ambient,
             max_speed: &self.max_speed,
@@ -72,6 +82,13 @@ impl RawCoupling {
             frequencies: &self.frequencies,
             stiffness_factors: &self.stiffness_factors,
             damping_factors: &self.damping_factors,
+            temperatures: &self.temperatures,
+            stiffness_temperature_factors: &self.stiffness_temperature_factors,
+            damping_temperature_factors: &self.damping_temperature_factors,
+            load_torques: &self.load_torques,
+            stiffness_load_factors: &self.stiffness_load_factors,
+            damping_load_factors: &self.damping_load_factors,
+            max_temperature: &self.max_temperature,
         }
     }
 
@@ -79,10 +96,11 @@ impl RawCoupling {
     fn flexible_keys(&self) -> Vec<(&'static str, Range<usize>)> {
         let v = |x: &Option<Spanned<RawValue>>| x.as_ref().map(|x| x.span());
         let s = |x: &Option<Spanned<String>>| x.as_ref().map(|x| x.span());
+        let l = |x: &Option<Spanned<Vec<Spanned<RawValue>>>>| x.as_ref().map(|x| x.span());
         [
             ("catalogue", s(&self.catalogue)),
             ("part", s(&self.part)),
-            ("temperature", s(&self.temperature)),
+            ("temperature", v(&self.temperature)),
             ("temperature_factor", v(&self.temperature_factor)),
             ("dynamic_stiffness", v(&self.dynamic_stiffness)),
             ("dynamic_stiffness_warm", v(&self.dynamic_stiffness_warm)),
@@ -91,13 +109,22 @@ impl RawCoupling {
             ("nominal_torque", v(&self.nominal_torque)),
             ("max_torque", self.max_torque.as_ref().map(|x| x.span())),
             ("vibratory_torque", v(&self.vibratory_torque)),
+            ("max_torque_range", v(&self.max_torque_range)),
             ("power_loss_allowed", v(&self.power_loss_allowed)),
             ("power_loss_ambient", v(&self.power_loss_ambient)),
             ("max_speed", v(&self.max_speed)),
             ("warm_stiffer", self.warm_stiffer.as_ref().map(|x| x.span())),
             ("frequencies", self.frequencies.as_ref().map(|x| x.span())),
             ("stiffness_factors", self.stiffness_factors.as_ref().map(|x| x.span())),
-            ("damping_factors", self.damping_factors.as_ref().map(|x| x.span())),
+            ("damping_factors", l(&self.damping_factors)),
+            ("temperatures", l(&self.temperatures)),
+            ("stiffness_temperature_factors", l(&self.stiffness_temperature_factors)),
+            ("damping_temperature_factors", l(&self.damping_temperature_factors)),
+            ("load_torques", l(&self.load_torques)),
+            ("stiffness_load_factors", l(&self.stiffness_load_factors)),
+            ("damping_load_factors", l(&self.damping_load_factors)),
+            ("max_temperature", v(&self.max_temperature)),
+            ("ambient_temperature", v(&self.ambient_temperature)),
         ]
         .into_iter()
         .filter_map(|(k, at)| at.map(|at| (k, at)))
@@ -113,7 +140,10 @@ fn flexible(
     at: Option<Range<usize>>,
     load: &dyn Fn(&str) -> Result<String, String>,
 ) -> Option<super::flexible::Rating> {
-    let own = super::flexible::read(v, &r.data_keys(), el);
+    let before = v.count();
+    let mut own = super::flexible::read(v, &r.data_keys(), el);
+    own.ambient_temperature =
+        v.optional(&r.ambient_temperature, Quantity::Temperature, Rule::Any, el, "ambient_temperature");
     let (data, part) = match (&r.catalogue, &r.part) {
         (None, None) => (own, (None, None)),
         (Some(c), Some(p)) => {
@@ -133,6 +163,10 @@ fn flexible(
     let factor = v.optional(&r.temperature_factor, Quantity::Dimensionless, Rule::Positive, el, "temperature_factor");
     if let Some(f) = factor.filter(|&f| f < 1.0) {
         v.push(el, "temperature_factor", format!("S_t is at least 1 (DIN 740-2), got {f}"), at.clone());
+        return None;
+    }
+    if v.count() > before {
+        // A key given but wrong is reported already; the rating would only add "missing" on top.
         return None;
     }
     super::flexible::rating(v, data, condition, factor.unwrap_or(1.0), part, el, at)
@@ -466,7 +500,17 @@ pub(super) fn couplings(
                 },
                 |n| n.get_ref().clone(),
             );
-            let mean_torque = super::coupling_mean::read(v, r, &el, matches!(law, CouplingLaw::Progressive(_)));
+            let takes_mean = matches!(law, CouplingLaw::Progressive(_)) || rating.is_some();
+            let mean_torque = super::coupling_mean::read(v, r, &el, takes_mean);
+            if rating.as_ref().is_some_and(|x| x.load_table.is_some()) && mean_torque.is_none() {
+                v.push(
+                    &el,
+                    "load_torques",
+                    "C_Tdyn over the load torque needs the mean torque the coupling carries over speed \
+                     (`mean_torque_speeds`, `mean_torques`)",
+                    span(c),
+                );
+            }
             out.push(Coupling { name, ends, law, damping, loss_factor, mean_torque, rating, span: at });
         }
     }

@@ -63,22 +63,30 @@ impl Characteristic {
 }
 
 impl Coupling {
-    /// True when its linearisation changes with speed: a progressive law with a mean torque, or a damping
-    /// table.
+    /// True when its linearisation changes with speed: a progressive law or a flexible coupling's load
+    /// table with a mean torque, or a damping table.
     pub fn speed_dependent(&self) -> bool {
-        matches!(self.damping, CouplingDamping::SpeedTable { .. })
-            || (self.mean_torque.is_some() && matches!(self.law, CouplingLaw::Progressive(_)))
+        let loaded = matches!(self.law, CouplingLaw::Progressive(_))
+            || self.rating.as_ref().is_some_and(|r| r.load_table.is_some());
+        matches!(self.damping, CouplingDamping::SpeedTable { .. }) || (self.mean_torque.is_some() && loaded)
     }
 
     /// The stiffness a linear analysis at the coupling's speed `w` (rad/s) uses, N m/rad: a progressive
     /// law's tangent at the twist carrying the mean torque of that speed (at zero twist without a mean
-    /// torque, or where no twist carries it); the other laws as [`Coupling::linear_stiffness`].
+    /// torque, or where no twist carries it); a flexible coupling's C_Tdyn times its load table's factor
+    /// at that mean torque; the other laws as [`Coupling::linear_stiffness`].
     pub fn linear_stiffness_at(&self, w: f64) -> f64 {
+        if let (Some(r), Some(m)) = (&self.rating, &self.mean_torque) {
+            if let Some(t) = &r.load_table {
+                return r.dynamic_stiffness * t.at(m.at(w).abs()).0;
+            }
+        }
         match (&self.law, &self.mean_torque) {
             (CouplingLaw::Progressive(c), Some(m)) => match c.twist_at(m.at(w)) {
                 Some(x) if x != 0.0 => c.slope(x),
                 _ => c.slope_at_zero(),
             },
+
             _ => self.linear_stiffness(),
         }
     }
@@ -101,8 +109,9 @@ impl Coupling {
 }
 
 /// Reads `mean_torque_speeds` and `mean_torques` (both or neither); only a progressive coupling's
-/// stiffness depends on it, so other kinds refuse it.
-pub(super) fn read(v: &mut Validator, r: &RawCoupling, el: &str, progressive: bool) -> Option<MeanTorque> {
+/// stiffness and a flexible coupling's load table and nominal-torque check use it (`takes`), so other
+/// kinds refuse it.
+pub(super) fn read(v: &mut Validator, r: &RawCoupling, el: &str, takes: bool) -> Option<MeanTorque> {
     let (s, t) = match (&r.mean_torque_speeds, &r.mean_torques) {
         (None, None) => return None,
         (Some(s), Some(t)) => (s, t),
@@ -117,11 +126,11 @@ pub(super) fn read(v: &mut Validator, r: &RawCoupling, el: &str, progressive: bo
             return None;
         }
     };
-    if !progressive {
+    if !takes {
         v.push(
             el,
             "mean_torque_speeds",
-            "only a progressive coupling's stiffness depends on its mean torque: not a key of this kind",
+            "only a progressive or a flexible coupling uses its mean torque: not a key of this kind",
             span(s),
         );
         return None;

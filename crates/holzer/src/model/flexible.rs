@@ -11,18 +11,22 @@
 
 use toml::Spanned;
 
+use super::factors::{FactorTable, Variable};
 use super::file::RawValue;
 use super::validate::{span, Rule, Validator};
 use crate::units::Quantity;
 
-/// Which of a catalogue's two sets of stiffness and damping is used.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+/// Which of a catalogue's sets of stiffness and damping is used.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Condition {
     /// The catalogue's reference values (the rubber at its reference temperature).
     Nominal,
     /// The values warm, in service.
     Warm,
+    /// The nominal values times the temperature table's factors at this rubber temperature, degC.
+    #[serde(rename = "temperature_degc")]
+    Temperature(f64),
 }
 
 /// A flexible coupling's catalogue data in SI units (DIN 740-2 symbols in brackets).
@@ -46,6 +50,8 @@ pub struct Rating {
     pub max_torque_rare: Option<f64>,
     /// Permissible continuous vibratory torque amplitude up to 10 Hz (T_KW), N m.
     pub vibratory_torque: Option<f64>,
+    /// Maximum torque range, peak to peak, for transients (Delta T_Kmax), N m.
+    pub max_torque_range: Option<f64>,
     /// Permissible power loss (P_KV) at `power_loss_ambient`, W.
     pub power_loss_allowed: Option<f64>,
     /// Ambient temperature `power_loss_allowed` holds for, degC.
@@ -60,6 +66,18 @@ pub struct Rating {
     pub warm: Option<(f64, f64)>,
     /// C_Tdyn and psi over the frequency, as factors on the values above; `None`: constant.
     pub frequency_table: Option<FrequencyTable>,
+    /// C_Tdyn and psi over the rubber temperature (degC), as factors on the nominal values; what
+    /// `temperature = "80 degC"` selects.
+    pub temperature_table: Option<FactorTable>,
+    /// C_Tdyn and psi over the mean (load) torque the coupling carries (N m, its magnitude), as factors on
+    /// the values used: a progressive rubber stiffens under load. The mean torque is the coupling's
+    /// `mean_torques` over speed.
+    pub load_table: Option<FactorTable>,
+    /// Permissible continuous rubber temperature, degC: with `power_loss_ambient` it turns P_KV into the
+    /// value at another ambient temperature.
+    pub max_temperature: Option<f64>,
+    /// The temperature of the coupling's surroundings in service, degC; `None`: that of P_KV.
+    pub ambient_temperature: Option<f64>,
 }
 
 impl Rating {
@@ -80,6 +98,42 @@ impl Rating {
         }
     }
 
+    /// (C_Tdyn N m/rad, psi) at frequency `f` (Hz) under the mean torque `mean_torque` (N m): [`Rating::at`]
+    /// times the load table's factors at |mean_torque| (none without a load table).
+    pub fn at_load(&self, f: f64, mean_torque: f64) -> (f64, f64) {
+        let (c, psi) = self.at(f);
+        match &self.load_table {
+            None => (c, psi),
+            Some(t) => {
+                let (a, b) = t.at(mean_torque.abs());
+                (c * a, psi * b)
+            }
+        }
+    }
+
+    /// The permissible power loss at the ambient temperature in service, W: P_KV as catalogued, or, with an
+    /// `ambient_temperature`, P_KV (T_max - T_amb) / (T_max - T_ref) (the heat the rubber at its limit
+    /// temperature T_max gives off to surroundings at T_amb, with the same heat transfer as at the
+    /// catalogue's ambient T_ref); `None` without P_KV.
+    pub fn power_loss_limit(&self) -> Option<f64> {
+        let p = self.power_loss_allowed?;
+        match (self.ambient_temperature, self.power_loss_ambient, self.max_temperature) {
+            (Some(t), Some(t_ref), Some(t_max)) => Some(p * ((t_max - t) / (t_max - t_ref)).max(0.0)),
+            _ => Some(p),
+        }
+    }
+
+    /// The spring law the forced response uses: the frequency table's, and with a load table the mean
+    /// torque over speed `mean_torque` too; `None` when C_Tdyn and psi are constants.
+    pub fn law(&self, mean_torque: Option<&super::coupling_mean::MeanTorque>) -> Option<super::law::SpringLaw> {
+        let (Some(load), Some(m)) = (&self.load_table, mean_torque) else { return self.frequency_law() };
+        let (hz, stiffness, loss_factor) = match self.frequency_law() {
+            Some(super::law::SpringLaw::FrequencyTable { hz, stiffness, loss_factor }) => (hz, stiffness, loss_factor),
+            _ => (vec![0.0], vec![self.dynamic_stiffness], vec![self.loss_factor()]),
+        };
+        Some(super::law::SpringLaw::Loaded { hz, stiffness, loss_factor, mean_torque: m.clone(), load: load.clone() })
+    }
+
     /// The spring law of a frequency table (stiffness and loss factor over f), for the forced response.
     pub fn frequency_law(&self) -> Option<super::law::SpringLaw> {
         let t = self.frequency_table.as_ref()?;
@@ -97,6 +151,7 @@ impl Rating {
         let (c, psi) = match condition {
             Condition::Nominal => self.nominal,
             Condition::Warm => self.warm?,
+            Condition::Temperature(t) => at_temperature(self.nominal, self.temperature_table.as_ref()?, t),
         };
         Some(Rating {
             condition,
@@ -111,6 +166,12 @@ impl Rating {
     pub fn vibratory_limit(&self, f: f64) -> Option<f64> {
         self.vibratory_torque.map(|t| t / (self.temperature_factor * frequency_factor(f)))
     }
+}
+
+/// The nominal (C_Tdyn, psi) times the temperature table's factors at `t` degC.
+fn at_temperature(nominal: (f64, f64), table: &FactorTable, t: f64) -> (f64, f64) {
+    let (a, b) = table.at(t);
+    (nominal.0 * a, nominal.1 * b)
 }
 
 /// DIN 740-2's frequency factor S_f: 1 for f <= 10 Hz, sqrt(f / 10 Hz) above.
@@ -161,6 +222,7 @@ pub(crate) struct DataKeys<'a> {
     pub nominal_torque: &'a Option<Spanned<RawValue>>,
     pub max_torque: &'a Option<Spanned<RawMaxTorque>>,
     pub vibratory_torque: &'a Option<Spanned<RawValue>>,
+    pub max_torque_range: &'a Option<Spanned<RawValue>>,
     pub power_loss_allowed: &'a Option<Spanned<RawValue>>,
     pub power_loss_ambient: &'a Option<Spanned<RawValue>>,
     pub max_speed: &'a Option<Spanned<RawValue>>,
@@ -168,6 +230,13 @@ pub(crate) struct DataKeys<'a> {
     pub frequencies: &'a Option<Spanned<Vec<Spanned<RawValue>>>>,
     pub stiffness_factors: &'a Option<Spanned<Vec<Spanned<RawValue>>>>,
     pub damping_factors: &'a Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub temperatures: &'a Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub stiffness_temperature_factors: &'a Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub damping_temperature_factors: &'a Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub load_torques: &'a Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub stiffness_load_factors: &'a Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub damping_load_factors: &'a Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub max_temperature: &'a Option<Spanned<RawValue>>,
 }
 
 /// The data of [`DataKeys`] in SI units, each where it was given.
@@ -181,11 +250,17 @@ pub(crate) struct Data {
     pub max_torque: Option<f64>,
     pub max_torque_rare: Option<f64>,
     pub vibratory_torque: Option<f64>,
+    pub max_torque_range: Option<f64>,
     pub power_loss_allowed: Option<f64>,
     pub power_loss_ambient: Option<f64>,
     pub max_speed: Option<f64>,
     pub warm_stiffer: Option<bool>,
     pub table: Option<FrequencyTable>,
+    pub temperature_table: Option<FactorTable>,
+    pub load_table: Option<FactorTable>,
+    pub max_temperature: Option<f64>,
+    /// The surroundings in service (a model key only, never a catalogue's).
+    pub ambient_temperature: Option<f64>,
 }
 
 impl Data {
@@ -200,11 +275,16 @@ impl Data {
             max_torque: self.max_torque.or(fallback.max_torque),
             max_torque_rare: self.max_torque_rare.or(fallback.max_torque_rare),
             vibratory_torque: self.vibratory_torque.or(fallback.vibratory_torque),
+            max_torque_range: self.max_torque_range.or(fallback.max_torque_range),
             power_loss_allowed: self.power_loss_allowed.or(fallback.power_loss_allowed),
             power_loss_ambient: self.power_loss_ambient.or(fallback.power_loss_ambient),
             max_speed: self.max_speed.or(fallback.max_speed),
             warm_stiffer: self.warm_stiffer.or(fallback.warm_stiffer),
             table: self.table.or(fallback.table),
+            temperature_table: self.temperature_table.or(fallback.temperature_table),
+            load_table: self.load_table.or(fallback.load_table),
+            max_temperature: self.max_temperature.or(fallback.max_temperature),
+            ambient_temperature: self.ambient_temperature.or(fallback.ambient_temperature),
         }
     }
 }
@@ -254,61 +334,60 @@ pub(super) fn read(v: &mut Validator, k: &DataKeys, el: &str) -> Data {
         max_torque,
         max_torque_rare,
         vibratory_torque: opt(v, k.vibratory_torque, Quantity::Torque, Rule::Positive, "vibratory_torque"),
+        max_torque_range: opt(v, k.max_torque_range, Quantity::Torque, Rule::Positive, "max_torque_range"),
         power_loss_allowed: opt(v, k.power_loss_allowed, Quantity::Power, Rule::Positive, "power_loss_allowed"),
         power_loss_ambient: opt(v, k.power_loss_ambient, Quantity::Temperature, Rule::Any, "power_loss_ambient"),
         max_speed: opt(v, k.max_speed, Quantity::Speed, Rule::Positive, "max_speed"),
         warm_stiffer: k.warm_stiffer.as_ref().map(|b| *b.get_ref()),
         table: table(v, k, el),
+        temperature_table: super::factors::table(
+            v,
+            el,
+            Variable {
+                key: ("temperatures", k.temperatures),
+                point: "temperature",
+                quantity: Quantity::Temperature,
+                rule: Rule::Any,
+            },
+            ("stiffness_temperature_factors", k.stiffness_temperature_factors),
+            ("damping_temperature_factors", k.damping_temperature_factors),
+        )
+        .unwrap_or(None),
+        load_table: super::factors::table(
+            v,
+            el,
+            Variable {
+                key: ("load_torques", k.load_torques),
+                point: "load torque",
+                quantity: Quantity::Torque,
+                rule: Rule::NonNegative,
+            },
+            ("stiffness_load_factors", k.stiffness_load_factors),
+            ("damping_load_factors", k.damping_load_factors),
+        )
+        .unwrap_or(None),
+        max_temperature: opt(v, k.max_temperature, Quantity::Temperature, Rule::Any, "max_temperature"),
+        ambient_temperature: None,
     }
 }
 
 /// `frequencies` with `stiffness_factors` (and optionally `damping_factors`): factors on C_Tdyn and psi
 /// over the frequency, strictly increasing frequencies, positive factors, one per frequency.
 fn table(v: &mut Validator, k: &DataKeys, el: &str) -> Option<FrequencyTable> {
-    let (f, s) = match (k.frequencies, k.stiffness_factors) {
-        (None, None) => {
-            if let Some(d) = k.damping_factors {
-                v.push(el, "damping_factors", "needs `frequencies` and `stiffness_factors`", span(d));
-            }
-            return None;
-        }
-        (Some(f), Some(s)) => (f, s),
-        (f, s) => {
-            let at = f.as_ref().map(|x| x.span()).or(s.as_ref().map(|x| x.span()));
-            v.push(el, "frequencies", "a frequency table needs both `frequencies` (Hz) and `stiffness_factors`", at);
-            return None;
-        }
+    let x = Variable {
+        key: ("frequencies", k.frequencies),
+        point: "frequency",
+        quantity: Quantity::Frequency,
+        rule: Rule::Positive,
     };
-    let list = |v: &mut Validator, l: &Spanned<Vec<Spanned<RawValue>>>, q, field| -> Option<Vec<f64>> {
-        let vals: Vec<Option<f64>> = l.get_ref().iter().map(|x| v.quantity(x, q, Rule::Positive, el, field)).collect();
-        vals.into_iter().collect()
-    };
-    let hz = list(v, f, Quantity::Frequency, "frequencies")?;
-    let stiffness = list(v, s, Quantity::Dimensionless, "stiffness_factors")?;
-    let damping = match k.damping_factors {
-        Some(d) => Some((list(v, d, Quantity::Dimensionless, "damping_factors")?, d)),
-        None => None,
-    };
-    if let Some(i) = (1..hz.len()).find(|&i| hz[i] <= hz[i - 1]) {
-        v.push(
-            el,
-            "frequencies",
-            format!("must increase strictly, but {} Hz follows {} Hz (point {})", hz[i], hz[i - 1], i + 1),
-            span(f),
-        );
-        return None;
-    }
-    for (field, n, at) in [("stiffness_factors", stiffness.len(), span(s))]
-        .into_iter()
-        .chain(damping.as_ref().map(|(d, x)| ("damping_factors", d.len(), span(x))))
-    {
-        if n != hz.len() {
-            v.push(el, field, format!("needs one value per frequency ({} frequencies, {n} values)", hz.len()), at);
-            return None;
-        }
-    }
-    let damping = damping.map_or_else(|| vec![1.0; hz.len()], |(d, _)| d);
-    Some(FrequencyTable { hz, stiffness, damping })
+    let t = super::factors::table(
+        v,
+        el,
+        x,
+        ("stiffness_factors", k.stiffness_factors),
+        ("damping_factors", k.damping_factors),
+    );
+    t.ok().flatten().map(|t| FrequencyTable { hz: t.at, stiffness: t.stiffness, damping: t.damping })
 }
 
 /// C_Tdyn and psi over the frequency as factors on the catalogue values (rubber stiffens with frequency).
@@ -323,8 +402,8 @@ pub struct FrequencyTable {
 }
 
 /// The rating from the merged data: the pair `condition` selects, and the rules between the keys (warm
-/// values not above nominal unless `warm_stiffer = true`; T_Kmax1 <= T_Kmax2). `at` is the coupling's
-/// span for messages about keys missing altogether.
+/// values not above nominal unless `warm_stiffer = true`; T_Kmax1 <= T_Kmax2; the temperatures of the
+/// power loss in order). `at` is the coupling's span for messages about keys missing altogether.
 pub(super) fn rating(
     v: &mut Validator,
     d: Data,
@@ -347,24 +426,8 @@ pub(super) fn rating(
         );
         return None;
     };
-    if !d.warm_stiffer.unwrap_or(false) {
-        for (field, warm, nominal) in [
-            ("dynamic_stiffness_warm", d.dynamic_stiffness_warm, c),
-            ("relative_damping_warm", d.relative_damping_warm, psi),
-        ] {
-            if let Some(w) = warm.filter(|&w| w > nominal) {
-                v.push(
-                    el,
-                    field,
-                    format!(
-                        "the warm value {w} is above the nominal {nominal}: rubber softens and damps less when \
-                         warm; set `warm_stiffer = true` if the catalogue really says so"
-                    ),
-                    at.clone(),
-                );
-                return None;
-            }
-        }
+    if !warm_below_nominal(v, &d, el, at.clone()) || !ambient_in_order(v, &d, el, at.clone()) {
+        return None;
     }
     if let (Some(t1), Some(t2)) = (d.max_torque, d.max_torque_rare) {
         if t2 < t1 {
@@ -372,16 +435,25 @@ pub(super) fn rating(
             return None;
         }
     }
+    let needs = |v: &mut Validator, what: &str| {
+        v.push(el, "temperature", from(what), at.clone());
+    };
     let (c, psi) = match condition {
         Condition::Nominal => (c, psi),
         Condition::Warm => match (d.dynamic_stiffness_warm, d.relative_damping_warm) {
             (Some(cw), Some(pw)) => (cw, pw),
             _ => {
-                v.push(
-                    el,
-                    "temperature",
-                    from("\"warm\" needs `dynamic_stiffness_warm` and `relative_damping_warm`"),
-                    at,
+                needs(v, "\"warm\" needs `dynamic_stiffness_warm` and `relative_damping_warm`");
+                return None;
+            }
+        },
+        Condition::Temperature(t) => match &d.temperature_table {
+            Some(table) => at_temperature((c, psi), table, t),
+            None => {
+                needs(
+                    v,
+                    "a rubber temperature needs the table `temperatures` (degC) with \
+                     `stiffness_temperature_factors` (and `damping_temperature_factors`) on the nominal values",
                 );
                 return None;
             }
@@ -397,6 +469,7 @@ pub(super) fn rating(
         max_torque: d.max_torque,
         max_torque_rare: d.max_torque_rare,
         vibratory_torque: d.vibratory_torque,
+        max_torque_range: d.max_torque_range,
         power_loss_allowed: d.power_loss_allowed,
         power_loss_ambient: d.power_loss_ambient,
         max_speed: d.max_speed,
@@ -404,23 +477,85 @@ pub(super) fn rating(
         nominal: (d.dynamic_stiffness.unwrap_or(c), d.relative_damping.unwrap_or(psi)),
         warm: d.dynamic_stiffness_warm.zip(d.relative_damping_warm),
         frequency_table: d.table,
+        temperature_table: d.temperature_table,
+        load_table: d.load_table,
+        max_temperature: d.max_temperature,
+        ambient_temperature: d.ambient_temperature,
     })
 }
 
-/// `temperature = "nominal" | "warm"` (default nominal).
-pub(super) fn condition(v: &mut Validator, t: &Option<Spanned<String>>, el: &str) -> Condition {
-    match t.as_ref().map(|t| (t.get_ref().as_str(), t.span())) {
-        None | Some(("nominal", _)) => Condition::Nominal,
-        Some(("warm", _)) => Condition::Warm,
-        Some((other, s)) => {
+/// Warm values not above the nominal ones unless `warm_stiffer = true` (false after reporting).
+fn warm_below_nominal(v: &mut Validator, d: &Data, el: &str, at: Option<std::ops::Range<usize>>) -> bool {
+    if d.warm_stiffer.unwrap_or(false) {
+        return true;
+    }
+    for (field, warm, nominal) in [
+        ("dynamic_stiffness_warm", d.dynamic_stiffness_warm, d.dynamic_stiffness),
+        ("relative_damping_warm", d.relative_damping_warm, d.relative_damping),
+    ] {
+        if let (Some(w), Some(nominal)) = (warm, nominal) {
+            if w > nominal {
+                v.push(
+                    el,
+                    field,
+                    format!(
+                        "the warm value {w} is above the nominal {nominal}: rubber softens and damps less when \
+                         warm; set `warm_stiffer = true` if the catalogue really says so"
+                    ),
+                    at,
+                );
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// An `ambient_temperature` needs P_KV's own ambient and the rubber's `max_temperature`, both ambients
+/// below it (false after reporting).
+fn ambient_in_order(v: &mut Validator, d: &Data, el: &str, at: Option<std::ops::Range<usize>>) -> bool {
+    let Some(t) = d.ambient_temperature else { return true };
+    let (Some(t_ref), Some(t_max)) = (d.power_loss_ambient, d.max_temperature) else {
+        v.push(
+            el,
+            "ambient_temperature",
+            "P_KV at another ambient needs the catalogue's `power_loss_ambient` and the rubber's \
+             `max_temperature` (degC)",
+            at,
+        );
+        return false;
+    };
+    for (what, x) in [("the ambient temperature", t), ("power_loss_ambient", t_ref)] {
+        if x >= t_max {
+            v.push(el, "max_temperature", format!("must be above {what} ({x} degC), got {t_max} degC"), at);
+            return false;
+        }
+    }
+    true
+}
+
+/// `temperature = "nominal" | "warm"` (default nominal), or a rubber temperature (`"80 degC"`, a bare
+/// number in degC) that the temperature table turns into C_Tdyn and psi.
+pub(super) fn condition(v: &mut Validator, t: &Option<Spanned<RawValue>>, el: &str) -> Condition {
+    let Some(t) = t else { return Condition::Nominal };
+    match t.get_ref() {
+        RawValue::Text(x) if x == "nominal" => Condition::Nominal,
+        RawValue::Text(x) if x == "warm" => Condition::Warm,
+        RawValue::Text(x) if crate::units::parse_quantity(x, Quantity::Temperature).is_err() => {
             v.push(
                 el,
                 "temperature",
-                format!("unknown '{other}'; expected \"nominal\" or \"warm\" (which catalogue values to use)"),
-                Some(s),
+                format!(
+                    "unknown '{x}'; expected \"nominal\" or \"warm\" (which catalogue values to use) or a rubber \
+                     temperature such as \"80 degC\""
+                ),
+                span(t),
             );
             Condition::Nominal
         }
+        _ => v
+            .quantity(t, Quantity::Temperature, Rule::Any, el, "temperature")
+            .map_or(Condition::Nominal, Condition::Temperature),
     }
 }
 

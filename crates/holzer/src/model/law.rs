@@ -23,6 +23,22 @@ pub enum SpringLaw {
         /// Loss factor at each frequency.
         loss_factor: Vec<f64>,
     },
+    /// A catalogue coupling under a mean torque that follows the running speed: the frequency table's
+    /// k(f) and loss factor (a single point at 0 Hz when they are constants) times the load table's factors
+    /// at the mean torque |T_m(Omega)| of the element's own speed (a progressive rubber stiffens under
+    /// load).
+    Loaded {
+        /// Hz, strictly increasing.
+        hz: Vec<f64>,
+        /// N m/rad at each frequency (no load).
+        stiffness: Vec<f64>,
+        /// Loss factor at each frequency (no load).
+        loss_factor: Vec<f64>,
+        /// The mean torque over the element's speed.
+        mean_torque: super::coupling_mean::MeanTorque,
+        /// Factors on stiffness and loss factor over the mean torque (N m).
+        load: super::factors::FactorTable,
+    },
     /// A Maxwell element: a spring `stiffness` (N m/rad) in series with a dashpot `damping` (N m s/rad),
     /// a viscous damper's silicone with its elasticity (relaxation time damping / stiffness). It replaces
     /// the spring's own viscous damping: Z = k i w c / (k + i w c).
@@ -54,11 +70,19 @@ impl SpringLaw {
                     (k * wc * wc / d, k * k * wc / d)
                 }
             }
-            SpringLaw::FrequencyTable { hz, stiffness, loss_factor } => {
-                let f = w.abs() / (2.0 * std::f64::consts::PI);
-                let k = super::coupling_mean::interpolate(hz, stiffness, f);
-                (k, k * super::coupling_mean::interpolate(hz, loss_factor, f))
+            SpringLaw::FrequencyTable { hz, stiffness, loss_factor } => table(hz, stiffness, loss_factor, w),
+            SpringLaw::Loaded { hz, stiffness, loss_factor, mean_torque, load } => {
+                let (k, k_eta) = table(hz, stiffness, loss_factor, w);
+                let (a, b) = load.at(mean_torque.at(omega).abs());
+                (k * a, k_eta * a * b)
             }
         }
     }
+}
+
+/// (k, k eta) of a frequency table at `w` rad/s.
+fn table(hz: &[f64], stiffness: &[f64], loss_factor: &[f64], w: f64) -> (f64, f64) {
+    let f = w.abs() / (2.0 * std::f64::consts::PI);
+    let k = super::coupling_mean::interpolate(hz, stiffness, f);
+    (k, k * super::coupling_mean::interpolate(hz, loss_factor, f))
 }

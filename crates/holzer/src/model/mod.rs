@@ -16,6 +16,7 @@ pub mod crankshaft;
 pub mod damper;
 mod dynamics;
 pub mod engine;
+pub mod factors;
 pub(crate) mod file;
 pub mod flexible;
 pub mod law;

@@ -65,6 +65,11 @@ impl Validator {
         Validator { diags: Vec::new(), text: text.to_string() }
     }
 
+    /// How many problems were found so far (to tell a key missing from one already reported wrong).
+    pub(super) fn count(&self) -> usize {
+        self.diags.len()
+    }
+
     /// The problems found.
     pub(super) fn into_diagnostics(self) -> Vec<Diagnostic> {
         self.diags

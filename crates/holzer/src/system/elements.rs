@@ -102,7 +102,7 @@ impl ElementKind {
                 pieces: vec![(c.linear_stiffness(), c.linear_damping(), 0.0)],
                 loss_factor: c.loss_factor,
                 speed_ratio: 1.0,
-                law: c.rating.as_ref().and_then(|r| r.frequency_law()),
+                law: c.rating.as_ref().and_then(|r| r.law(c.mean_torque.as_ref())),
             }),
             ElementKind::Gear(_) | ElementKind::Throw { .. } | ElementKind::Source(_) => None,
         }

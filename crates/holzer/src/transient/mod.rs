@@ -131,14 +131,19 @@ pub fn check(system: &System, spec: &SimulationSpec) -> Result<(), Error> {
 
 /// The transient peaks of rated couplings (`type = "flexible"` with `max_torque`): the largest |torque| of
 /// each recorded `torque@<coupling>` against T_Kmax1 (`max_torque`, normal transients such as passing a
-/// resonance) and T_Kmax2 (`max_torque_rare`). A rated coupling whose torque is not recorded gets a note.
+/// resonance) and T_Kmax2 (`max_torque_rare`), and its range max - min over the record against
+/// Delta T_Kmax (`torque_range`). A rated coupling whose torque is not recorded gets a note.
 pub fn peak_checks(system: &System, traces: &mut Traces) {
     use crate::forced::checks::Check;
     let speed = traces.find("speed", &traces.reference).map(|s| s.values.clone());
     let mut out = Vec::new();
     for e in &system.elements {
         let crate::system::ElementKind::Coupling(c) = &e.kind else { continue };
-        let Some(r) = c.rating.as_ref().filter(|r| r.max_torque.is_some() || r.max_torque_rare.is_some()) else {
+        let Some(r) = c
+            .rating
+            .as_ref()
+            .filter(|r| r.max_torque.is_some() || r.max_torque_rare.is_some() || r.max_torque_range.is_some())
+        else {
             continue;
         };
         let Some(t) = traces.find("torque", &e.name) else {
@@ -148,25 +153,47 @@ pub fn peak_checks(system: &System, traces: &mut Traces) {
         let Some((i, peak)) = t.values.iter().map(|v| v.abs()).enumerate().max_by(|a, b| a.1.total_cmp(&b.1)) else {
             continue;
         };
-        let rpm = speed.as_ref().and_then(|s| s.get(i)).map_or(0.0, |w| w * crate::units::RAD_S_TO_RPM);
-        for (criterion, limit) in [("max_torque", r.max_torque), ("max_torque_rare", r.max_torque_rare)] {
+        let rpm_at = |i: usize| speed.as_ref().and_then(|s| s.get(i)).map_or(0.0, |w| w * crate::units::RAD_S_TO_RPM);
+        // The range is reported where it closes: at the later of its two extremes.
+        let (lo, hi) = extremes(&t.values);
+        let range = (t.values[hi] - t.values[lo], lo.max(hi));
+        for (criterion, limit, (value, at)) in [
+            ("max_torque", r.max_torque, (peak, i)),
+            ("max_torque_rare", r.max_torque_rare, (peak, i)),
+            ("torque_range", r.max_torque_range, range),
+        ] {
             let Some(limit) = limit else { continue };
             out.push(Check {
                 element: e.name.clone(),
                 kind: "coupling",
                 criterion,
-                value: peak,
+                value,
                 limit,
                 unit: "N m",
-                speed_rpm: rpm,
-                utilisation: peak / limit,
-                pass: peak <= limit,
+                speed_rpm: rpm_at(at),
+                utilisation: value / limit,
+                pass: value <= limit,
                 utilisations: Vec::new(),
-                time_s: Some(traces.time[i]),
+                time_s: Some(traces.time[at]),
             });
         }
     }
     traces.checks = out;
+}
+
+/// Indices of the smallest and the largest value (the first of equals), of a non-empty slice.
+fn extremes(x: &[f64]) -> (usize, usize) {
+    let mut lo = 0;
+    let mut hi = 0;
+    for (k, &v) in x.iter().enumerate() {
+        if v < x[lo] {
+            lo = k;
+        }
+        if v > x[hi] {
+            hi = k;
+        }
+    }
+    (lo, hi)
 }
 
 /// A centrifugal pendulum's restoring spring follows the running speed, which the time step does not

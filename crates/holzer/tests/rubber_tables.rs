@@ -1,7 +1,8 @@
 //! A catalogue coupling's data over rubber temperature and mean (load) torque, P_KV at another ambient
 //! temperature, and the checks that come with them (T_KN in the forced response, Delta T_Kmax in the time
-//! domain). Each table is checked against a model with the interpolated values written as constants
-//! (an independent build of the same physics), each check at exactly its limit and just beyond.
+//! domain); a damper's rubber and silicone at their operating temperature. Each table is checked against
+//! the interpolated values worked by hand or a model with them written as constants (an independent build
+//! of the same physics), each check at exactly its limit and just beyond.
 
 use std::f64::consts::PI;
 
@@ -191,4 +192,91 @@ fn a_simulation_checks_the_torque_range_against_delta_t_kmax() {
     let exact = run(hi - lo);
     assert_eq!((exact.checks[0].utilisation, exact.checks[0].pass), (1.0, true));
     assert!(!run((hi - lo) * (1.0 - 1e-9)).checks[0].pass);
+}
+
+/// A hub with a damper of `kind` and `keys`, on a shaft to an engine inertia.
+fn with_damper(keys: &str) -> String {
+    format!(
+        r#"
+[[inertia]]
+name = "hub"
+inertia = 0.5
+[[inertia]]
+name = "engine"
+inertia = 2.0
+[[shaft]]
+name = "crank"
+between = ["hub", "engine"]
+stiffness = 4.0e5
+[[damper]]
+name = "tvd"
+at = "hub"
+ring_inertia = 0.2
+{keys}
+"#
+    )
+}
+
+fn damper(text: &str) -> holzer::model::Damper {
+    Model::from_toml(text, "t").unwrap_or_else(|e| panic!("{e}")).dampers[0].clone()
+}
+
+const RUBBER: &str = "type = \"tuned\"\nstiffness = 1e5\nloss_factor = 0.2\ntemperatures = [20, 80]\nstiffness_temperature_factors = [1.0, 0.6]\nloss_temperature_factors = [1.0, 1.5]";
+
+#[test]
+fn a_rubber_damper_at_its_temperature() {
+    // 50 degC, halfway: stiffness x 0.8, loss factor x 1.25; the reference values without a temperature.
+    let d = damper(&with_damper(&format!("{RUBBER}\ntemperature = \"50 degC\"")));
+    assert!((d.stiffness - 0.8e5).abs() < 1e-9 && (d.loss_factor - 0.25).abs() < 1e-15, "{d:?}");
+    assert_eq!(d.temperature, Some(50.0));
+    let d = damper(&with_damper(RUBBER));
+    assert_eq!((d.stiffness, d.loss_factor, d.temperature), (1e5, 0.2, None));
+    // With a table over frequency the temperature scales its values too (separable).
+    let freq = "frequencies = [10, 100]\nstiffness_factors = [1.0, 1.4]\nloss_factors = [0.2, 0.3]";
+    let d = damper(&with_damper(&format!("{RUBBER}\n{freq}\ntemperature = 50")));
+    let (hz, k, eta) = d.rubber_table.unwrap();
+    assert_eq!((hz, k), (vec![10.0, 100.0], vec![1.0, 1.4]));
+    assert!((eta[0] - 0.25).abs() < 1e-15 && (eta[1] - 0.375).abs() < 1e-15, "{eta:?}");
+    let e = error(&with_damper("type = \"tuned\"\nstiffness = 1e5\ntemperature = 50"));
+    assert!(e.contains("temperature") && e.contains("stiffness_temperature_factors"), "{e}");
+    let e = error(&with_damper(&format!("{RUBBER}\nviscosity_factors = [1.0, 0.5]")));
+    assert!(e.contains("viscosity_factors") && e.contains("viscous damper only"), "{e}");
+}
+
+const GAP: &str =
+    "type = \"viscous\"\ngap_radius = \"120 mm\"\ngap_width = \"40 mm\"\nradial_clearance = \"1 mm\"\nviscosity = 30.0";
+
+#[test]
+fn a_silicone_thins_with_temperature_by_its_table_or_its_vtc() {
+    use holzer::model::damper::ViscousGap;
+    let cold = damper(&with_damper(GAP)).damping;
+    let by_hand = ViscousGap { radius: 0.12, width: 0.04, radial_clearance: 1e-3, faces: None, viscosity: 30.0 };
+    assert!((cold - by_hand.damping()).abs() < 1e-12 * cold);
+    // Factors 1 at 25 degC and 0.25 at 85 degC: at 55 degC the geometric mean, 0.5.
+    let table = "temperatures = [25, 85]\nviscosity_factors = [1.0, 0.25]\ntemperature = 55";
+    let d = damper(&with_damper(&format!("{GAP}\n{table}")));
+    assert!((d.damping - 0.5 * cold).abs() < 1e-12 * cold, "{} vs {}", d.damping, 0.5 * cold);
+    assert!((d.gap.unwrap().viscosity - 15.0).abs() < 1e-12);
+    // VTC 0.6 from 25 degC: nu(98.9) / nu(37.8) = 0.4, on a damping given directly as well.
+    let at = |t: f64| {
+        damper(&with_damper(&format!(
+            "type = \"viscous\"\ndamping = 10.0\nviscosity_temperature_coefficient = 0.6\ntemperature = {t:?}"
+        )))
+        .damping
+    };
+    assert!((at(98.9) / at(37.8) - 0.4).abs() < 1e-12);
+    assert!((at(25.0) - 10.0).abs() < 1e-12 && at(80.0) < 10.0);
+    let shifted = damper(&with_damper(
+        "type = \"viscous\"\ndamping = 10.0\nviscosity_temperature_coefficient = 0.6\nreference_temperature = 40\ntemperature = 40",
+    ));
+    assert_eq!(shifted.damping, 10.0);
+    // Bad: a VTC of 1 or more, both laws, a temperature with neither, a pendulum with a temperature.
+    let e = error(&with_damper(&format!("{GAP}\nviscosity_temperature_coefficient = 1.2\ntemperature = 60")));
+    assert!(e.contains("viscosity_temperature_coefficient") && e.contains("between 0 and 1"), "{e}");
+    let e = error(&with_damper(&format!("{GAP}\n{table}\nviscosity_temperature_coefficient = 0.6")));
+    assert!(e.contains("not both"), "{e}");
+    let e = error(&with_damper(&format!("{GAP}\ntemperature = 60")));
+    assert!(e.contains("temperature") && e.contains("viscosity_temperature_coefficient"), "{e}");
+    let e = error(&with_damper("type = \"pendulum\"\norder = 2.0\ntemperature = 60"));
+    assert!(e.contains("temperature") && e.contains("pendulum"), "{e}");
 }

@@ -305,6 +305,10 @@ fn dampers(model: &Model) -> String {
             (None, None, None) if d.rubber_table.is_some() => "given, rubber table over frequency".into(),
             (None, None, None) => "given".into(),
         };
+        let from = match d.temperature {
+            Some(t) => format!("{from}, at {} degC", sig(t, 4)),
+            None => from,
+        };
         let heat = match &d.heat {
             Some(h) => {
                 let mut parts = Vec::new();

@@ -82,8 +82,18 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
         };
         let eta =
             v.optional(&r.loss_factor, Quantity::Dimensionless, Rule::NonNegative, &el, "loss_factor").unwrap_or(0.0);
-        let super::damper::KindData { pendulum, gap, maxwell, rubber } =
+        let super::damper::KindData { pendulum, mut gap, maxwell, mut rubber } =
             super::damper::kind_data(v, r, &el, kind, span(d), eta);
+        let warmth = super::damper_temperature::read(v, r, &el, kind);
+        let w = warmth.ok().flatten();
+        let (kf, lf, vf) = w.map_or((1.0, 1.0, 1.0), |w| (w.stiffness, w.loss, w.viscosity));
+        // The gap holds the silicone as it is at the temperature, so that its damping is the operating one.
+        if let Ok(Some(g)) = &mut gap {
+            g.viscosity *= vf;
+        }
+        if let Ok(Some((_, _, table_eta))) = &mut rubber {
+            table_eta.iter_mut().for_each(|e| *e *= lf);
+        }
         let at = node(v, &r.at, &el, span(d), names);
         let ring = match &pendulum {
             Some(p) => p.ok().map(|(j, _)| j),
@@ -96,7 +106,7 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
                 v.push(&el, "damping", "give `damping` or the silicone gap it follows from, not both", span(x));
                 0.0
             }
-            _ => v.optional(&r.damping, Quantity::Damping, Rule::NonNegative, &el, "damping").unwrap_or(0.0),
+            _ => vf * v.optional(&r.damping, Quantity::Damping, Rule::NonNegative, &el, "damping").unwrap_or(0.0),
         };
         let stiffness = match kind {
             Some(DamperKind::Viscous) => {
@@ -115,7 +125,7 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
                 Some(0.0)
             }
             Some(DamperKind::Tuned) => {
-                v.required(&r.stiffness, Quantity::Stiffness, Rule::Positive, &el, "stiffness", span(d))
+                v.required(&r.stiffness, Quantity::Stiffness, Rule::Positive, &el, "stiffness", span(d)).map(|k| k * kf)
             }
             Some(DamperKind::Pendulum) => {
                 for (key, x) in [("stiffness", &r.stiffness), ("loss_factor", &r.loss_factor)] {
@@ -136,12 +146,13 @@ pub(super) fn dampers(v: &mut Validator, raw: &[Spanned<RawDamper>], names: &Has
                 ring_inertia: ring,
                 damping: c,
                 stiffness,
-                loss_factor: eta,
+                loss_factor: eta * lf,
                 order: pendulum.and_then(Result::ok).map(|(_, n)| n),
                 maxwell_stiffness: maxwell.ok().flatten(),
                 rubber_table: rubber.ok().flatten(),
                 gap: gap.ok().flatten(),
                 heat,
+                temperature: w.map(|w| w.temperature),
                 span: span(d),
             });
         }

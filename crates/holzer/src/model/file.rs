@@ -113,6 +113,14 @@ pub(crate) struct RawDamper {
     pub surface_area: Option<Spanned<RawValue>>,
     pub ambient_temperature: Option<Spanned<RawValue>>,
     pub max_temperature: Option<Spanned<RawValue>>,
+    // The silicone or rubber over temperature (see super::damper_temperature)
+    pub temperature: Option<Spanned<RawValue>>,
+    pub temperatures: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub stiffness_temperature_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub loss_temperature_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub viscosity_factors: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub viscosity_temperature_coefficient: Option<Spanned<RawValue>>,
+    pub reference_temperature: Option<Spanned<RawValue>>,
 }
 
 /// `[[excitation]]`: a harmonic torque at a node.

@@ -14,6 +14,7 @@ mod coupling_input;
 pub mod coupling_mean;
 pub mod crankshaft;
 pub mod damper;
+mod damper_temperature;
 mod dynamics;
 pub mod engine;
 pub mod factors;
@@ -248,6 +249,9 @@ pub struct Damper {
     pub gap: Option<damper::ViscousGap>,
     /// Heat data for the checks (permissible power, ring temperature).
     pub heat: Option<damper::DamperHeat>,
+    /// The silicone's or rubber's temperature its coefficients hold at (its tables or law applied), degC;
+    /// `None`: the reference values as given.
+    pub temperature: Option<f64>,
     /// Where it is written in the model file.
     pub span: Option<Range<usize>>,
 }

@@ -187,6 +187,9 @@ pub struct TuneResult {
     pub power_allowed_w: Option<f64>,
     /// Cost evaluations of the search.
     pub evaluations: u64,
+    /// What to know about the design (a ring inertia at a bound of `--ring-range`, the peak at an end of
+    /// the speed range).
+    pub notes: Vec<String>,
 }
 
 /// The objective over the speeds for one model.
@@ -371,25 +374,8 @@ fn den_hartog(
 /// response and the modal analysis.
 pub fn tune(study: &Study, options: &TuneOptions) -> Result<TuneResult, Error> {
     let base = study.model();
-    let damper = base.dampers.iter().position(|d| d.name == options.damper).ok_or_else(|| {
-        let names: Vec<&str> = base.dampers.iter().map(|d| d.name.as_str()).collect();
-        Error::Input(format!(
-            "no damper '{}'; the model has {}",
-            options.damper,
-            if names.is_empty() { "none".to_string() } else { names.join(", ") }
-        ))
-    })?;
-    let (lo, hi) = options.ring_range;
-    if !(lo > 0.0 && lo <= 1.0 && hi >= 1.0 && hi.is_finite()) {
-        return Err(Error::Input(format!("ring range {lo}..{hi}: expected factors with 0 < low <= 1 <= high")));
-    }
+    let damper = which_damper(base, options)?;
     let d = &base.dampers[damper];
-    if d.kind == DamperKind::Pendulum {
-        return Err(Error::Input(format!(
-            "damper '{}' is a pendulum absorber: it is tuned by its order (n = sqrt(c / r)), not by holzer tune",
-            d.name
-        )));
-    }
     let viscous = d.kind == DamperKind::Viscous;
     let initial = DamperParameters {
         ring_inertia: d.ring_inertia,
@@ -410,44 +396,26 @@ pub fn tune(study: &Study, options: &TuneOptions) -> Result<TuneResult, Error> {
     let before = problem.curve(base.clone())?;
     let at = peak(&before);
     let i = before.speeds.iter().position(|&n| n == at.speed_rpm).unwrap_or(0);
-    let band = before.band;
-    let (dh, mode_hz, mu) = den_hartog(base, &reference, damper, band, before.dominant_hz[i])?;
-    // The start: Den Hartog's values for what is free, the model's for what is kept.
-    let mut start = initial;
-    for (which, keep) in [TuneParameter::Stiffness, TuneParameter::Damping].map(|w| (w, options.keep.contains(&w))) {
-        match which {
-            TuneParameter::Stiffness if !keep && !viscous => start.stiffness = dh.stiffness,
-            TuneParameter::Damping if !keep => start.damping = dh.damping,
-            _ => {}
-        }
-    }
-    let mut free = Vec::new();
-    if !options.keep.contains(&TuneParameter::RingInertia) {
-        free.push((TuneParameter::RingInertia, start.ring_inertia));
-    }
-    if !viscous && !options.keep.contains(&TuneParameter::Stiffness) {
-        free.push((TuneParameter::Stiffness, start.stiffness.unwrap_or(0.0)));
-    }
-    if !options.keep.contains(&TuneParameter::Damping) && start.damping > 0.0 {
-        free.push((TuneParameter::Damping, start.damping));
-    }
+    let (dh, mode_hz, mu) = den_hartog(base, &reference, damper, before.band, before.dominant_hz[i])?;
+    let (start, free) = start(initial, dh, viscous, &options.keep);
     problem.fixed = start;
     problem.free = free.clone();
-    let (mut best, mut cost) = search(&problem, options.max_iterations)?;
+    let mut best = search(&problem, options.max_iterations)?;
     // The peak over a speed range can have several local minima (a resonance inside the range against one
     // just outside it): a second search from the model's own values, where they differ, and the better.
     if free.iter().any(|&(w, v)| v != value_of(initial, w) && value_of(initial, w) > 0.0) {
         problem.fixed = initial;
         problem.free =
             free.iter().map(|&(w, v)| (w, if value_of(initial, w) > 0.0 { value_of(initial, w) } else { v })).collect();
-        let (other, other_cost) = search(&problem, options.max_iterations)?;
-        if other_cost < cost {
-            (best, cost) = (other, other_cost);
+        let other = search(&problem, options.max_iterations)?;
+        if other.1 < best.1 {
+            best = other;
         }
     }
-    let _ = cost;
+    let best = best.0;
     let evaluations = problem.evaluations.get();
     let after = problem.curve(problem.model(best))?;
+    let notes = notes(options, &free, initial, best, &after);
     Ok(TuneResult {
         damper: d.name.clone(),
         objective: options.objective.name(),
@@ -469,7 +437,96 @@ pub fn tune(study: &Study, options: &TuneOptions) -> Result<TuneResult, Error> {
         before_values: before.values,
         after_values: after.values,
         evaluations,
+        notes,
     })
+}
+
+/// The damper of `options` (not a pendulum) and a valid ring range.
+fn which_damper(base: &Model, options: &TuneOptions) -> Result<usize, Error> {
+    let damper = base.dampers.iter().position(|d| d.name == options.damper).ok_or_else(|| {
+        let names: Vec<&str> = base.dampers.iter().map(|d| d.name.as_str()).collect();
+        Error::Input(format!(
+            "no damper '{}'; the model has {}",
+            options.damper,
+            if names.is_empty() { "none".to_string() } else { names.join(", ") }
+        ))
+    })?;
+    let (lo, hi) = options.ring_range;
+    if !(lo > 0.0 && lo <= 1.0 && hi >= 1.0 && hi.is_finite()) {
+        return Err(Error::Input(format!("ring range {lo}..{hi}: expected factors with 0 < low <= 1 <= high")));
+    }
+    let d = &base.dampers[damper];
+    if d.kind == DamperKind::Pendulum {
+        return Err(Error::Input(format!(
+            "damper '{}' is a pendulum absorber: it is tuned by its order (n = sqrt(c / r)), not by holzer tune",
+            d.name
+        )));
+    }
+    Ok(damper)
+}
+
+/// The search's start and free parameters: Den Hartog's values for what is free, the model's for what is
+/// kept (a viscous damper has no stiffness; a damping of 0 stays 0).
+fn start(
+    initial: DamperParameters,
+    dh: DamperParameters,
+    viscous: bool,
+    keep: &[TuneParameter],
+) -> (DamperParameters, Vec<(TuneParameter, f64)>) {
+    let mut start = initial;
+    if !viscous && !keep.contains(&TuneParameter::Stiffness) {
+        start.stiffness = dh.stiffness;
+    }
+    if !keep.contains(&TuneParameter::Damping) {
+        start.damping = dh.damping;
+    }
+    let mut free = Vec::new();
+    if !keep.contains(&TuneParameter::RingInertia) {
+        free.push((TuneParameter::RingInertia, start.ring_inertia));
+    }
+    if !viscous && !keep.contains(&TuneParameter::Stiffness) {
+        free.push((TuneParameter::Stiffness, start.stiffness.unwrap_or(0.0)));
+    }
+    if !keep.contains(&TuneParameter::Damping) && start.damping > 0.0 {
+        free.push((TuneParameter::Damping, start.damping));
+    }
+    (start, free)
+}
+
+/// What the engineer should know about the design: a ring inertia at a bound of its range (a wider range
+/// or a larger damper would do better), the peak at an end of the speed range (the resonance may lie
+/// beyond it).
+fn notes(
+    options: &TuneOptions,
+    free: &[(TuneParameter, f64)],
+    initial: DamperParameters,
+    best: DamperParameters,
+    after: &Curve,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    let (lo, hi) = options.ring_range;
+    if free.iter().any(|(w, _)| *w == TuneParameter::RingInertia) {
+        let f = best.ring_inertia / initial.ring_inertia;
+        for (bound, name) in [(lo, "lower"), (hi, "upper")] {
+            if (f / bound - 1.0).abs() < 0.01 {
+                out.push(format!(
+                    "the ring inertia ({:.4} kg m^2, {f:.3} x the model's) ends at the {name} bound of --ring-range \
+                     {lo}:{hi}: a wider range may do better",
+                    best.ring_inertia
+                ));
+            }
+        }
+    }
+    let p = peak(after);
+    let (first, last) = (after.speeds.first().copied(), after.speeds.last().copied());
+    if after.speeds.len() > 2 && (Some(p.speed_rpm) == first || Some(p.speed_rpm) == last) {
+        out.push(format!(
+            "after tuning the peak lies at the end of the speed range ({} rpm): the resonance that sets it may lie \
+             beyond the range",
+            p.speed_rpm
+        ));
+    }
+    out
 }
 
 fn value_of(p: DamperParameters, which: TuneParameter) -> f64 {

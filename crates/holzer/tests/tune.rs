@@ -84,6 +84,21 @@ fn a_viscous_damper_gets_the_untuned_optimum() {
 }
 
 #[test]
+fn a_ring_at_the_bound_of_its_range_is_noted() {
+    // A heavier ring always helps a viscous damper: free, it ends at the upper bound, and says so; the peak
+    // lies inside the range (no note about the range's end).
+    let s = primary("type = \"viscous\"\nring_inertia = 0.25\ndamping = 3.0");
+    let mut o = TuneOptions::new("tvd", Objective::parse("torque:spring").unwrap(), speeds(0.3, 1.3));
+    o.ring_range = (0.5, 1.5);
+    let r = tune(&s, &o).unwrap_or_else(|e| panic!("{e}"));
+    assert!((r.parameters.ring_inertia / 0.25 - 1.5).abs() < 0.01, "{}", r.parameters.ring_inertia);
+    assert_eq!(r.notes.len(), 1, "{:?}", r.notes);
+    assert!(r.notes[0].contains("upper bound of --ring-range 0.5:1.5"), "{:?}", r.notes);
+    o.keep = vec![TuneParameter::RingInertia];
+    assert!(tune(&s, &o).unwrap().notes.is_empty());
+}
+
+#[test]
 fn bad_requests_are_refused() {
     let s = primary("type = \"viscous\"\nring_inertia = 0.25\ndamping = 3.0");
     let err = |o: TuneOptions| tune(&s, &o).map(|_| ()).unwrap_err().to_string();

@@ -177,6 +177,9 @@ impl Report for TuneReport<'_> {
         };
         out.push('\n');
         out.push_str(&heat);
+        for n in &r.notes {
+            out.push_str(&format!("note: {n}\n"));
+        }
         out
     }
 }

@@ -186,15 +186,6 @@ pub(super) fn list(
     vals.into_iter().collect()
 }
 
-/// Keys that belong to other kinds: each one given is an error naming the kind it belongs to.
-fn reject(v: &mut Validator, el: &str, kind: &str, fields: &[(&str, Option<Option<Range<usize>>>)]) {
-    for (name, at) in fields {
-        if let Some(at) = at {
-            v.push(el, name, format!("not a key of a {kind} coupling"), at.clone());
-        }
-    }
-}
-
 fn progressive(v: &mut Validator, r: &RawCoupling, el: &str, at: Option<Range<usize>>) -> Option<Characteristic> {
     let (Some(tw), Some(tq)) = (&r.twist, &r.torque) else {
         v.push(el, "twist", "a progressive coupling needs `twist` (rad or \"deg\") and `torque` (N m) arrays", at);
@@ -349,137 +340,7 @@ pub(super) fn couplings(
         }
         let at = span(c);
         let e = ends(v, &r.between, &el, at.clone());
-        let sp = |x: &Option<Spanned<RawValue>>| x.as_ref().map(|x| Some(x.span()));
-        let spl = |x: &Option<Spanned<Vec<Spanned<RawValue>>>>| x.as_ref().map(|x| Some(x.span()));
-        let kind = r.kind.as_ref().map(|t| (t.get_ref().as_str(), t.span()));
-        if !matches!(kind, Some(("flexible", _))) {
-            for (key, at) in r.flexible_keys() {
-                v.push(&el, key, "a key of a flexible coupling (type = \"flexible\") only", Some(at));
-            }
-        }
-        let mut rating = None;
-        let law = match kind {
-            Some(("backlash", _)) => {
-                reject(
-                    v,
-                    &el,
-                    "backlash",
-                    &[
-                        ("twist", spl(&r.twist)),
-                        ("torque", spl(&r.torque)),
-                        ("capacity", sp(&r.capacity)),
-                        ("engage_start", sp(&r.engage_start)),
-                        ("engage_duration", sp(&r.engage_duration)),
-                        ("loss_factor", sp(&r.loss_factor)),
-                    ],
-                );
-                let k = v.required(&r.stiffness, Quantity::Stiffness, Rule::Positive, &el, "stiffness", at.clone());
-                let g = v.required(&r.backlash, Quantity::Angle, Rule::NonNegative, &el, "backlash", at.clone());
-                match (k, g) {
-                    (Some(stiffness), Some(backlash)) => Some(CouplingLaw::Backlash { stiffness, backlash }),
-                    _ => None,
-                }
-            }
-            Some(("progressive", _)) => {
-                reject(
-                    v,
-                    &el,
-                    "progressive",
-                    &[
-                        ("stiffness", sp(&r.stiffness)),
-                        ("backlash", sp(&r.backlash)),
-                        ("capacity", sp(&r.capacity)),
-                        ("engage_start", sp(&r.engage_start)),
-                        ("engage_duration", sp(&r.engage_duration)),
-                    ],
-                );
-                progressive(v, r, &el, at.clone()).map(CouplingLaw::Progressive)
-            }
-            Some(("clutch", _)) => {
-                reject(
-                    v,
-                    &el,
-                    "clutch",
-                    &[
-                        ("twist", spl(&r.twist)),
-                        ("torque", spl(&r.torque)),
-                        ("backlash", sp(&r.backlash)),
-                        ("loss_factor", sp(&r.loss_factor)),
-                    ],
-                );
-                let k = v.required(&r.stiffness, Quantity::Stiffness, Rule::Positive, &el, "stiffness", at.clone());
-                let cap = v.required(&r.capacity, Quantity::Torque, Rule::Positive, &el, "capacity", at.clone());
-                let start = v.optional(&r.engage_start, Quantity::Time, Rule::NonNegative, &el, "engage_start");
-                let duration =
-                    v.optional(&r.engage_duration, Quantity::Time, Rule::NonNegative, &el, "engage_duration");
-                let engagement = match (&r.engage_start, &r.engage_duration) {
-                    (None, None) => Some(None),
-                    (Some(_), Some(_)) => start.zip(duration).map(Some),
-                    _ => {
-                        v.push(
-                            &el,
-                            "engage_start",
-                            "an engagement needs both `engage_start` and `engage_duration` (s)",
-                            at.clone(),
-                        );
-                        None
-                    }
-                };
-                match (k, cap, engagement) {
-                    (Some(stiffness), Some(capacity), Some(engagement)) => {
-                        Some(CouplingLaw::Clutch { stiffness, capacity, engagement })
-                    }
-                    _ => None,
-                }
-            }
-            Some(("spring", _)) => {
-                reject(
-                    v,
-                    &el,
-                    "spring",
-                    &[
-                        ("twist", spl(&r.twist)),
-                        ("torque", spl(&r.torque)),
-                        ("backlash", sp(&r.backlash)),
-                        ("capacity", sp(&r.capacity)),
-                        ("engage_start", sp(&r.engage_start)),
-                        ("engage_duration", sp(&r.engage_duration)),
-                    ],
-                );
-                v.required(&r.stiffness, Quantity::Stiffness, Rule::Positive, &el, "stiffness", at.clone())
-                    .map(|stiffness| CouplingLaw::Spring { stiffness })
-            }
-            Some(("flexible", _)) => {
-                reject(
-                    v,
-                    &el,
-                    "flexible",
-                    &[
-                        ("stiffness", sp(&r.stiffness)),
-                        ("twist", spl(&r.twist)),
-                        ("torque", spl(&r.torque)),
-                        ("backlash", sp(&r.backlash)),
-                        ("capacity", sp(&r.capacity)),
-                        ("engage_start", sp(&r.engage_start)),
-                        ("engage_duration", sp(&r.engage_duration)),
-                        ("loss_factor", sp(&r.loss_factor)),
-                        ("damping", sp(&r.damping)),
-                        ("damping_speeds", spl(&r.damping_speeds)),
-                        ("damping_values", spl(&r.damping_values)),
-                    ],
-                );
-                rating = flexible(v, r, &el, at.clone(), load);
-                rating.as_ref().map(|x| CouplingLaw::Spring { stiffness: x.dynamic_stiffness })
-            }
-            Some((other, s)) => {
-                v.push(&el, "type", format!("unknown coupling type '{other}'; expected {KINDS}"), Some(s));
-                None
-            }
-            None => {
-                v.push(&el, "type", format!("missing; expected {KINDS}"), at.clone());
-                None
-            }
-        };
+        let (law, rating) = kind_law(v, r, &el, at.clone(), load);
         let damping = damping(v, r, &el);
         let loss_factor = match &rating {
             Some(x) => x.loss_factor(),
@@ -515,4 +376,121 @@ pub(super) fn couplings(
         }
     }
     out
+}
+
+/// Which kinds take each of the kind-specific keys (the flexible coupling's own keys aside).
+const TAKES: [(&str, &[&str]); 11] = [
+    ("stiffness", &["backlash", "clutch", "spring"]),
+    ("backlash", &["backlash"]),
+    ("twist", &["progressive"]),
+    ("torque", &["progressive"]),
+    ("capacity", &["clutch"]),
+    ("engage_start", &["clutch"]),
+    ("engage_duration", &["clutch"]),
+    ("loss_factor", &["progressive", "spring"]),
+    ("damping", &["backlash", "progressive", "clutch", "spring"]),
+    ("damping_speeds", &["backlash", "progressive", "clutch", "spring"]),
+    ("damping_values", &["backlash", "progressive", "clutch", "spring"]),
+];
+
+impl RawCoupling {
+    /// Spans of the kind-specific keys of [`TAKES`], by name (those given).
+    fn kind_keys(&self) -> Vec<(&'static str, Range<usize>)> {
+        let v = |x: &Option<Spanned<RawValue>>| x.as_ref().map(|x| x.span());
+        let l = |x: &Option<Spanned<Vec<Spanned<RawValue>>>>| x.as_ref().map(|x| x.span());
+        [
+            ("stiffness", v(&self.stiffness)),
+            ("backlash", v(&self.backlash)),
+            ("twist", l(&self.twist)),
+            ("torque", l(&self.torque)),
+            ("capacity", v(&self.capacity)),
+            ("engage_start", v(&self.engage_start)),
+            ("engage_duration", v(&self.engage_duration)),
+            ("loss_factor", v(&self.loss_factor)),
+            ("damping", v(&self.damping)),
+            ("damping_speeds", l(&self.damping_speeds)),
+            ("damping_values", l(&self.damping_values)),
+        ]
+        .into_iter()
+        .filter_map(|(k, at)| at.map(|at| (k, at)))
+        .collect()
+    }
+}
+
+/// The keys given that a coupling of `kind` does not take: each an error naming the kind.
+fn reject_foreign(v: &mut Validator, r: &RawCoupling, el: &str, kind: &str) {
+    if kind != "flexible" {
+        for (key, at) in r.flexible_keys() {
+            v.push(el, key, "a key of a flexible coupling (type = \"flexible\") only", Some(at));
+        }
+    }
+    for (key, at) in r.kind_keys() {
+        let takes = TAKES.iter().find(|(k, _)| *k == key).is_some_and(|(_, kinds)| kinds.contains(&kind));
+        if !takes {
+            v.push(el, key, format!("not a key of a {kind} coupling"), Some(at));
+        }
+    }
+}
+
+/// The law of a coupling of the kind `type` names, and a flexible coupling's rating (`None`s after a
+/// reported problem); the keys of other kinds are refused.
+fn kind_law(
+    v: &mut Validator,
+    r: &RawCoupling,
+    el: &str,
+    at: Option<Range<usize>>,
+    load: &dyn Fn(&str) -> Result<String, String>,
+) -> (Option<CouplingLaw>, Option<super::flexible::Rating>) {
+    let kind = r.kind.as_ref().map(|t| (t.get_ref().as_str(), t.span()));
+    let required = |v: &mut Validator, x, q, rule, field| v.required(x, q, rule, el, field, at.clone());
+    match kind {
+        Some((k @ ("backlash" | "progressive" | "clutch" | "spring" | "flexible"), _)) => reject_foreign(v, r, el, k),
+        Some((other, s)) => {
+            v.push(el, "type", format!("unknown coupling type '{other}'; expected {KINDS}"), Some(s));
+            return (None, None);
+        }
+        None => {
+            v.push(el, "type", format!("missing; expected {KINDS}"), at);
+            return (None, None);
+        }
+    }
+    let law = match kind.map(|k| k.0) {
+        Some("backlash") => {
+            let k = required(v, &r.stiffness, Quantity::Stiffness, Rule::Positive, "stiffness");
+            let g = required(v, &r.backlash, Quantity::Angle, Rule::NonNegative, "backlash");
+            k.zip(g).map(|(stiffness, backlash)| CouplingLaw::Backlash { stiffness, backlash })
+        }
+        Some("progressive") => progressive(v, r, el, at.clone()).map(CouplingLaw::Progressive),
+        Some("clutch") => clutch(v, r, el, at.clone()),
+        Some("spring") => required(v, &r.stiffness, Quantity::Stiffness, Rule::Positive, "stiffness")
+            .map(|stiffness| CouplingLaw::Spring { stiffness }),
+        _ => {
+            let rating = flexible(v, r, el, at.clone(), load);
+            let law = rating.as_ref().map(|x| CouplingLaw::Spring { stiffness: x.dynamic_stiffness });
+            return (law, rating);
+        }
+    };
+    (law, None)
+}
+
+/// A clutch's stiffness, capacity and optional engagement.
+fn clutch(v: &mut Validator, r: &RawCoupling, el: &str, at: Option<Range<usize>>) -> Option<CouplingLaw> {
+    let k = v.required(&r.stiffness, Quantity::Stiffness, Rule::Positive, el, "stiffness", at.clone());
+    let cap = v.required(&r.capacity, Quantity::Torque, Rule::Positive, el, "capacity", at.clone());
+    let start = v.optional(&r.engage_start, Quantity::Time, Rule::NonNegative, el, "engage_start");
+    let duration = v.optional(&r.engage_duration, Quantity::Time, Rule::NonNegative, el, "engage_duration");
+    let engagement = match (&r.engage_start, &r.engage_duration) {
+        (None, None) => Some(None),
+        (Some(_), Some(_)) => start.zip(duration).map(Some),
+        _ => {
+            v.push(el, "engage_start", "an engagement needs both `engage_start` and `engage_duration` (s)", at.clone());
+            None
+        }
+    };
+    match (k, cap, engagement) {
+        (Some(stiffness), Some(capacity), Some(engagement)) => {
+            Some(CouplingLaw::Clutch { stiffness, capacity, engagement })
+        }
+        _ => None,
+    }
 }

@@ -11,7 +11,10 @@ fn forced_json_carries_the_checks_contract() {
     let r = json(&["forced", GENSET, "--speed", "300:800:50", "--format", "json"]);
     let checks = r["checks"].as_array().expect("checks");
     let criteria: Vec<&str> = checks.iter().map(|c| c["criterion"].as_str().unwrap()).collect();
-    assert_eq!(criteria, ["damper_power", "ring_temperature", "vibratory_torque", "power_loss", "max_speed"]);
+    assert_eq!(
+        criteria,
+        ["damper_power", "ring_temperature", "vibratory_torque", "power_loss", "nominal_torque", "max_speed"]
+    );
     for c in checks {
         for key in ["element", "criterion", "value", "limit", "unit", "speed_rpm", "utilisation", "pass"] {
             assert!(!c[key].is_null(), "{key} missing in {c}");
@@ -32,7 +35,7 @@ fn cases_report_the_worst_case_of_every_check() {
     let r = json(&["forced", GENSET, "--speed", "300:800:25", "--cases", "all", "--format", "json"]);
     assert_eq!(r["cases"].as_array().unwrap().len(), 15);
     let worst = r["worst"].as_array().unwrap();
-    assert_eq!(worst.len(), 5);
+    assert_eq!(worst.len(), 6);
     let vt = worst.iter().find(|w| w["criterion"] == "vibratory_torque").unwrap();
     assert!(vt["case"].as_str().unwrap().contains("misfiring"), "{vt}");
     assert_eq!(vt["pass"], false);

@@ -307,3 +307,79 @@ fn frame_split_of_a_single_throw_is_the_lever_rule_and_of_the_example_the_forced
         assert!((b.max_load_n[0] / peak - 1.0).abs() < 0.05, "{}: {} vs {peak}", b.name, b.max_load_n[0]);
     }
 }
+
+/// The virtual engine with its rubber damper, `from` replaced by `to` in the model text.
+fn damper_engine(from: &str, to: &str) -> Study {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/virtual-engine-i4-damper.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(text.contains(from), "{from}");
+    Study::from_toml(&text.replace(from, to), path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Every series of `a` against `b`, within `tol` of the largest value of its quantity.
+fn same(a: &holzer::forced::ForcedResponse, b: &holzer::forced::ForcedResponse, tol: f64) -> usize {
+    assert_eq!(a.series.len(), b.series.len());
+    let largest = |q: &str| {
+        b.series.iter().filter(|s| s.quantity == q).flat_map(|s| &s.values).fold(0.0_f64, |m, v| m.max(v.abs()))
+    };
+    for (x, y) in a.series.iter().zip(&b.series) {
+        assert_eq!((x.quantity, &x.at, x.order), (y.quantity, &y.at, y.order));
+        let big = largest(y.quantity);
+        for (u, v) in x.values.iter().zip(&y.values) {
+            assert!((u - v).abs() <= tol * big + 1e-300, "{}@{} {:?}: {u} vs {v}", x.quantity, x.at, x.order);
+        }
+    }
+    a.series.len()
+}
+
+fn crank_run(s: &Study, o: &ForcedOptions, cut: f64) -> holzer::forced::ForcedResponse {
+    let eng = Some((s.model().engine.as_ref().unwrap(), Default::default(), None));
+    crank::crank_forced_response_cut(s.system(), &TorqueSources(&[]), eng, o, cut).unwrap_or_else(|e| panic!("{e}"))
+}
+
+const TUNED: &str = "type = \"tuned\"\nat = \"pulley\"\nring_inertia = \"0.012 kg m^2\"\nstiffness = \"6.5e4 N m/rad\"\nloss_factor = 0.25";
+
+#[test]
+fn a_pendulum_absorber_on_the_3d_crank_is_the_tuned_ring_of_its_speed() {
+    // At one speed the pendulum's spring is J_a n^2 Omega^2: the 3D response (direct solve) equals that of
+    // a tuned ring of this stiffness, every output (1e-9 of the largest of its quantity); the reduced
+    // basis (the ring free in its modes, the correction a rank-one term) stays within its 1e-3.
+    let pendulum =
+        damper_engine(TUNED, "type = \"pendulum\"\nat = \"pulley\"\nring_inertia = 0.012\norder = 4.0\ndamping = 0.3");
+    let omega = 1700.0 * std::f64::consts::PI / 30.0;
+    let k = 0.012 * 16.0 * omega * omega;
+    let tuned = damper_engine(
+        TUNED,
+        &format!("type = \"tuned\"\nat = \"pulley\"\nring_inertia = 0.012\nstiffness = {k:?}\ndamping = 0.3"),
+    );
+    let o = options(&[1700.0]);
+    let direct = crank_run(&pendulum, &o, f64::INFINITY);
+    assert!(same(&direct, &crank_run(&tuned, &o, f64::INFINITY), 1e-9) > 100);
+    same(&crank_run(&pendulum, &o, crank::CUTOFF_FACTOR), &direct, 1e-3);
+    // And through the study's forced response (no refusal any more).
+    assert!(pendulum.forced(&o).is_ok());
+}
+
+#[test]
+fn a_catalogue_table_on_the_3d_crank_acts_at_each_orders_frequency() {
+    // The rubber coupling as a flexible coupling whose C_Tdyn and psi rise and fall over frequency: order 2
+    // at 1700 rpm (56.67 Hz) sees the factors interpolated there, the same response as a constant coupling
+    // of those values (direct solve, 1e-9).
+    let shaft = "[[shaft]]\nname = \"rubber_coupling\"\nbetween = [\"flywheel\", \"flange_engine\"]\nstiffness = \"8.0e3 N m/rad\"\ndynamic_magnifier = 8.0";
+    let flexible = |c: f64, psi: f64, table: &str| {
+        format!(
+            "[[coupling]]\nname = \"rubber_coupling\"\ntype = \"flexible\"\nbetween = [\"flywheel\", \"flange_engine\"]\ndynamic_stiffness = {c:?}\nrelative_damping = {psi:?}\n{table}"
+        )
+    };
+    let psi = 2.0 * std::f64::consts::PI / 8.0;
+    let table = "frequencies = [20, 100]\nstiffness_factors = [1.0, 1.5]\ndamping_factors = [1.0, 0.8]";
+    let f = 2.0 * 1700.0 / 60.0;
+    let (kf, pf) = (1.0 + 0.5 * (f - 20.0) / 80.0, 1.0 - 0.2 * (f - 20.0) / 80.0);
+    let with_table = damper_engine(shaft, &flexible(8e3, psi, table));
+    let constant = damper_engine(shaft, &flexible(8e3 * kf, psi * pf, ""));
+    let mut o = options(&[1700.0]);
+    o.orders = Some(vec![2.0]);
+    let a = crank_run(&with_table, &o, f64::INFINITY);
+    assert!(same(&a, &crank_run(&constant, &o, f64::INFINITY), 1e-9) > 50);
+    same(&crank_run(&with_table, &o, crank::CUTOFF_FACTOR), &a, 1e-3);
+}

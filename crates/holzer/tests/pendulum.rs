@@ -162,7 +162,75 @@ fn pendulum_input_is_checked() {
     assert!(err("mass = 1\npivot_radius = 0.1").contains("needs `ring_inertia`"));
     let m = holzer::Model::from_toml(&format!("{base}ring_inertia = 0.01\norder = 4.5"), "t").unwrap();
     assert_eq!((m.dampers[0].order, m.dampers[0].ring_inertia), (Some(4.5), 0.01));
-    // The time domain refuses it (its spring follows the speed).
+    // A model with a pendulum and a [simulation] loads (the time domain runs it).
     let sim = format!("{base}ring_inertia = 0.01\norder = 4.5\n[simulation]\nduration = 0.01\nstep = 1e-4\n");
-    assert!(Study::from_toml(&sim, "t").map(|_| ()).unwrap_err().to_string().contains("pendulum absorber"));
+    assert!(Study::from_toml(&sim, "t").is_ok());
+}
+
+#[test]
+fn the_time_domain_pendulum_matches_the_exact_equations() {
+    // The rotor held by K and C_HUB to a frame driven at Omega (an ideal drive), the pendulum on it, the
+    // order's torque on the rotor: holzer's run (the absorber's spring kappa omega^2 at each step's
+    // running speed) against the RK4 of the exact nonlinear equations, the amplitude at q Omega over 40
+    // periods after 8 s. The step 1e-4 s puts the trapezoidal rule's phase error (w h)^2 / 12 below 1e-4
+    // at q = 3; the linearisation's O(phi^2) ~ 1e-5: 1e-3 holds both with margin (found 1.6e-4 and
+    // 2.3e-4).
+    let c_ring = C_PHI * ((PIVOT + LENGTH) / LENGTH).powi(2);
+    for q in [1.5, 3.0] {
+        let period = 2.0 * PI / (q * OMEGA);
+        let settle = (8.0 / period).ceil() * period;
+        let window = 40.0 * period;
+        let text = format!(
+            r#"
+[[inertia]]
+name = "frame"
+inertia = 1.0
+[[inertia]]
+name = "hub"
+inertia = {J}
+[[coupling]]
+name = "spring"
+type = "spring"
+between = ["frame", "hub"]
+stiffness = {K}
+damping = {C_HUB}
+[[damper]]
+name = "cpva"
+type = "pendulum"
+at = "hub"
+mass = {M}
+pivot_radius = {PIVOT}
+length = {LENGTH}
+damping = {c_ring}
+[[excitation]]
+at = "hub"
+order = {q}
+amplitude = 1.0
+[simulation]
+duration = {duration:?}
+step = 1e-4
+initial_speed = {OMEGA:?}
+record = ["twist@spring"]
+[[simulation.drive]]
+node = "frame"
+speed = {OMEGA:?}
+"#,
+            duration = settle + window
+        );
+        let s = Study::from_toml(&text, "t").unwrap_or_else(|e| panic!("{e}"));
+        let t = s.simulate(&holzer::transient::SimulateOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+        let x = &t.find("twist", "spring").unwrap().values;
+        let (mut re, mut im) = (0.0, 0.0);
+        for k in 1..t.time.len() {
+            let (t0, t1) = (t.time[k - 1], t.time[k]);
+            if t0 >= settle - 1e-9 {
+                let w = q * OMEGA;
+                re += 0.5 * (t1 - t0) * (x[k - 1] * (w * t0).cos() + x[k] * (w * t1).cos());
+                im += 0.5 * (t1 - t0) * (x[k - 1] * (w * t0).sin() + x[k] * (w * t1).sin());
+            }
+        }
+        let holzer = 2.0 * (re * re + im * im).sqrt() / window;
+        let direct = time_domain(q);
+        assert!((holzer - direct).abs() < 1e-3 * direct, "order {q}: {holzer} vs {direct}");
+    }
 }

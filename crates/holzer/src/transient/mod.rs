@@ -120,7 +120,6 @@ pub use spec::{Trace, Traces};
 /// analysis (modal analysis, steady state, steps) are left to the run.
 pub fn check(system: &System, spec: &SimulationSpec) -> Result<(), Error> {
     // The same checks in the same order as the run's set-up and initial state, so the first error agrees.
-    no_pendulum(system)?;
     Setup::for_check(system, spec)?;
     initial::given(system, spec)?;
     if spec.periodic_start {
@@ -196,19 +195,6 @@ fn extremes(x: &[f64]) -> (usize, usize) {
     (lo, hi)
 }
 
-/// A centrifugal pendulum's restoring spring follows the running speed, which the time step does not
-/// model yet (a catalogue coupling's frequency table is used at its constant values).
-fn no_pendulum(system: &System) -> Result<(), Error> {
-    match system.springs.iter().find(|s| matches!(s.law, Some(crate::system::SpringLaw::Centrifugal { .. }))) {
-        Some(s) => Err(Error::Input(format!(
-            "damper '{}' is a pendulum absorber, which the time domain does not model yet (its spring follows \
-             the running speed); the forced response does",
-            system.shaft_names[s.element]
-        ))),
-        None => Ok(()),
-    }
-}
-
 /// Runs the simulation without progress reports. See [`simulate_with_progress`].
 ///
 /// # Errors
@@ -230,7 +216,6 @@ pub fn simulate_with_progress(
     spec: &SimulationSpec,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Traces, Error> {
-    no_pendulum(system)?;
     let mut setup = Setup::new(system, spec)?;
     let state = initial::initial_state(system, spec, &mut setup)?;
     run::run(system, spec, setup, state, progress)

@@ -36,7 +36,24 @@ use super::SpeedLaw;
 #[derive(Clone, Debug)]
 pub(crate) enum LinkLaw {
     Elastic(Characteristic),
-    Clutch { stiffness: f64, capacity: f64, engagement: Option<(f64, f64)> },
+    Clutch {
+        stiffness: f64,
+        capacity: f64,
+        engagement: Option<(f64, f64)>,
+    },
+    /// A centrifugal pendulum absorber's restoring spring, k = kappa omega^2 with omega the link's running
+    /// speed (N m s^2/rad, own frame). Within a step k is that of the mid-step speed (a linear spring over
+    /// the step, so its mean torque is exact); the Newton tangent leaves out dk/domega (small: the
+    /// absorber's torque over the hub's inertia).
+    Centrifugal {
+        kappa: f64,
+    },
+}
+
+/// The springs of the system that run as [`Link`]s: couplings and pendulum absorbers, in this order of
+/// `system.springs` (recorded torques are numbered so).
+pub(crate) fn is_link(s: &crate::system::Spring) -> bool {
+    s.coupling.is_some() || matches!(s.law, Some(crate::system::SpringLaw::Centrifugal { .. }))
 }
 
 /// One coupling between two DOFs (or a DOF and [`GROUND`]).
@@ -116,15 +133,16 @@ impl Link {
                 }
             }
             LinkLaw::Clutch { capacity, .. } => capacity,
-            LinkLaw::Elastic(_) => f64::INFINITY,
+            LinkLaw::Elastic(_) | LinkLaw::Centrifugal { .. } => f64::INFINITY,
         }
     }
 
-    /// Elastic torque and tangent stiffness at twist `x` with slip `slip`.
-    fn elastic(&self, x: f64, slip: f64) -> (f64, f64) {
+    /// Elastic torque and tangent stiffness at twist `x` with slip `slip` and running speed `omega`.
+    fn elastic(&self, x: f64, slip: f64, omega: f64) -> (f64, f64) {
         match &self.law {
             LinkLaw::Elastic(c) => (c.torque(x), c.slope(x)),
             LinkLaw::Clutch { stiffness, .. } => (stiffness * (x - slip), *stiffness),
+            LinkLaw::Centrifugal { kappa } => (kappa * omega * omega * x, kappa * omega * omega),
         }
     }
 
@@ -160,7 +178,7 @@ impl Link {
     }
 
     fn torque_with_slip(&self, x: f64, rate: f64, omega: f64, slip: f64) -> f64 {
-        let (el, kt) = self.elastic(x, slip);
+        let (el, kt) = self.elastic(x, slip, omega);
         match self.viscous(x, omega, kt) {
             Some(c) => el + self.damping_torque(c, rate, el).0,
             None => el,
@@ -185,6 +203,10 @@ impl Link {
                     region = Some(4 * c.segment(x1) as u32);
                 }
                 (mean, tangent)
+            }
+            LinkLaw::Centrifugal { kappa } => {
+                let k = kappa * omega * omega;
+                (0.5 * k * (x0 + x1), k)
             }
             LinkLaw::Clutch { stiffness: k, .. } => {
                 // Along the step (s from 0 to 1) the twist and the capacity move linearly: elastic until the
@@ -217,6 +239,7 @@ impl Link {
         let kt = match &self.law {
             LinkLaw::Elastic(c) => c.slope(xm),
             LinkLaw::Clutch { .. } => 0.0,
+            LinkLaw::Centrifugal { kappa } => kappa * omega * omega,
         };
         let (damp, dt, clamped) = match self.viscous(xm, omega, kt) {
             Some(c) => {

@@ -70,7 +70,11 @@ pub(crate) fn deviations(
     // (a, b, k, c) of every element in the reference frame, couplings linearised.
     let mut springs: Vec<(usize, usize, f64, f64)> = Vec::with_capacity(elements.len());
     for (e, s) in elements.iter().zip(&system.springs) {
-        if s.coupling.is_some() {
+        if let Some(crate::system::SpringLaw::Centrifugal { kappa }) = s.law {
+            // A pendulum's spring at the start speed (own frame kappa (r omega)^2, times r^2).
+            let w = s.ratio * omega;
+            springs.push((e.a, e.b, kappa * w * w * s.ratio * s.ratio, s.damping));
+        } else if s.coupling.is_some() {
             let c = s.damping + w_ref[s.element].map_or(0.0, |w| s.loss_factor * s.stiffness / w);
             springs.push((e.a, e.b, s.stiffness, c));
         } else {

@@ -76,7 +76,7 @@ pub(crate) fn all_outputs(system: &System, places: &Places, elements: &[Element]
         [Quantity::Angle, Quantity::Speed, Quantity::Twist, Quantity::Torque, Quantity::Applied];
     // Links (the couplings' true torques) are numbered in the order of the springs that are couplings.
     let mut link_index = vec![usize::MAX; system.springs.len()];
-    for (k, i) in (0..system.springs.len()).filter(|&i| system.springs[i].coupling.is_some()).enumerate() {
+    for (k, i) in (0..system.springs.len()).filter(|&i| super::nonlinear::is_link(&system.springs[i])).enumerate() {
         link_index[i] = k;
     }
     let mut out: Vec<Output> = places
@@ -87,7 +87,7 @@ pub(crate) fn all_outputs(system: &System, places: &Places, elements: &[Element]
                 (Quantity::Speed, Read::Node { dof, ratio, .. }) => Probe::Speed { dof, ratio },
                 (_, Read::Node { dof, ratio, .. }) => Probe::Applied { dof, ratio },
                 (_, Read::Span { a, b, ratio }) => Probe::Twist { a, b, r: ratio },
-                (_, Read::Spring { spring: i, .. }) if system.springs[i].coupling.is_some() => {
+                (_, Read::Spring { spring: i, .. }) if super::nonlinear::is_link(&system.springs[i]) => {
                     Probe::Link { index: link_index[i] }
                 }
                 (_, Read::Spring { spring: i, .. }) => {

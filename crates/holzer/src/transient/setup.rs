@@ -2,6 +2,7 @@
 //! check of the spec against the system that it meets on the way.
 
 use crate::error::Error;
+use crate::model::CouplingDamping;
 use crate::places::Places;
 use crate::system::System;
 use crate::tree::GROUND;
@@ -176,6 +177,12 @@ fn elements(system: &System, w_ref: &[Option<f64>], links: &mut Vec<Link>) -> Ve
             let w = w_ref[s.element];
             if let Some(coupling) = system.elements[s.element].coupling() {
                 links.push(link(coupling, a, b, s.ratio, w));
+                return Element { a, b, k: 0.0, c: 0.0 };
+            }
+            if let Some(crate::system::SpringLaw::Centrifugal { kappa }) = s.law {
+                // The damping in the link's own frame, as a coupling's is given.
+                let c = CouplingDamping::Constant(s.damping / (s.ratio * s.ratio));
+                links.push(Link::new(a, b, s.ratio, LinkLaw::Centrifugal { kappa }, c, None));
                 return Element { a, b, k: 0.0, c: 0.0 };
             }
             Element { a, b, k: s.stiffness, c: s.damping + w.map_or(0.0, |w| s.loss_factor * s.stiffness / w) }

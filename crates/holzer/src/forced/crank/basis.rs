@@ -8,7 +8,7 @@ use super::MIN_MODES;
 use crate::error::Error;
 use crate::frame::{self, Frame};
 use crate::modal::coupled::{self, Coupled};
-use crate::system::System;
+use crate::system::{SpringLaw, System};
 
 /// The frame in a reduced basis, ready for many (speed, order) solves: the undamped modes up to the
 /// cut-off and, for every DOF a load acts on, its static residual vector (modal truncation
@@ -30,11 +30,60 @@ pub(super) struct Reduced {
     zeta: f64,
     /// K + iH, M and C for a direct solve instead (the reference, `cutoff_factor` infinite).
     direct: Option<(Mat<c64>, Mat<f64>, Mat<f64>)>,
+    /// The springs whose stiffness follows the frequency or the speed (see [`LawSpring`]).
+    laws: Vec<LawSpring>,
+}
+
+/// A driveline spring with a [`SpringLaw`] in the frame. The matrices hold it at its constant values (a
+/// pendulum's spring at 0, a catalogue coupling at its C_Tdyn); each solve adds the difference to the
+/// law at (w, Omega) as a rank-one term z b b^T, b the unit twist of its two DOFs (in the basis: u = V^T b,
+/// and its DOFs' static residual vectors are in the basis, so the correction's static part is exact).
+struct LawSpring {
+    dofs: [Option<usize>; 2],
+    law: SpringLaw,
+    /// Speed of its frame over the reference's.
+    r: f64,
+    /// Its viscous damping (reference frame, N m s/rad) that the law keeps (0 when the law holds it).
+    c_law: f64,
+    /// The constant terms the matrices hold: stiffness, k eta, viscous c (reference frame).
+    constant: (f64, f64, f64),
+    /// V^T b.
+    u: Vec<f64>,
+}
+
+impl LawSpring {
+    /// The law's complex stiffness at w with the reference at `omega`, minus what the matrices hold.
+    fn excess(&self, w: f64, omega: f64) -> c64 {
+        let (k, ke) = self.law.at(w, self.r.abs() * omega);
+        let r2 = self.r * self.r;
+        let (k0, h0, c0) = self.constant;
+        c64::new(k * r2 - k0, ke * r2 + w * self.c_law - h0 - w * c0)
+    }
+}
+
+/// The springs of `system` with a law, on their frame DOFs (u left empty).
+fn law_springs(system: &System, c: &Coupled) -> Vec<LawSpring> {
+    system
+        .springs
+        .iter()
+        .filter_map(|s| {
+            let law = s.law.clone()?;
+            let dofs = [s.dofs[0].and_then(|d| c.map[d]), s.dofs[1].and_then(|d| c.map[d])];
+            let c_law = if law.holds_damping() { 0.0 } else { s.damping };
+            let constant = (s.stiffness, s.stiffness * s.loss_factor, s.damping);
+            Some(LawSpring { dofs, law, r: s.ratio, c_law, constant, u: Vec::new() })
+        })
+        .collect()
 }
 
 impl Reduced {
     pub(super) fn new(system: &System, w_max: f64, cutoff_factor: f64, load_dofs: &[usize]) -> Result<Reduced, Error> {
         let c = coupled::build(system)?;
+        let mut laws = law_springs(system, &c);
+        let mut load_dofs = load_dofs.to_vec();
+        load_dofs.extend(laws.iter().flat_map(|l| l.dofs.into_iter().flatten()));
+        load_dofs.sort_unstable();
+        load_dofs.dedup();
         let k = c.frame.stiffness_matrix();
         let m = c.frame.mass_matrix();
         let fail = || Error::Analysis("the crankshaft frame has no positive-definite mass or stiffness matrix".into());
@@ -71,20 +120,39 @@ impl Reduced {
         let project = |a: &Mat<f64>| basis.transpose() * a * &basis;
         let (kr, mr, cr, hr) = (project(&k), project(&m), project(&damping), project(&hyst));
         let lambda = vals[..kept].iter().map(|v| v.max(0.0)).collect();
+        for l in laws.iter_mut() {
+            let b = |i: usize| -> f64 {
+                let at = |k: usize| if l.dofs[k] == Some(i) { 1.0 } else { 0.0 };
+                at(0) - at(1)
+            };
+            l.u =
+                (0..basis.ncols()).map(|j| l.dofs.into_iter().flatten().map(|i| b(i) * basis[(i, j)]).sum()).collect();
+        }
         let direct = cutoff_factor
             .is_infinite()
             .then(|| (Mat::<c64>::from_fn(n, n, |i, j| c64::new(k[(i, j)], hyst[(i, j)])), m.clone(), damping.clone()));
         if direct.is_some() && system.modal_damping > 0.0 {
             return Err(Error::Input("the direct solve has no modal damping ([damping] modal_ratio)".into()));
         }
-        Ok(Reduced { c, basis, lambda, kr, mr, cr, hr, zeta: system.modal_damping, direct })
+        Ok(Reduced { c, basis, lambda, kr, mr, cr, hr, zeta: system.modal_damping, direct, laws })
     }
 
-    /// X for the harmonic load `f` at w.
-    pub(super) fn solve(&self, f: &[c64], w: f64) -> Result<Vec<c64>, Error> {
+    /// X for the harmonic load `f` at w with the reference turning at `omega` (rad/s; it sets the springs
+    /// of a law).
+    pub(super) fn solve(&self, f: &[c64], w: f64, omega: f64) -> Result<Vec<c64>, Error> {
         let (n, r) = (self.basis.nrows(), self.basis.ncols());
+        let excess: Vec<c64> = self.laws.iter().map(|l| l.excess(w, omega)).collect();
         if let Some((kh, m, c)) = &self.direct {
-            let d = Mat::<c64>::from_fn(n, n, |i, j| kh[(i, j)] + c64::new(-w * w * m[(i, j)], w * c[(i, j)]));
+            let mut d = Mat::<c64>::from_fn(n, n, |i, j| kh[(i, j)] + c64::new(-w * w * m[(i, j)], w * c[(i, j)]));
+            for (l, z) in self.laws.iter().zip(&excess) {
+                for (a, sa) in l.dofs.iter().zip([1.0, -1.0]) {
+                    for (b, sb) in l.dofs.iter().zip([1.0, -1.0]) {
+                        if let (Some(a), Some(b)) = (a, b) {
+                            d[(*a, *b)] += *z * (sa * sb);
+                        }
+                    }
+                }
+            }
             let x = d.partial_piv_lu().solve(Mat::<c64>::from_fn(n, 1, |i, _| f[i]));
             return Ok((0..n).map(|i| x[(i, 0)]).collect());
         }
@@ -93,6 +161,9 @@ impl Reduced {
             let mut z = c64::new(self.kr[(i, j)] - w * w * self.mr[(i, j)], self.hr[(i, j)] + w * self.cr[(i, j)]);
             if i == j && i < self.lambda.len() {
                 z += c64::new(0.0, 2.0 * self.zeta * self.lambda[i].sqrt() * w);
+            }
+            for (l, e) in self.laws.iter().zip(&excess) {
+                z += *e * (l.u[i] * l.u[j]);
             }
             z
         });

@@ -93,15 +93,6 @@ pub fn crank_forced_response(
     engine: Option<(&Engine, ExcitationOptions, Option<&[f64]>)>,
     options: &ForcedOptions,
 ) -> Result<ForcedResponse, Error> {
-    // The frame's modal basis holds constant springs; a frequency- or speed-dependent one (a pendulum
-    // absorber, a coupling's frequency table) is solved exactly on the torsional chain.
-    if let Some(s) = system.springs.iter().find(|s| s.law.is_some()) {
-        return Err(Error::Input(format!(
-            "'{}' depends on frequency or speed, which the 3D crankshaft's forced response does not model yet: \
-             run it with --torsional (the crank's equivalent chain)",
-            system.shaft_names[s.element]
-        )));
-    }
     crank_forced_response_cut(system, sources, engine, options, CUTOFF_FACTOR)
 }
 
@@ -176,7 +167,7 @@ pub fn crank_forced_response_cut(
             if w == 0.0 || f.iter().all(|z| z.norm_sqr() == 0.0) {
                 continue;
             }
-            let x = red.solve(f, w)?;
+            let x = red.solve(f, w, omega)?;
             let xs = system_dofs(&weights, &x);
             for (oi, o) in torsional.iter().enumerate() {
                 amplitudes[oi][qi] = o.probe.read(&xs, w, omega);

@@ -210,6 +210,14 @@ pub fn crank_run(system: &System, run: &CrankRun) -> Result<Traces, Error> {
             "[damping] modal_ratio has no counterpart in the 3D time domain: give loss factors or dashpots".into(),
         ));
     }
+    if let Some(s) = system.springs.iter().find(|s| matches!(s.law, Some(crate::system::SpringLaw::Centrifugal { .. })))
+    {
+        return Err(Error::Input(format!(
+            "damper '{}' is a pendulum absorber, whose spring follows the speed: the 3D time domain (linear, \
+             factored once) does not model it; run the equivalent chain with --torsional",
+            system.shaft_names[s.element]
+        )));
+    }
     let mut c = coupled::build(system)?;
     drop_film_supports(&mut c, &run.films);
     let (node, drive_full) = drive_dof(system, &c, &run.drive)?;

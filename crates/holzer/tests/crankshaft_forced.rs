@@ -358,6 +358,9 @@ fn a_pendulum_absorber_on_the_3d_crank_is_the_tuned_ring_of_its_speed() {
     same(&crank_run(&pendulum, &o, crank::CUTOFF_FACTOR), &direct, 1e-3);
     // And through the study's forced response (no refusal any more).
     assert!(pendulum.forced(&o).is_ok());
+    // A viscous ring has no spring either: the static bearing loads hold it in place (it carries none).
+    let viscous = damper_engine(TUNED, "type = \"viscous\"\nat = \"pulley\"\nring_inertia = 0.012\ndamping = 2.0");
+    same(&crank_run(&viscous, &o, crank::CUTOFF_FACTOR), &crank_run(&viscous, &o, f64::INFINITY), 1e-3);
 }
 
 #[test]

@@ -15,7 +15,6 @@ use super::loads::{rotate, CycleLoads};
 use crate::error::Error;
 use crate::frame::Frame;
 use crate::modal::coupled;
-use crate::model::crankshaft::TWIST;
 use crate::system::System;
 
 /// The reactions of the crank's frame to its loads, prepared once per model.
@@ -40,13 +39,7 @@ impl FrameSplit {
         };
         let c = coupled::build(system)?;
         let n = c.frame.dofs();
-        let mut k = c.frame.stiffness_matrix();
-        let hold = (0..n).map(|i| k[(i, i)]).fold(0.0, f64::max);
-        let rear = Frame::dof(c.crank.rear, TWIST);
-        k[(rear, rear)] += hold;
-        let llt = k
-            .llt(faer::Side::Lower)
-            .map_err(|_| Error::Analysis("the crankshaft frame is not held statically".into()))?;
+        let llt = crate::modal::coupled::held_static(&c)?;
         let mut pins: Vec<usize> = Vec::new();
         let mut cylinders = Vec::new();
         for &node in &engine.spec().cylinders {

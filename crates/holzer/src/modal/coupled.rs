@@ -279,6 +279,26 @@ fn crank_node_index(system: &System, inertia: usize) -> Result<usize, Error> {
         .ok_or_else(|| Error::Input("the crankshaft's front or rear is not a node of the system".into()))
 }
 
+/// The frame's static operator with the twist held at the rear (where the driveline takes the mean
+/// torque), factored: what the static bearing loads solve with. A ring that nothing holds statically (a
+/// viscous damper's, a pendulum's: no spring to the hub) carries no static load and is held in place.
+///
+/// # Errors
+/// [`Error::Analysis`] when the frame is not held statically.
+pub(crate) fn held_static(c: &Coupled) -> Result<faer::linalg::solvers::Llt<f64>, Error> {
+    let n = c.frame.dofs();
+    let mut k = c.frame.stiffness_matrix();
+    let hold = (0..n).map(|i| k[(i, i)]).fold(0.0, f64::max);
+    let rear = Frame::dof(c.crank.rear, TWIST);
+    k[(rear, rear)] += hold;
+    for i in 0..n {
+        if k[(i, i)] == 0.0 {
+            k[(i, i)] = hold;
+        }
+    }
+    k.llt(faer::Side::Lower).map_err(|_| Error::Analysis("the crankshaft frame is not held statically".into()))
+}
+
 /// The coupled modes of `system` (see the module documentation).
 ///
 /// # Errors

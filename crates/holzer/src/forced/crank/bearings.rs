@@ -8,7 +8,6 @@ use super::engine_loads;
 use crate::error::Error;
 use crate::frame::Frame;
 use crate::modal::coupled::{self, Coupled};
-use crate::model::crankshaft::TWIST;
 use crate::model::engine::ExcitationOptions;
 use crate::system::System;
 
@@ -47,13 +46,7 @@ pub(super) struct Bearings {
 impl Bearings {
     pub(super) fn new(system: &System, c: &Coupled) -> Result<Bearings, Error> {
         let crank = system.crankshaft.as_ref().expect("built");
-        let n = c.frame.dofs();
-        let mut k = c.frame.stiffness_matrix();
-        let hold = (0..n).map(|i| k[(i, i)]).fold(0.0, f64::max);
-        k[(Frame::dof(c.crank.rear, TWIST), Frame::dof(c.crank.rear, TWIST))] += hold;
-        let held = k
-            .llt(faer::Side::Lower)
-            .map_err(|_| Error::Analysis("the crankshaft frame is not held statically".into()))?;
+        let held = crate::modal::coupled::held_static(c)?;
         Ok(Bearings {
             names: crank.bearing_names.clone(),
             journals: c.crank.journals.clone(),

@@ -230,6 +230,39 @@ fn peak_pressure_equals_a_dense_scan() {
     }
 }
 
+/// The same against a scan of 2e5 angles for 300 pseudo-random films up to eps 0.97 (the scan's resolution
+/// bounds its own error to ~2e-7 relative at the sharpest peaks; the result is at least the scan's).
+#[test]
+fn peak_pressure_equals_a_scan_for_many_films() {
+    let mut seed = 12345u64;
+    let mut next = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..300 {
+        let (r, a) = (0.97 * next().sqrt(), 2.0 * PI * next());
+        let eps = [r * a.cos(), r * a.sin()];
+        let b = 2.0 * PI * next();
+        let size = 10f64.powf(4.0 * next() - 2.0);
+        let nu = [size * b.cos(), size * b.sin()];
+        let got = short::peak_pressure(eps, nu, 1.0, 1.0, 1.0);
+        let n = 200_000;
+        let scan = (0..n)
+            .map(|i| {
+                let t = 2.0 * PI * i as f64 / n as f64;
+                let s = nu[0] * t.cos() + nu[1] * t.sin();
+                if s > 0.0 {
+                    s / (1.0 - eps[0] * t.cos() - eps[1] * t.sin()).powi(3)
+                } else {
+                    0.0
+                }
+            })
+            .fold(0.0, f64::max)
+            * 1.5;
+        assert!(got >= scan * (1.0 - 1e-12) && got <= scan * (1.0 + 1e-6), "eps {eps:?} nu {nu:?}: {got} vs {scan}");
+    }
+}
+
 /// Continuous beam on rigid supports, unit load at mid-span: two spans 13/32, 22/32, -3/32 (closed form);
 /// four spans against the notes' Euler-Bernoulli values (4 digits given); every column sums to 1.
 #[test]

@@ -33,7 +33,10 @@ fn coefficients(b: f64) -> [f64; 9] {
 /// Rotation: the Sommerfeld number So_D = F psi^2 / (B d eta w) and the attitude angle beta (rad) at
 /// eccentricity `eps` (0 <= eps < 1) for b = B/d.
 pub fn rotation(b: f64, eps: f64) -> (f64, f64) {
-    let a = coefficients(b);
+    rotation_with(&coefficients(b), b, eps)
+}
+
+fn rotation_with(a: &[f64; 9], b: f64, eps: f64) -> (f64, f64) {
     let e = eps.abs();
     let e2 = e * e;
     let so = b * b * e * (PI * PI * (1.0 - e2) + 16.0 * e2).sqrt() / (2.0 * (1.0 - e2).powi(2)) * a[0] * (e - 1.0)
@@ -46,12 +49,14 @@ pub fn rotation(b: f64, eps: f64) -> (f64, f64) {
 /// Squeeze: So_V = F psi^2 / (B d eta d eps/dt) at eccentricity `eps` carrying the sign of d eps/dt (positive:
 /// approaching).
 pub fn squeeze(b: f64, eps: f64) -> f64 {
-    let a = coefficients(b);
+    squeeze_with(&coefficients(b), b, eps)
+}
+
+fn squeeze_with(a: &[f64; 9], b: f64, eps: f64) -> f64 {
     let e2 = eps * eps;
-    4.0 * b
-        * b
-        * (1.0 - e2).powf(-2.5)
-        * ((PI / 2.0 - 0.5 * eps.acos()) * (1.0 + 2.0 * e2) + 1.5 * eps * (1.0 - e2).sqrt())
+    let s = (1.0 - e2).sqrt();
+    4.0 * b * b / ((1.0 - e2) * (1.0 - e2) * s)
+        * ((PI / 2.0 - 0.5 * eps.acos()) * (1.0 + 2.0 * e2) + 1.5 * eps * s)
         * a[7]
         * (1.0 - eps)
         / (-a[8] - eps)
@@ -61,20 +66,48 @@ pub fn squeeze(b: f64, eps: f64) -> f64 {
 /// `omega` (rad/s) in a fixed bearing, whose film carries the load `w` (N, on the bearing). `k` = B d eta /
 /// psi^2 (N s), `b` = B/d.
 pub fn rate_for_load(eps: [f64; 2], w: [f64; 2], omega: f64, k: f64, b: f64) -> [f64; 2] {
-    let mut e = eps[0].hypot(eps[1]);
-    let mut delta = eps[1].atan2(eps[0]);
-    if e < 1e-9 {
-        // At the centre the line of centres is undefined; the steady attitude there is 90 deg ahead of the load.
-        e = 1e-9;
-        delta = w[1].atan2(w[0]) + PI / 2.0 * omega.signum();
+    Film::new(b).rate_for_load(eps, w, omega, k)
+}
+
+/// Butenschoen's fits for one B/d, its coefficients formed once (an orbit evaluates the balance thousands
+/// of times).
+#[derive(Clone, Copy, Debug)]
+pub struct Film {
+    b: f64,
+    a: [f64; 9],
+}
+
+impl Film {
+    /// The fits for b = B/d.
+    pub fn new(b: f64) -> Film {
+        Film { b, a: coefficients(b) }
     }
-    let (sd, cd) = delta.sin_cos();
+
+    /// As [`rate_for_load`].
+    pub fn rate_for_load(&self, eps: [f64; 2], w: [f64; 2], omega: f64, k: f64) -> [f64; 2] {
+        let e_raw = eps[0].hypot(eps[1]);
+        // The line of centres as its unit vector (no angle needed); at the centre it is undefined and the
+        // steady attitude there is 90 deg ahead of the load.
+        let (e, cd, sd) = if e_raw < 1e-9 {
+            let (s, c) = (w[1].atan2(w[0]) + PI / 2.0 * omega.signum()).sin_cos();
+            (1e-9, c, s)
+        } else {
+            (e_raw, eps[0] / e_raw, eps[1] / e_raw)
+        };
+        balance(self, e, cd, sd, w, omega, k)
+    }
+}
+
+/// The explicit balance at eccentricity `e` along (cd, sd).
+fn balance(f: &Film, e: f64, cd: f64, sd: f64, w: [f64; 2], omega: f64, k: f64) -> [f64; 2] {
+    let b = f.b;
     let w_r = w[0] * cd + w[1] * sd;
     let w_t = -w[0] * sd + w[1] * cd;
-    let (so_d, beta) = rotation(b, e);
-    let w_res = -w_t / (so_d * k * beta.sin());
-    let f_v = w_r - so_d * k * w_res.abs() * beta.cos();
-    let so_v = squeeze(b, e.copysign(f_v));
+    let (so_d, beta) = rotation_with(&f.a, b, e);
+    let (sb, cb) = beta.sin_cos();
+    let w_res = -w_t / (so_d * k * sb);
+    let f_v = w_r - so_d * k * w_res.abs() * cb;
+    let so_v = squeeze_with(&f.a, b, e.copysign(f_v));
     let e_dot = f_v / (k * so_v);
     let delta_dot = 0.5 * (omega - w_res);
     [e_dot * cd - e * delta_dot * sd, e_dot * sd + e * delta_dot * cd]

@@ -8,7 +8,7 @@
 //! angle, each step two load samples (1 deg with the loads at 0.5 deg), cycle after cycle from the last
 //! state until the start of a cycle repeats to [`PERIODIC_TOLERANCE`].
 
-use super::short::{peak_pressure, squeeze_for_load, squeeze_for_load_with};
+use super::short::{k_vector, peak_pressure, Inversion};
 use super::table::ImpedanceTable;
 use crate::model::bearing::{BearingModel, MainBearing};
 
@@ -56,36 +56,44 @@ pub fn periodic_orbit(
     let n = loads.len();
     // Steps span two samples; the middle sample is the RK4 half step.
     let h = 2.0 * cycle / n as f64 / omega;
-    let mut guess = 0.0;
+    let mut guess = Inversion::new(0.0);
     let mut touched = false;
     let (b, psi) = (bearing.length / bearing.diameter, 2.0 * bearing.clearance / bearing.diameter);
     let k = bearing.length * bearing.diameter * bearing.viscosity / (psi * psi);
-    let rate = |e: [f64; 2], w: [f64; 2], guess: &mut f64| match bearing.model {
+    let film = super::finite::Film::new(b);
+    // d eps / dt, and the squeeze velocity nu that carries the load (short and table models; the mobility
+    // model's balance is explicit and has none).
+    let rate = |e: [f64; 2], w: [f64; 2], guess: &mut Inversion| match bearing.model {
         BearingModel::Short => {
-            let nu = squeeze_for_load(e, w, scale, guess);
-            [nu[0] - w_bar * e[1], nu[1] + w_bar * e[0]]
+            let nu = guess.squeeze(&k_vector, e, w, scale);
+            ([nu[0] - w_bar * e[1], nu[1] + w_bar * e[0]], Some(nu))
         }
-        BearingModel::Mobility => super::finite::rate_for_load(e, w, omega, k, b),
+        BearingModel::Mobility => (film.rate_for_load(e, w, omega, k), None),
         BearingModel::Table => {
             let t = table.expect("the table model has its table");
-            let nu = squeeze_for_load_with(&|x, y, p| t.k_vector(x, y, p), e, w, scale, guess);
-            [nu[0] - w_bar * e[1], nu[1] + w_bar * e[0]]
+            let at = t.at(e[0], e[1]);
+            let nu = guess.squeeze(&|_, _, p| at.k_vector(p), e, w, scale);
+            ([nu[0] - w_bar * e[1], nu[1] + w_bar * e[0]], Some(nu))
         }
     };
     let mut eps = start;
     let mut path = Vec::with_capacity(n / 2);
+    // The squeeze at each step's start (the first RK4 stage: the path's point under its own load).
+    let mut squeeze: Vec<Option<[f64; 2]>> = Vec::with_capacity(n / 2);
     let mut cycles = 0;
     let mut periodic = false;
     while cycles < MAX_CYCLES {
         let first = eps;
         path.clear();
+        squeeze.clear();
         for k in 0..n / 2 {
             path.push(eps);
             let (w0, w1, w2) = (loads[2 * k], loads[2 * k + 1], loads[(2 * k + 2) % n]);
-            let k1 = rate(eps, w0, &mut guess);
-            let k2 = rate(add(eps, k1, h / 2.0), w1, &mut guess);
-            let k3 = rate(add(eps, k2, h / 2.0), w1, &mut guess);
-            let k4 = rate(add(eps, k3, h), w2, &mut guess);
+            let (k1, nu) = rate(eps, w0, &mut guess);
+            squeeze.push(nu);
+            let k2 = rate(add(eps, k1, h / 2.0), w1, &mut guess).0;
+            let k3 = rate(add(eps, k2, h / 2.0), w1, &mut guess).0;
+            let k4 = rate(add(eps, k3, h), w2, &mut guess).0;
             let next = [
                 eps[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
                 eps[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
@@ -109,13 +117,13 @@ pub fn periodic_orbit(
         .enumerate()
         .map(|(k, &e)| match (bearing.model, table) {
             (BearingModel::Table, Some(t)) => {
-                let nu = squeeze_for_load_with(&|x, y, p| t.k_vector(x, y, p), e, loads[2 * k], scale, &mut guess);
+                let nu = squeeze[k].expect("the table model's squeeze");
                 let size = nu[0].hypot(nu[1]);
                 let p = if size > 0.0 { t.peak(e[0], e[1], nu[1].atan2(nu[0])) } else { 0.0 };
                 bearing.viscosity * size * (r / bearing.clearance).powi(2) * p
             }
             _ => {
-                let nu = squeeze_for_load(e, loads[2 * k], scale, &mut guess);
+                let nu = squeeze[k].unwrap_or_else(|| guess.squeeze(&k_vector, e, loads[2 * k], scale));
                 peak_pressure(e, nu, bearing.viscosity, bearing.length, bearing.clearance)
             }
         })

@@ -18,10 +18,11 @@ use std::f64::consts::PI;
 
 /// K(eps, nu_hat) for eps = (x, y), |eps| < 1, and the squeeze direction at angle `psi` (rad).
 pub fn k_vector(x: f64, y: f64, psi: f64) -> [f64; 2] {
-    // Capone's a, b for a unit squeeze velocity (a = nu_x / w_bar, b = -nu_y / w_bar at w_bar = 1).
-    let (a, b) = (psi.cos(), -psi.sin());
-    let alpha = (-a).atan2(-b);
-    let (sa, ca) = alpha.sin_cos();
+    // Capone's a, b for a unit squeeze velocity (a = nu_x / w_bar = cos psi, b = -nu_y / w_bar = -sin psi
+    // at w_bar = 1) give his angle alpha = atan2(-a, -b): of a unit vector, so its sine and cosine are -a
+    // and -b themselves.
+    let (sp, cp) = psi.sin_cos();
+    let (sa, ca) = (-cp, sp);
     let s2 = (1.0 - x * x - y * y).max(1e-300);
     let s = s2.sqrt();
     let u = y * ca - x * sa;
@@ -49,43 +50,87 @@ pub fn squeeze_for_load_with(
     scale: f64,
     guess: &mut f64,
 ) -> [f64; 2] {
-    let wn = w[0].hypot(w[1]);
-    if wn == 0.0 {
-        return [0.0, 0.0];
+    let mut state = Inversion { psi: *guess, slope: None };
+    let nu = state.squeeze(k_vector, eps, w, scale);
+    *guess = state.psi;
+    nu
+}
+
+/// The film inversion's state between calls along an orbit: the last squeeze angle and the slope of the
+/// angle miss there. The next call starts with a Newton step on that slope (the slope changes little from
+/// one call to the next), which saves the secant's second start point and about two steps.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Inversion {
+    /// Angle of the last squeeze velocity, rad.
+    pub psi: f64,
+    slope: Option<f64>,
+}
+
+impl Inversion {
+    /// A start at angle `psi` (rad).
+    pub fn new(psi: f64) -> Inversion {
+        Inversion { psi, slope: None }
     }
-    let target = w[1].atan2(w[0]);
-    // The angle of K minus the load's, wrapped to (-pi, pi]: through 0 at the root.
-    let miss = |psi: f64| {
-        let k = k_vector(eps[0], eps[1], psi);
-        let d = k[1].atan2(k[0]) - target;
-        (d + PI).rem_euclid(2.0 * PI) - PI
-    };
-    let psi = root(&miss, *guess).unwrap_or_else(|| {
-        // Scan the circle for the bracket (the map psi -> angle of K turns once around).
-        let n = 72;
-        let mut found = target;
-        for i in 0..n {
-            let (p0, p1) = (2.0 * PI * i as f64 / n as f64, 2.0 * PI * (i + 1) as f64 / n as f64);
-            let (m0, m1) = (miss(p0), miss(p1));
-            if (m0 <= 0.0) != (m1 <= 0.0) && (m1 - m0).abs() < PI {
-                found = bisect(&miss, p0, p1);
-                break;
-            }
+
+    /// As [`squeeze_for_load_with`], from this state (updated).
+    pub fn squeeze(
+        &mut self,
+        k_vector: &dyn Fn(f64, f64, f64) -> [f64; 2],
+        eps: [f64; 2],
+        w: [f64; 2],
+        scale: f64,
+    ) -> [f64; 2] {
+        let wn = w[0].hypot(w[1]);
+        if wn == 0.0 {
+            return [0.0, 0.0];
         }
-        found
-    });
-    *guess = psi;
-    let k = k_vector(eps[0], eps[1], psi);
-    let size = wn / (scale * k[0].hypot(k[1]));
-    [size * psi.cos(), size * psi.sin()]
+        let target = w[1].atan2(w[0]);
+        // The angle of K minus the load's, wrapped to (-pi, pi]: through 0 at the root.
+        let miss = |psi: f64| {
+            let k = k_vector(eps[0], eps[1], psi);
+            let d = k[1].atan2(k[0]) - target;
+            (d + PI).rem_euclid(2.0 * PI) - PI
+        };
+        let psi = root(&miss, self.psi, &mut self.slope).unwrap_or_else(|| {
+            // Scan the circle for the bracket (the map psi -> angle of K turns once around).
+            let n = 72;
+            let mut found = target;
+            for i in 0..n {
+                let (p0, p1) = (2.0 * PI * i as f64 / n as f64, 2.0 * PI * (i + 1) as f64 / n as f64);
+                let (m0, m1) = (miss(p0), miss(p1));
+                if (m0 <= 0.0) != (m1 <= 0.0) && (m1 - m0).abs() < PI {
+                    found = bisect(&miss, p0, p1);
+                    break;
+                }
+            }
+            found
+        });
+        self.psi = psi;
+        let k = k_vector(eps[0], eps[1], psi);
+        let size = wn / (scale * k[0].hypot(k[1]));
+        [size * psi.cos(), size * psi.sin()]
+    }
 }
 
 /// Secant steps from `start` while they stay near it (the angle moves little between calls); `None` when
 /// they do not converge, so the caller scans.
-fn root(f: &impl Fn(f64) -> f64, start: f64) -> Option<f64> {
-    let (mut x0, mut x1) = (start, start + 1e-3);
-    let (mut f0, mut f1) = (f(x0), f(x1));
+fn root(f: &impl Fn(f64) -> f64, start: f64, slope: &mut Option<f64>) -> Option<f64> {
+    let x0 = start;
+    let f0 = f(x0);
+    if f0.abs() < 1e-13 {
+        return Some(x0);
+    }
+    // A Newton step on the remembered slope (bounded), else a small probe.
+    let x1 = match *slope {
+        Some(s) if s != 0.0 && s.is_finite() => x0 - (f0 / s).clamp(-0.3, 0.3),
+        _ => x0 + 1e-3,
+    };
+    let (mut x0, mut f0, mut x1) = (x0, f0, x1);
+    let mut f1 = f(x1);
     for _ in 0..30 {
+        if x1 != x0 && f1 != f0 {
+            *slope = Some((f1 - f0) / (x1 - x0));
+        }
         // Converged: the angle is right, or the step has shrunk to rounding (a tabulated K's angle is
         // only smooth to its own rounding).
         if f1.abs() < 1e-13 || (x1 - x0).abs() < 1e-13 && f1.abs() < 1e-9 {
@@ -118,12 +163,13 @@ fn bisect(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
-/// Peak film pressure, Pa, at mid-length: (3/2) mu (L/C)^2 max over theta of (nu . n) / (1 - eps . n)^3,
-/// with `nu` in 1/s. A 24-point scan of the active half (nu . n > 0) refined by golden sections around the
-/// best point (the function has one maximum there: the film's thinnest place weighted by the squeeze).
+/// Peak film pressure, Pa, at mid-length: (3/2) mu (L/C)^2 max over theta of g = (nu . n) / (1 - eps . n)^3,
+/// with `nu` in 1/s. A 12-point scan of the active half (nu . n > 0; the points by rotating one unit
+/// vector, one sine and cosine in all), then Newton's method on (ln g)' in closed form inside the scan's
+/// bracket, bisecting when a step would leave it (the function has one maximum there: the film's thinnest
+/// place weighted by the squeeze). Converges to ~1e-16 of the value in 3 to 5 steps.
 pub fn peak_pressure(eps: [f64; 2], nu: [f64; 2], mu: f64, length: f64, clearance: f64) -> f64 {
-    let g = |t: f64| {
-        let (s, c) = t.sin_cos();
+    let value = |c: f64, s: f64| {
         let squeeze = nu[0] * c + nu[1] * s;
         if squeeze <= 0.0 {
             0.0
@@ -132,25 +178,49 @@ pub fn peak_pressure(eps: [f64; 2], nu: [f64; 2], mu: f64, length: f64, clearanc
         }
     };
     let centre = nu[1].atan2(nu[0]);
-    let n = 24;
+    let n = 12;
     let step = PI / n as f64;
-    let at = |k: usize| centre - PI / 2.0 + (k as f64 + 0.5) * step;
-    let best = (0..n).max_by(|&a, &b| g(at(a)).total_cmp(&g(at(b)))).unwrap_or(0);
-    let (mut a, mut b) = (at(best) - step, at(best) + step);
-    let r = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
-    let (mut gc, mut gd) = (g(c), g(d));
-    // 24 golden steps narrow the 15 deg bracket to 1e-5 rad: the peak's value to ~1e-9.
-    for _ in 0..24 {
-        if gc > gd {
-            (b, d, gd) = (d, c, gc);
-            c = b - r * (b - a);
-            gc = g(c);
+    let first = centre - PI / 2.0 + 0.5 * step;
+    let (mut s, mut c) = first.sin_cos();
+    let (ss, cs) = step.sin_cos();
+    let (mut best, mut g_best) = (0, -1.0);
+    for k in 0..n {
+        let g = value(c, s);
+        if g > g_best {
+            (best, g_best) = (k, g);
+        }
+        (c, s) = (c * cs - s * ss, s * cs + c * ss);
+    }
+    // The bracket stays inside the active half, where ln g is defined.
+    let t_best = first + best as f64 * step;
+    let (mut lo, mut hi) =
+        ((t_best - step).max(centre - PI / 2.0 + 1e-9), (t_best + step).min(centre + PI / 2.0 - 1e-9));
+    let mut t = t_best;
+    for _ in 0..40 {
+        let (s, c) = t.sin_cos();
+        let (sq, sq_t) = (nu[0] * c + nu[1] * s, nu[1] * c - nu[0] * s);
+        let (d, d_t) = (1.0 - eps[0] * c - eps[1] * s, eps[0] * s - eps[1] * c);
+        let (a, b) = (sq_t / sq, d_t / d);
+        let f1 = a - 3.0 * b;
+        if f1 > 0.0 {
+            lo = t;
         } else {
-            (a, c, gc) = (c, d, gd);
-            d = a + r * (b - a);
-            gd = g(d);
+            hi = t;
+        }
+        // (ln g)'' with S'' = -S and D'' = 1 - D.
+        let f2 = -1.0 - a * a - 3.0 * ((1.0 - d) / d - b * b);
+        // At the maximum g is flat: an angle 1e-9 rad off changes it by ~1e-17 relative, while (ln g)' has
+        // rounding noise of ~1e-10 there that a tighter stop would chase.
+        let newton = if f2 < 0.0 { -f1 / f2 } else { f64::INFINITY };
+        if newton.abs() <= 1e-9 {
+            t += newton;
+            break;
+        }
+        t = if t + newton > lo && t + newton < hi { t + newton } else { 0.5 * (lo + hi) };
+        if hi - lo <= 1e-9 {
+            break;
         }
     }
-    1.5 * mu * (length / clearance).powi(2) * g(0.5 * (a + b)).max(g(at(best)))
+    let (s, c) = t.sin_cos();
+    1.5 * mu * (length / clearance).powi(2) * value(c, s).max(g_best)
 }

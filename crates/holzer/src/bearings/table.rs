@@ -128,12 +128,7 @@ impl ImpedanceTable {
     /// frame): in the line of centres' frame the table's ratio to the short bearing's K, interpolated,
     /// times the short bearing's K there (closed form), turned back.
     pub fn k_vector(&self, x: f64, y: f64, psi: f64) -> [f64; 2] {
-        let (e, phi) = (x.hypot(y), y.atan2(x));
-        let rel = psi - phi;
-        let ratio = self.lookup(e, rel, |t, i, j| [t.ratio[i][j][0], t.ratio[i][j][1]]);
-        let [a, b] = multiply(ratio, super::short::k_vector(e.min(0.9999), 0.0, rel));
-        let (s, c) = phi.sin_cos();
-        [a * c - b * s, a * s + b * c]
+        self.at(x, y).k_vector(psi)
     }
 
     /// The largest film pressure in units of mu |nu| (R/C)^2 at eps = (x, y) squeezing at `psi`: the
@@ -141,22 +136,43 @@ impl ImpedanceTable {
     pub fn peak(&self, x: f64, y: f64, psi: f64) -> f64 {
         let (e, rel) = (x.hypot(y), psi - y.atan2(x));
         let short = |eps: f64, psi: f64| short_peak(eps, psi, self.l_over_d);
-        let ratio = self
-            .lookup(e, rel, |t, i, j| [t.peak[i][j] / short(t.eccentricity[i], t.squeeze_angle[j]).max(1e-300), 0.0]);
+        // The ratio at the grid points is formed once, by `prepare`.
+        let ratio = self.lookup(e, rel, |t, i, j| [t.ratio[i][j][2], 0.0]);
         ratio[0] * short(e.min(0.9999), rel)
     }
 
     /// Interpolates `value` at eccentricity `e` (held at the table's largest beyond it) and relative
     /// angle `rel`: periodic Catmull-Rom in the angle, a cubic through the four nearest eccentricities.
     fn lookup(&self, e: f64, rel: f64, value: impl Fn(&Self, usize, usize) -> [f64; 2]) -> [f64; 2] {
+        self.lookup_rows(&self.rows(e), rel, value)
+    }
+
+    /// The eccentricity rows of a look-up at `e` and their cubic Lagrange weights (three at the ends:
+    /// quadratic).
+    fn rows(&self, e: f64) -> Rows {
+        let last = self.eccentricity.len() - 1;
+        let e = e.min(self.eccentricity[last]);
+        let i0 = self.eccentricity.partition_point(|&x| x <= e).clamp(1, last) - 1;
+        let (lo, hi) = (i0.saturating_sub(1), (i0 + 2).min(last));
+        let mut rows = Rows { index: [0; 4], weight: [0.0; 4], count: 0 };
+        for i in lo..=hi {
+            let basis: f64 = (lo..=hi)
+                .filter(|&m| m != i)
+                .map(|m| (e - self.eccentricity[m]) / (self.eccentricity[i] - self.eccentricity[m]))
+                .product();
+            rows.index[rows.count] = i;
+            rows.weight[rows.count] = basis;
+            rows.count += 1;
+        }
+        rows
+    }
+
+    fn lookup_rows(&self, rows: &Rows, rel: f64, value: impl Fn(&Self, usize, usize) -> [f64; 2]) -> [f64; 2] {
         let n_psi = self.squeeze_angle.len();
         let step = 2.0 * PI / n_psi as f64;
         let u = rel.rem_euclid(2.0 * PI) / step;
         let j0 = u.floor() as usize;
         let t = u - j0 as f64;
-        let last = self.eccentricity.len() - 1;
-        let e = e.min(self.eccentricity[last]);
-        let i0 = self.eccentricity.partition_point(|&x| x <= e).clamp(1, last) - 1;
         let along = |i: usize| {
             let p: [[f64; 2]; 4] = std::array::from_fn(|k| value(self, i, (j0 + n_psi + k - 1) % n_psi));
             let mut out = [0.0; 2];
@@ -167,19 +183,50 @@ impl ImpedanceTable {
             }
             out
         };
-        // Cubic Lagrange through the four nearest eccentricities (three at the ends: quadratic).
-        let (lo, hi) = (i0.saturating_sub(1), (i0 + 2).min(last));
         let mut v = [0.0; 2];
-        for i in lo..=hi {
-            let basis: f64 = (lo..=hi)
-                .filter(|&m| m != i)
-                .map(|m| (e - self.eccentricity[m]) / (self.eccentricity[i] - self.eccentricity[m]))
-                .product();
-            let a = along(i);
-            v[0] += basis * a[0];
-            v[1] += basis * a[1];
+        for r in 0..rows.count {
+            let a = along(rows.index[r]);
+            v[0] += rows.weight[r] * a[0];
+            v[1] += rows.weight[r] * a[1];
         }
         v
+    }
+
+    /// The table at one journal position eps = (x, y): what a film inversion, which holds eps and varies
+    /// the squeeze angle, evaluates many times (the line of centres and the eccentricity rows found once).
+    pub fn at(&self, x: f64, y: f64) -> TableAt<'_> {
+        let (e, phi) = (x.hypot(y), y.atan2(x));
+        let (s, c) = phi.sin_cos();
+        TableAt { table: self, e, phi, s, c, rows: self.rows(e) }
+    }
+}
+
+/// Rows of a look-up: indices and weights (`count` of them).
+#[derive(Clone, Copy, Debug)]
+struct Rows {
+    index: [usize; 4],
+    weight: [f64; 4],
+    count: usize,
+}
+
+/// [`ImpedanceTable::k_vector`] at a fixed journal position ([`ImpedanceTable::at`]).
+#[derive(Clone, Copy, Debug)]
+pub struct TableAt<'a> {
+    table: &'a ImpedanceTable,
+    e: f64,
+    phi: f64,
+    s: f64,
+    c: f64,
+    rows: Rows,
+}
+
+impl TableAt<'_> {
+    /// K in the bearing frame squeezing at angle `psi` (rad): as [`ImpedanceTable::k_vector`].
+    pub fn k_vector(&self, psi: f64) -> [f64; 2] {
+        let rel = psi - self.phi;
+        let ratio = self.table.lookup_rows(&self.rows, rel, |t, i, j| [t.ratio[i][j][0], t.ratio[i][j][1]]);
+        let [a, b] = multiply(ratio, super::short::k_vector(self.e.min(0.9999), 0.0, rel));
+        [a * self.c - b * self.s, a * self.s + b * self.c]
     }
 }
 

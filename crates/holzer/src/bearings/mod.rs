@@ -213,49 +213,24 @@ pub fn main_bearings_with(
             None => loads::cycle_loads(engine, omega, 2 * SAMPLES_PER_CYCLE, options.loads),
         };
         let angles: Vec<f64> = cycle.crank_angle.iter().step_by(2).copied().collect();
-        for (i, b) in chosen.iter().enumerate() {
-            let table = &cycle.journals[b.journal];
-            let o = orbit::periodic_orbit(b, table, engine.cycle_angle(), omega, starts[i], tables[i].as_deref());
-            let w: Vec<[f64; 2]> = table.iter().step_by(2).copied().collect();
+        // The bearings are independent at a speed (each starts from its own orbit at the speed before):
+        // in parallel, collected in order, so any number of threads gives the same result.
+        let orbits: Vec<orbit::Orbit> = {
+            use rayon::prelude::*;
+            chosen
+                .par_iter()
+                .enumerate()
+                .map(|(i, b)| {
+                    let loads = &cycle.journals[b.journal];
+                    orbit::periodic_orbit(b, loads, engine.cycle_angle(), omega, starts[i], tables[i].as_deref())
+                })
+                .collect()
+        };
+        for (i, (b, o)) in chosen.iter().zip(orbits).enumerate() {
             starts[i] = o.eps[0];
-            if !o.periodic {
-                notes.push(format!(
-                    "{} at {rpm} rpm: the orbit did not repeat to {:e} of the clearance within {} cycles",
-                    b.name,
-                    orbit::PERIODIC_TOLERANCE,
-                    o.cycles
-                ));
-            }
-            if o.touched {
-                notes.push(format!(
-                    "{} at {rpm} rpm: the journal reached {} of the clearance (the short-bearing film cannot carry \
-                     the load there); values at that limit",
-                    b.name,
-                    orbit::MAX_ECCENTRICITY
-                ));
-            }
-            let rel: Vec<f64> = o.eps.iter().map(|e| e[0].hypot(e[1])).collect();
-            let (imax, emax) =
-                rel.iter().copied().enumerate().fold((0, 0.0), |a, (k, e)| if e > a.1 { (k, e) } else { a });
-            let magnitude: Vec<f64> = w.iter().map(|f| f[0].hypot(f[1])).collect();
-            let r = &mut results[i];
-            r.max_relative_eccentricity.push(emax);
-            r.min_film_thickness_m.push(b.clearance * (1.0 - emax));
-            r.max_load_n.push(magnitude.iter().copied().fold(0.0, f64::max));
-            r.mean_load_n.push(magnitude.iter().sum::<f64>() / magnitude.len() as f64);
-            r.peak_pressure_pa.push(o.peak_pressure.iter().copied().fold(0.0, f64::max));
-            r.max_eccentricity_angle_deg.push(loads::degrees(angles[imax]));
-            if let Some(cycles) = &mut r.cycle {
-                cycles.push(BearingCycle {
-                    crank_angle_deg: angles.iter().map(|&p| loads::degrees(p)).collect(),
-                    load_x_n: w.iter().map(|f| f[0]).collect(),
-                    load_y_n: w.iter().map(|f| f[1]).collect(),
-                    relative_eccentricity: rel,
-                    orbit_x: o.eps.iter().map(|e| e[0]).collect(),
-                    orbit_y: o.eps.iter().map(|e| e[1]).collect(),
-                    peak_pressure_pa: o.peak_pressure.clone(),
-                });
-            }
+            notes.extend(orbit_notes(b, &o, rpm));
+            let w: Vec<[f64; 2]> = cycle.journals[b.journal].iter().step_by(2).copied().collect();
+            record(&mut results[i], b, &o, &w, &angles);
         }
     }
     // Values that are valid but extreme can still overflow inside the film formulas: refuse, never print NaN.
@@ -287,6 +262,58 @@ pub fn main_bearings_with(
         ),
         notes,
     })
+}
+
+/// What to say about an orbit: not periodic, or at the film's limit.
+fn orbit_notes(b: &crate::model::bearing::MainBearing, o: &orbit::Orbit, rpm: f64) -> Vec<String> {
+    let mut notes = Vec::new();
+    if !o.periodic {
+        notes.push(format!(
+            "{} at {rpm} rpm: the orbit did not repeat to {:e} of the clearance within {} cycles",
+            b.name,
+            orbit::PERIODIC_TOLERANCE,
+            o.cycles
+        ));
+    }
+    if o.touched {
+        notes.push(format!(
+            "{} at {rpm} rpm: the journal reached {} of the clearance (the short-bearing film cannot carry the \
+             load there); values at that limit",
+            b.name,
+            orbit::MAX_ECCENTRICITY
+        ));
+    }
+    notes
+}
+
+/// Appends one speed's values of bearing `b` (orbit `o` under the loads `w` at the crank angles `angles`).
+fn record(
+    r: &mut BearingResult,
+    b: &crate::model::bearing::MainBearing,
+    o: &orbit::Orbit,
+    w: &[[f64; 2]],
+    angles: &[f64],
+) {
+    let rel: Vec<f64> = o.eps.iter().map(|e| e[0].hypot(e[1])).collect();
+    let (imax, emax) = rel.iter().copied().enumerate().fold((0, 0.0), |a, (k, e)| if e > a.1 { (k, e) } else { a });
+    let magnitude: Vec<f64> = w.iter().map(|f| f[0].hypot(f[1])).collect();
+    r.max_relative_eccentricity.push(emax);
+    r.min_film_thickness_m.push(b.clearance * (1.0 - emax));
+    r.max_load_n.push(magnitude.iter().copied().fold(0.0, f64::max));
+    r.mean_load_n.push(magnitude.iter().sum::<f64>() / magnitude.len() as f64);
+    r.peak_pressure_pa.push(o.peak_pressure.iter().copied().fold(0.0, f64::max));
+    r.max_eccentricity_angle_deg.push(loads::degrees(angles[imax]));
+    if let Some(cycles) = &mut r.cycle {
+        cycles.push(BearingCycle {
+            crank_angle_deg: angles.iter().map(|&p| loads::degrees(p)).collect(),
+            load_x_n: w.iter().map(|f| f[0]).collect(),
+            load_y_n: w.iter().map(|f| f[1]).collect(),
+            relative_eccentricity: rel,
+            orbit_x: o.eps.iter().map(|e| e[0]).collect(),
+            orbit_y: o.eps.iter().map(|e| e[1]).collect(),
+            peak_pressure_pa: o.peak_pressure.clone(),
+        });
+    }
 }
 
 /// Each bearing's impedance table for the table model: read from its `table` file (its L/D must be the

@@ -144,6 +144,10 @@ fn root(f: &impl Fn(f64) -> f64, start: f64, slope: &mut Option<f64>) -> Option<
         if !x2.is_finite() || (x2 - start).abs() > 1.0 {
             return None;
         }
+        // A step this small is the secant's last: its error is of the order of its square.
+        if (x2 - x1).abs() < 1e-12 {
+            return Some(x2);
+        }
         (x0, f0, x1) = (x1, f1, x2);
         f1 = f(x1);
     }

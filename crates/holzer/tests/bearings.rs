@@ -192,6 +192,13 @@ fn pin_forces_give_the_cylinder_torque_and_the_split_sums_to_the_throws() {
 fn main_bearings_of_the_inline_four_over_speeds() {
     let model = inline_four();
     let r = bearings::main_bearings(&model, &BearingOptions::default().speeds_rpm(&[1200.0, 2200.0])).unwrap();
+    // The mains of a speed run in parallel: one thread and two give the same report, bit for bit.
+    let on = |n: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+        let options = BearingOptions::default().speeds_rpm(&[1200.0, 2200.0]).cycles(true);
+        pool.install(|| bearings::main_bearings(&model, &options).unwrap())
+    };
+    assert_eq!(on(1), on(2));
     assert_eq!(r.bearings.len(), 5);
     for b in &r.bearings {
         for (k, &e) in b.max_relative_eccentricity.iter().enumerate() {

@@ -213,6 +213,21 @@ fn main_bearings_of_the_inline_four_over_speeds() {
     assert!((m1.max_load_n[1] - m5.max_load_n[1]).abs() < 1e-6 * m1.max_load_n[1]);
 }
 
+/// The largest (nu . n)/(1 - eps . n)^3 over `n` equally spaced angles.
+fn scan(eps: [f64; 2], nu: [f64; 2], n: usize) -> f64 {
+    (0..n)
+        .map(|i| {
+            let t = 2.0 * PI * i as f64 / n as f64;
+            let s = nu[0] * t.cos() + nu[1] * t.sin();
+            if s > 0.0 {
+                s / (1.0 - eps[0] * t.cos() - eps[1] * t.sin()).powi(3)
+            } else {
+                0.0
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
 /// The peak film pressure against a brute-force scan of (3/2) mu (L/C)^2 (nu . n)/(1 - eps . n)^3 on 10^6
 /// angles (its resolution, 6e-6 rad, bounds the scan's error to ~1e-9 relative).
 #[test]
@@ -220,18 +235,7 @@ fn peak_pressure_equals_a_dense_scan() {
     for (eps, nu) in [([0.5, 0.2], [1.0, -3.0]), ([-0.8, 0.1], [-2.0, 0.5]), ([0.0, 0.9], [0.3, 0.3])] {
         let (mu, l, c) = (0.01, 0.025, 40e-6);
         let got = short::peak_pressure(eps, nu, mu, l, c);
-        let n = 1_000_000;
-        let best = (0..n)
-            .map(|i| {
-                let t = 2.0 * PI * i as f64 / n as f64;
-                let s = nu[0] * t.cos() + nu[1] * t.sin();
-                if s > 0.0 {
-                    s / (1.0 - eps[0] * t.cos() - eps[1] * t.sin()).powi(3)
-                } else {
-                    0.0
-                }
-            })
-            .fold(0.0, f64::max);
+        let best = scan(eps, nu, 1_000_000);
         let exact = 1.5 * mu * (l / c).powi(2) * best;
         assert!((got - exact).abs() <= 1e-8 * exact && got >= exact * (1.0 - 1e-12), "{got} vs {exact}");
     }
@@ -253,19 +257,7 @@ fn peak_pressure_equals_a_scan_for_many_films() {
         let size = 10f64.powf(4.0 * next() - 2.0);
         let nu = [size * b.cos(), size * b.sin()];
         let got = short::peak_pressure(eps, nu, 1.0, 1.0, 1.0);
-        let n = 200_000;
-        let scan = (0..n)
-            .map(|i| {
-                let t = 2.0 * PI * i as f64 / n as f64;
-                let s = nu[0] * t.cos() + nu[1] * t.sin();
-                if s > 0.0 {
-                    s / (1.0 - eps[0] * t.cos() - eps[1] * t.sin()).powi(3)
-                } else {
-                    0.0
-                }
-            })
-            .fold(0.0, f64::max)
-            * 1.5;
+        let scan = 1.5 * scan(eps, nu, 200_000);
         assert!(got >= scan * (1.0 - 1e-12) && got <= scan * (1.0 + 1e-6), "eps {eps:?} nu {nu:?}: {got} vs {scan}");
     }
 }

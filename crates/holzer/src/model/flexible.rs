@@ -340,34 +340,50 @@ pub(super) fn read(v: &mut Validator, k: &DataKeys, el: &str) -> Data {
         max_speed: opt(v, k.max_speed, Quantity::Speed, Rule::Positive, "max_speed"),
         warm_stiffer: k.warm_stiffer.as_ref().map(|b| *b.get_ref()),
         table: table(v, k, el),
-        temperature_table: super::factors::table(
+        temperature_table: over(
             v,
             el,
-            Variable {
-                key: ("temperatures", k.temperatures),
-                point: "temperature",
-                quantity: Quantity::Temperature,
-                rule: Rule::Any,
-            },
+            ("temperatures", k.temperatures),
+            "temperature",
+            Quantity::Temperature,
+            Rule::Any,
+        )
+        .table(
             ("stiffness_temperature_factors", k.stiffness_temperature_factors),
             ("damping_temperature_factors", k.damping_temperature_factors),
-        )
-        .unwrap_or(None),
-        load_table: super::factors::table(
-            v,
-            el,
-            Variable {
-                key: ("load_torques", k.load_torques),
-                point: "load torque",
-                quantity: Quantity::Torque,
-                rule: Rule::NonNegative,
-            },
-            ("stiffness_load_factors", k.stiffness_load_factors),
-            ("damping_load_factors", k.damping_load_factors),
-        )
-        .unwrap_or(None),
+        ),
+        load_table: over(v, el, ("load_torques", k.load_torques), "load torque", Quantity::Torque, Rule::NonNegative)
+            .table(
+                ("stiffness_load_factors", k.stiffness_load_factors),
+                ("damping_load_factors", k.damping_load_factors),
+            ),
         max_temperature: opt(v, k.max_temperature, Quantity::Temperature, Rule::Any, "max_temperature"),
         ambient_temperature: None,
+    }
+}
+
+/// A table over one variable about to be read: the validator, the element and the variable.
+struct Over<'v, 'k> {
+    v: &'v mut Validator,
+    el: &'k str,
+    x: Variable<'k>,
+}
+
+fn over<'v, 'k>(
+    v: &'v mut Validator,
+    el: &'k str,
+    key: super::factors::ListKey<'k>,
+    point: &'static str,
+    quantity: Quantity,
+    rule: Rule,
+) -> Over<'v, 'k> {
+    Over { v, el, x: Variable { key, point, quantity, rule } }
+}
+
+impl Over<'_, '_> {
+    /// The factors on C_Tdyn and psi over the variable; `None` when not given or wrong (reported).
+    fn table(self, stiffness: super::factors::ListKey, damping: super::factors::ListKey) -> Option<FactorTable> {
+        super::factors::table(self.v, self.el, self.x, stiffness, damping).unwrap_or(None)
     }
 }
 

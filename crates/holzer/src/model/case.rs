@@ -112,7 +112,7 @@ pub(super) fn cases(
         if out.iter().any(|o| &o.name == name.get_ref()) || name.get_ref() == "as modelled" {
             v.push(&el, "name", "already used (or reserved: \"as modelled\")", span(name));
         }
-        let temperature = r.temperature.as_ref().map(|t| super::flexible::condition(v, &Some(t.clone()), &el));
+        let temperature = r.temperature.as_ref().map(|t| super::flexible_input::condition(v, &Some(t.clone()), &el));
         let factor = |v: &mut Validator, x: &Option<Spanned<RawValue>>, f| {
             v.optional(x, Quantity::Dimensionless, Rule::Positive, &el, f).unwrap_or(1.0)
         };

@@ -12,7 +12,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::file::RawValue;
-use super::flexible::{Data, DataKeys, RawMaxTorque};
+use super::flexible_input::{Data, DataKeys, RawMaxTorque};
 use super::validate::Validator;
 
 #[derive(Debug, Deserialize)]
@@ -128,7 +128,7 @@ pub(crate) fn part(
     // The part's values are checked in the catalogue's own text, then reported on the model's `part` key
     // with the catalogue's line (the model's spans cannot point into another file).
     let mut own = Validator::new(&text);
-    let data = super::flexible::read(&mut own, &keys, &format!("part '{name}'"));
+    let data = super::flexible_input::read(&mut own, &keys, &format!("part '{name}'"));
     let problems = own.into_diagnostics();
     if problems.is_empty() {
         return Some(data);

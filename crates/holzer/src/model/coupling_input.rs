@@ -43,7 +43,7 @@ pub(crate) struct RawCoupling {
     pub relative_damping: Option<Spanned<RawValue>>,
     pub relative_damping_warm: Option<Spanned<RawValue>>,
     pub nominal_torque: Option<Spanned<RawValue>>,
-    pub max_torque: Option<Spanned<super::flexible::RawMaxTorque>>,
+    pub max_torque: Option<Spanned<super::flexible_input::RawMaxTorque>>,
     pub vibratory_torque: Option<Spanned<RawValue>>,
     pub max_torque_range: Option<Spanned<RawValue>>,
     pub power_loss_allowed: Option<Spanned<RawValue>>,
@@ -65,8 +65,8 @@ pub(crate) struct RawCoupling {
 
 impl RawCoupling {
     /// The flexible coupling's data keys as written in the model.
-    fn data_keys(&self) -> super::flexible::DataKeys<'_> {
-        super::flexible::DataKeys {
+    fn data_keys(&self) -> super::flexible_input::DataKeys<'_> {
+        super::flexible_input::DataKeys {
             dynamic_stiffness: &self.dynamic_stiffness,
             dynamic_stiffness_warm: &self.dynamic_stiffness_warm,
             relative_damping: &self.relative_damping,
@@ -141,7 +141,7 @@ fn flexible(
     load: &dyn Fn(&str) -> Result<String, String>,
 ) -> Option<super::flexible::Rating> {
     let before = v.count();
-    let mut own = super::flexible::read(v, &r.data_keys(), el);
+    let mut own = super::flexible_input::read(v, &r.data_keys(), el);
     own.ambient_temperature =
         v.optional(&r.ambient_temperature, Quantity::Temperature, Rule::Any, el, "ambient_temperature");
     let (data, part) = match (&r.catalogue, &r.part) {
@@ -159,7 +159,7 @@ fn flexible(
             return None;
         }
     };
-    let condition = super::flexible::condition(v, &r.temperature, el);
+    let condition = super::flexible_input::condition(v, &r.temperature, el);
     let factor = v.optional(&r.temperature_factor, Quantity::Dimensionless, Rule::Positive, el, "temperature_factor");
     if let Some(f) = factor.filter(|&f| f < 1.0) {
         v.push(el, "temperature_factor", format!("S_t is at least 1 (DIN 740-2), got {f}"), at.clone());
@@ -169,7 +169,7 @@ fn flexible(
         // A key given but wrong is reported already; the rating would only add "missing" on top.
         return None;
     }
-    super::flexible::rating(v, data, condition, factor.unwrap_or(1.0), part, el, at)
+    super::flexible_input::rating(v, data, condition, factor.unwrap_or(1.0), part, el, at)
 }
 
 const KINDS: &str = "\"backlash\", \"progressive\", \"clutch\", \"spring\" or \"flexible\"";

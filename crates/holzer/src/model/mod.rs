@@ -20,6 +20,7 @@ pub mod engine;
 pub mod factors;
 pub(crate) mod file;
 pub mod flexible;
+mod flexible_input;
 pub mod law;
 pub mod material;
 pub mod motor;

@@ -404,3 +404,37 @@ fn table_model_orbits_against_the_short_bearing_and_the_mobility_fits() {
     assert!(s < m && m < f, "short {s}, mobility {m}, table {f}");
     assert!((1.0 - m) / (1.0 - f) < 1.3, "smallest films: mobility {}, table {}", 1.0 - m, 1.0 - f);
 }
+
+/// The film's viscosity from Vogel's law through three of the oil's viscosities, at the film temperature:
+/// the same report as the model with that viscosity written out; the law's three points reproduced.
+#[test]
+fn an_oil_by_vogels_law_gives_the_viscosity_at_the_film_temperature() {
+    use holzer::model::oil::Vogel;
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/inline-four.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    // A 10W-40-like oil: 90 mPa s at 40 degC, 12 at 100 degC, 3.7 (HTHS) at 150 degC.
+    let pts = [(40.0, 0.090), (100.0, 0.012), (150.0, 0.0037)];
+    let law = Vogel::through(pts).unwrap();
+    for (t, e) in pts {
+        assert!((law.at(t).unwrap() - e).abs() < 1e-12 * e);
+    }
+    let mu = law.at(110.0).unwrap();
+    let oil = "oil_temperatures = [40, 100, 150]\noil_viscosities = [\"90 mPa s\", \"12 mPa s\", \"3.7 mPa s\"]\ntemperature = \"110 degC\"";
+    let by_law =
+        Model::from_toml(&text.replace("viscosity = \"10 mPa s\"", oil), path).unwrap_or_else(|e| panic!("{e}"));
+    let given =
+        Model::from_toml(&text.replace("viscosity = \"10 mPa s\"", &format!("viscosity = {mu:?}")), path).unwrap();
+    assert!((by_law.main_bearings[0].viscosity - mu).abs() < 1e-15);
+    let o = BearingOptions::default().speeds_rpm(&[2200.0]);
+    assert_eq!(bearings::main_bearings(&by_law, &o).unwrap(), bearings::main_bearings(&given, &o).unwrap());
+    // Both ways, a part missing, points that no Vogel law passes through.
+    let bad = |with: &str| match Model::from_toml(&text.replacen("viscosity = \"10 mPa s\"", with, 1), path) {
+        Ok(_) => panic!("accepted {with}"),
+        Err(e) => e.to_string(),
+    };
+    assert!(bad(&format!("viscosity = 0.01\n{oil}")).contains("not both"));
+    assert!(bad("oil_temperatures = [40, 100, 150]\ntemperature = 110").contains("oil_temperatures"));
+    let straight = "oil_temperatures = [40, 100, 160]\noil_viscosities = [0.1, 0.01, 0.001]\ntemperature = 110";
+    assert!(bad(straight).contains("Vogel"));
+    assert!(bad("oil_temperatures = [40, 100]\noil_viscosities = [0.1, 0.01]\ntemperature = 110").contains("three"));
+}

@@ -20,8 +20,69 @@ pub(super) struct RawMainBearing {
     pub clearance: Option<Spanned<RawValue>>,
     pub diametral_clearance: Option<Spanned<RawValue>>,
     pub viscosity: Option<Spanned<RawValue>>,
+    pub oil_temperatures: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub oil_viscosities: Option<Spanned<Vec<Spanned<RawValue>>>>,
+    pub temperature: Option<Spanned<RawValue>>,
     pub model: Option<Spanned<String>>,
     pub table: Option<Spanned<String>>,
+}
+
+/// The film's viscosity, Pa s: `viscosity`, or Vogel's law through `oil_temperatures` and
+/// `oil_viscosities` (three each) at the film's `temperature`.
+fn viscosity(v: &mut Validator, r: &RawMainBearing, el: &str, at: Option<std::ops::Range<usize>>) -> Option<f64> {
+    let oil = [r.oil_temperatures.as_ref().map(|x| x.span()), r.oil_viscosities.as_ref().map(|x| x.span())];
+    let temperature = r.temperature.as_ref().map(|x| x.span());
+    match (&r.viscosity, oil, temperature) {
+        (Some(x), [None, None], None) => v.quantity(x, Quantity::Viscosity, Rule::Positive, el, "viscosity"),
+        (None, [Some(_), Some(_)], Some(_)) => {
+            let (Some(ts), Some(es)) = (&r.oil_temperatures, &r.oil_viscosities) else { return None };
+            let list = |v: &mut Validator, l: &Spanned<Vec<Spanned<RawValue>>>, q, rule, field| -> Option<Vec<f64>> {
+                let vals: Vec<Option<f64>> = l.get_ref().iter().map(|x| v.quantity(x, q, rule, el, field)).collect();
+                vals.into_iter().collect()
+            };
+            let t = list(v, ts, Quantity::Temperature, Rule::Any, "oil_temperatures")?;
+            let e = list(v, es, Quantity::Viscosity, Rule::Positive, "oil_viscosities")?;
+            let film = v.optional(&r.temperature, Quantity::Temperature, Rule::Any, el, "temperature")?;
+            let ([t1, t2, t3], [e1, e2, e3]) = (t.as_slice(), e.as_slice()) else {
+                v.push(el, "oil_viscosities", "Vogel's law needs three temperatures and three viscosities", span(es));
+                return None;
+            };
+            let law = match super::oil::Vogel::through([(*t1, *e1), (*t2, *e2), (*t3, *e3)]) {
+                Ok(l) => l,
+                Err(m) => {
+                    v.push(el, "oil_viscosities", m, span(es));
+                    return None;
+                }
+            };
+            let mu = law.at(film);
+            if mu.is_none() {
+                v.push(
+                    el,
+                    "temperature",
+                    format!("{film} degC lies below where the oil's Vogel law holds"),
+                    r.temperature.as_ref().and_then(span),
+                );
+            }
+            mu
+        }
+        (Some(x), _, _) => {
+            v.push(el, "viscosity", "give `viscosity` or the oil's `oil_temperatures`, `oil_viscosities` and the film's `temperature`, not both", span(x));
+            None
+        }
+        (None, [None, None], None) => {
+            v.push(el, "viscosity", "missing; expected the oil's viscosity in Pa s (\"10 mPa s\"), or `oil_temperatures`, `oil_viscosities` (three each) and the film's `temperature`", at);
+            None
+        }
+        _ => {
+            v.push(
+                el,
+                "oil_temperatures",
+                "Vogel's law needs `oil_temperatures`, `oil_viscosities` (three each) and the film's `temperature`",
+                at,
+            );
+            None
+        }
+    }
 }
 
 /// How the oil film's force is computed.
@@ -164,7 +225,7 @@ pub(super) fn main_bearings(
                 v.push(&el, field, msg, given);
             }
         }
-        let viscosity = v.required(&r.viscosity, Quantity::Viscosity, Rule::Positive, &el, "viscosity", at.clone());
+        let viscosity = viscosity(v, r, &el, at.clone());
         let model = match r.model.as_ref().map(|m| (m.get_ref().as_str(), span(m))) {
             None | Some(("short", _)) => Some(BearingModel::Short),
             Some(("mobility", _)) => Some(BearingModel::Mobility),

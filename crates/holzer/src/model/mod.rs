@@ -24,6 +24,7 @@ mod flexible_input;
 pub mod law;
 pub mod material;
 pub mod motor;
+pub mod oil;
 pub mod orders;
 pub mod parameter;
 mod plausible;

@@ -63,7 +63,9 @@ fn check(
     speeds: &[f64],
     rows: Vec<Row>,
 ) -> Option<Check> {
-    let worst = (0..rows.len()).max_by(|&a, &b| rows[a].2.total_cmp(&rows[b].2))?;
+    // The first speed of the largest utilisation (a constant value, such as a mean torque held over the
+    // range, is reported where the range starts).
+    let worst = (0..rows.len()).reduce(|w, i| if rows[i].2 > rows[w].2 { i } else { w })?;
     let (value, limit, utilisation) = rows[worst];
     Some(Check {
         element: element.to_string(),

@@ -85,9 +85,12 @@ impl Inversion {
             return [0.0, 0.0];
         }
         let target = w[1].atan2(w[0]);
-        // The angle of K minus the load's, wrapped to (-pi, pi]: through 0 at the root.
+        // The angle of K minus the load's, wrapped to (-pi, pi]: through 0 at the root. The last K evaluated
+        // is kept: the root is usually the last point tried, and its K gives |nu|.
+        let last = std::cell::Cell::new((f64::NAN, [0.0; 2]));
         let miss = |psi: f64| {
             let k = k_vector(eps[0], eps[1], psi);
+            last.set((psi, k));
             let d = k[1].atan2(k[0]) - target;
             (d + PI).rem_euclid(2.0 * PI) - PI
         };
@@ -106,7 +109,10 @@ impl Inversion {
             found
         });
         self.psi = psi;
-        let k = k_vector(eps[0], eps[1], psi);
+        let k = match last.get() {
+            (p, k) if p == psi => k,
+            _ => k_vector(eps[0], eps[1], psi),
+        };
         let size = wn / (scale * k[0].hypot(k[1]));
         [size * psi.cos(), size * psi.sin()]
     }

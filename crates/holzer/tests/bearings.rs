@@ -103,6 +103,7 @@ fn bearing() -> MainBearing {
         clearance: 40e-6,
         viscosity: 0.01,
         model: BearingModel::Short,
+        groove: holzer::model::bearing::Groove::None,
         table: None,
         span: None,
     }
@@ -437,4 +438,51 @@ fn an_oil_by_vogels_law_gives_the_viscosity_at_the_film_temperature() {
     let straight = "oil_temperatures = [40, 100, 160]\noil_viscosities = [0.1, 0.01, 0.001]\ntemperature = 110";
     assert!(bad(straight).contains("Vogel"));
     assert!(bad("oil_temperatures = [40, 100]\noil_viscosities = [0.1, 0.01]\ntemperature = 110").contains("three"));
+}
+
+/// A circumferential groove halves the film into two lands side by side: the bearing of length L with a
+/// groove of width w and oil mu is exactly one plain land of (L - w) / 2 with 2 mu (every film model's force
+/// is linear in mu and summed over the lands), so the orbits agree to round-off, and each land carries half
+/// the load, so the grooved film's peak pressure is half the plain one's (1e-9, round-off of the different
+/// scales). All three film models.
+#[test]
+fn a_circumferential_groove_is_two_lands() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/inline-four.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let plain_part = "length = \"28 mm\"\ndiametral_clearance = \"0.08 mm\"\nviscosity = \"10 mPa s\"";
+    assert_eq!(text.matches(plain_part).count(), 5);
+    for model in ["short", "mobility", "table"] {
+        let grooved = text.replace(
+            plain_part,
+            &format!(
+                "length = \"40 mm\"\ndiametral_clearance = \"0.08 mm\"\nviscosity = \"10 mPa s\"\ngroove = \
+                 \"circumferential\"\ngroove_width = \"4 mm\"\nmodel = \"{model}\""
+            ),
+        );
+        let land = text.replace(
+            plain_part,
+            &format!(
+                "length = \"18 mm\"\ndiametral_clearance = \"0.08 mm\"\nviscosity = \"20 mPa s\"\nmodel = \"{model}\""
+            ),
+        );
+        let run = |t: &str| {
+            let m = Model::from_toml(t, path).unwrap();
+            bearings::main_bearings(&m, &BearingOptions::default().speeds_rpm(&[1500.0, 2300.0])).unwrap()
+        };
+        let (g, l) = (run(&grooved), run(&land));
+        for (bg, bl) in g.bearings.iter().zip(&l.bearings) {
+            for k in 0..2 {
+                let (eg, el) = (bg.max_relative_eccentricity[k], bl.max_relative_eccentricity[k]);
+                assert!((eg - el).abs() < 1e-9, "{model} {}: {eg} vs {el}", bg.name);
+                let (pg, pl) = (bg.peak_pressure_pa[k], bl.peak_pressure_pa[k]);
+                assert!((pg - 0.5 * pl).abs() < 1e-9 * pl, "{model} {}: {pg} vs {pl} / 2", bg.name);
+            }
+        }
+        for b in &g.bearings {
+            assert!(b.max_relative_eccentricity.iter().all(|e| (0.5..0.99).contains(e)), "{model}: {b:?}");
+        }
+        // Two 18 mm lands carry less than one 28 mm film (2 x 18^3 < 28^3).
+        let plain = run(&text.replace(plain_part, &format!("{plain_part}\nmodel = \"{model}\"")));
+        assert!(g.bearings[2].max_relative_eccentricity[0] > plain.bearings[2].max_relative_eccentricity[0]);
+    }
 }

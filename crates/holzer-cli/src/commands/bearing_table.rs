@@ -55,7 +55,7 @@ pub fn run(a: &BearingTableArgs) -> Result<(), Failure> {
             a.eccentricities, a.angles
         )));
     }
-    let l_over_d = b.length / b.diameter;
+    let l_over_d = b.land_l_over_d();
     let start = std::time::Instant::now();
     let table = ImpedanceTable::build(l_over_d, a.eccentricities, a.angles, &grid);
     let text = serde_json::to_string(&table).map_err(|e| Failure::Run(format!("error: {e}")))?;

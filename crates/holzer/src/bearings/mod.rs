@@ -204,6 +204,18 @@ pub fn main_bearings_with(
         .iter()
         .map(|b| crate::model::bearing::MainBearing { model: options.model.unwrap_or(b.model), ..b.clone() })
         .collect();
+    for b in &chosen {
+        if let crate::model::bearing::Groove::Circumferential { width } = b.groove {
+            notes.push(format!(
+                "{}: a circumferential groove of {:.1} mm, two lands of {:.1} mm (L/D {:.3}) side by side, each its \
+                 own film; the supply pressure is neglected",
+                b.name,
+                width * 1e3,
+                b.land_length() * 1e3,
+                b.land_l_over_d()
+            ));
+        }
+    }
     let tables = tables(&chosen, &mut notes)?;
     let mut starts = vec![[0.0, 0.0]; chosen.len()];
     for &rpm in &options.speeds_rpm {
@@ -295,13 +307,20 @@ fn record(
     angles: &[f64],
 ) {
     let rel: Vec<f64> = o.eps.iter().map(|e| e[0].hypot(e[1])).collect();
+    // A NaN must reach the caller's finiteness check, not vanish in a fold of maxima.
+    let nan = |v: &[f64]| v.iter().any(|x| !x.is_finite());
     let (imax, emax) = rel.iter().copied().enumerate().fold((0, 0.0), |a, (k, e)| if e > a.1 { (k, e) } else { a });
+    let emax = if nan(&rel) { f64::NAN } else { emax };
     let magnitude: Vec<f64> = w.iter().map(|f| f[0].hypot(f[1])).collect();
     r.max_relative_eccentricity.push(emax);
     r.min_film_thickness_m.push(b.clearance * (1.0 - emax));
     r.max_load_n.push(magnitude.iter().copied().fold(0.0, f64::max));
     r.mean_load_n.push(magnitude.iter().sum::<f64>() / magnitude.len() as f64);
-    r.peak_pressure_pa.push(o.peak_pressure.iter().copied().fold(0.0, f64::max));
+    r.peak_pressure_pa.push(if nan(&o.peak_pressure) {
+        f64::NAN
+    } else {
+        o.peak_pressure.iter().copied().fold(0.0, f64::max)
+    });
     r.max_eccentricity_angle_deg.push(loads::degrees(angles[imax]));
     if let Some(cycles) = &mut r.cycle {
         cycles.push(BearingCycle {
@@ -333,7 +352,7 @@ pub(crate) fn tables(
             out.push(None);
             continue;
         }
-        let ld = b.length / b.diameter;
+        let ld = b.land_l_over_d();
         let t = match &b.table {
             Some((path, text)) => {
                 let t = table::ImpedanceTable::from_json(text).map_err(|e| {

@@ -51,15 +51,16 @@ pub fn periodic_orbit(
     table: Option<&ImpedanceTable>,
 ) -> Orbit {
     let r = bearing.diameter / 2.0;
-    let scale = bearing.viscosity * r * bearing.length.powi(3) / bearing.clearance.powi(2);
+    let scale = bearing.film_scale();
     let w_bar = 0.5 * omega;
     let n = loads.len();
     // Steps span two samples; the middle sample is the RK4 half step.
     let h = 2.0 * cycle / n as f64 / omega;
     let mut guess = Inversion::new(0.0);
     let mut touched = false;
-    let (b, psi) = (bearing.length / bearing.diameter, 2.0 * bearing.clearance / bearing.diameter);
-    let k = bearing.length * bearing.diameter * bearing.viscosity / (psi * psi);
+    // With a groove the lands carry the load side by side: one land's film, times their number.
+    let (b, psi) = (bearing.land_l_over_d(), 2.0 * bearing.clearance / bearing.diameter);
+    let k = bearing.lands() as f64 * bearing.land_length() * bearing.diameter * bearing.viscosity / (psi * psi);
     let film = super::finite::Film::new(b);
     // d eps / dt, and the squeeze velocity nu that carries the load (short and table models; the mobility
     // model's balance is explicit and has none).
@@ -124,13 +125,21 @@ pub fn periodic_orbit(
             }
             _ => {
                 let nu = squeeze[k].unwrap_or_else(|| guess.squeeze(&k_vector, e, loads[2 * k], scale));
-                peak_pressure(e, nu, bearing.viscosity, bearing.length, bearing.clearance)
+                peak_pressure(e, nu, bearing.viscosity, bearing.land_length(), bearing.clearance)
             }
         })
         .collect();
     Orbit { eps: path, peak_pressure: pressure, cycles, periodic, touched }
 }
 
+/// The RK4 stage point a + t b, held inside [`MAX_ECCENTRICITY`] as the steps are: near the wall the film's
+/// rate is steep and a stage may overshoot where no film exists (eps >= 1).
 fn add(a: [f64; 2], b: [f64; 2], t: f64) -> [f64; 2] {
-    [a[0] + t * b[0], a[1] + t * b[1]]
+    let p = [a[0] + t * b[0], a[1] + t * b[1]];
+    let size = p[0].hypot(p[1]);
+    if size > MAX_ECCENTRICITY {
+        [p[0] * MAX_ECCENTRICITY / size, p[1] * MAX_ECCENTRICITY / size]
+    } else {
+        p
+    }
 }

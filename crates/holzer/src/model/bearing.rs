@@ -25,6 +25,8 @@ pub(super) struct RawMainBearing {
     pub temperature: Option<Spanned<RawValue>>,
     pub model: Option<Spanned<String>>,
     pub table: Option<Spanned<String>>,
+    pub groove: Option<Spanned<String>>,
+    pub groove_width: Option<Spanned<RawValue>>,
 }
 
 /// The film's viscosity, Pa s: `viscosity`, or Vogel's law through `oil_temperatures` and
@@ -128,11 +130,58 @@ pub struct MainBearing {
     pub viscosity: f64,
     /// The film model.
     pub model: BearingModel,
+    /// An oil supply groove that divides the film.
+    pub groove: Groove,
     /// For the table model: a table file written by `holzer bearing-table` (its path as written, and its
     /// text, read when the model is loaded); without one the analysis builds the table.
     pub table: Option<(String, String)>,
     /// Where it is written in the model file.
     pub span: Option<std::ops::Range<usize>>,
+}
+
+/// An oil supply groove in the bearing shell.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[serde(rename_all = "lowercase", tag = "kind")]
+pub enum Groove {
+    /// A plain bearing: one film over the whole length.
+    #[default]
+    None,
+    /// A full (360 deg) groove at mid-length: two lands of (L - width) / 2, each a film of its own with
+    /// ambient pressure at the groove (the supply pressure is neglected, as Booker's method does).
+    Circumferential {
+        /// Axial width of the groove, m (0 < width < L).
+        width: f64,
+    },
+}
+
+impl MainBearing {
+    /// The films side by side: 1, or 2 with a circumferential groove.
+    pub fn lands(&self) -> usize {
+        match self.groove {
+            Groove::None => 1,
+            Groove::Circumferential { .. } => 2,
+        }
+    }
+
+    /// The axial length of each film, m: the bearing's, or (L - width) / 2 with a circumferential groove.
+    pub fn land_length(&self) -> f64 {
+        match self.groove {
+            Groove::None => self.length,
+            Groove::Circumferential { width } => 0.5 * (self.length - width),
+        }
+    }
+
+    /// L/D of each film (the ratio the film models and their validity ranges use).
+    pub fn land_l_over_d(&self) -> f64 {
+        self.land_length() / self.diameter
+    }
+
+    /// mu R L^3 / C^2 summed over the lands, N s (the short bearing's and the table's force scale: the film
+    /// force is this times |nu| K for a squeeze velocity nu in 1/s).
+    pub fn film_scale(&self) -> f64 {
+        let r = 0.5 * self.diameter;
+        self.lands() as f64 * self.viscosity * r * self.land_length().powi(3) / (self.clearance * self.clearance)
+    }
 }
 
 /// L/D above which the short-bearing theory over-predicts the load capacity by more than ~20 % at
@@ -160,163 +209,218 @@ pub(super) fn main_bearings(
             None => format!("main_bearing #{}", k + 1),
         };
         let at = span(b);
-        let journal = match (&r.journal, journals) {
-            (None, _) => {
-                v.push(&el, "journal", "missing; expected the main journal it carries, 1 .. throws + 1", at.clone());
-                None
-            }
-            (Some(_), None) => {
-                v.push(
-                    &el,
-                    "journal",
-                    "a main bearing needs an [engine]: its journals lie between the throws",
-                    at.clone(),
-                );
-                None
-            }
-            (Some(j), Some(n)) => {
-                let i = *j.get_ref();
-                if i >= 1 && (i as usize) <= n {
-                    Some(i as usize - 1)
-                } else {
-                    v.push(
-                        &el,
-                        "journal",
-                        format!("must be 1 .. {n} (the engine has {} throws), got {i}", n - 1),
-                        span(j),
-                    );
-                    None
-                }
-            }
-        };
+        let journal = journal(v, r, journals, &el, at.clone());
         let diameter = v.required(&r.diameter, Quantity::Length, Rule::Positive, &el, "diameter", at.clone());
         let length = v.required(&r.length, Quantity::Length, Rule::Positive, &el, "length", at.clone());
-        let clearance = match (&r.clearance, &r.diametral_clearance) {
-            (Some(_), Some(d)) => {
-                v.push(
-                    &el,
-                    "diametral_clearance",
-                    "give `clearance` (radial) or `diametral_clearance`, not both",
-                    span(d),
-                );
-                None
-            }
-            (Some(c), None) => v.quantity(c, Quantity::Length, Rule::Positive, &el, "clearance"),
-            (None, Some(d)) => {
-                v.quantity(d, Quantity::Length, Rule::Positive, &el, "diametral_clearance").map(|s| s / 2.0)
-            }
-            (None, None) => {
-                v.push(
-                    &el,
-                    "clearance",
-                    "missing; give `clearance` (radial, m) or `diametral_clearance` (m)",
-                    at.clone(),
-                );
-                None
-            }
-        };
-        if let (Some(c), Some(d)) = (clearance, diameter) {
-            if c >= d / 2.0 {
-                let (field, given) = match (&r.clearance, &r.diametral_clearance) {
-                    (Some(c), _) => ("clearance", span(c)),
-                    (None, d) => ("diametral_clearance", d.as_ref().and_then(span_of)),
-                };
-                let msg = format!("the radial clearance {c} m must be smaller than the journal radius {} m", d / 2.0);
-                v.push(&el, field, msg, given);
-            }
-        }
+        let clearance = clearance(v, r, diameter, &el, at.clone());
         let viscosity = viscosity(v, r, &el, at.clone());
-        let model = match r.model.as_ref().map(|m| (m.get_ref().as_str(), span(m))) {
-            None | Some(("short", _)) => Some(BearingModel::Short),
-            Some(("mobility", _)) => Some(BearingModel::Mobility),
-            Some(("table", _)) => Some(BearingModel::Table),
-            Some((other, sp)) => {
-                v.push(
-                    &el,
-                    "model",
-                    format!("unknown model '{other}'; expected \"short\", \"mobility\" or \"table\""),
-                    sp,
-                );
-                None
-            }
+        let model = film_model(v, r, &el);
+        let groove = groove(v, r, length, &el);
+        // The film models see one land.
+        let land_ld = match (length, diameter, groove) {
+            (Some(l), Some(d), Some(Groove::Circumferential { width })) => Some(0.5 * (l - width) / d),
+            (Some(l), Some(d), Some(Groove::None)) => Some(l / d),
+            _ => None,
         };
-        let table = match (&r.table, model) {
-            (None, _) => None,
-            (Some(t), Some(BearingModel::Table)) => match load(t.get_ref()) {
-                Ok(text) => match (table_l_over_d(&text), length.zip(diameter)) {
-                    (Err(e), _) => {
-                        v.push(&el, "table", format!("'{}' is not an impedance table: {e}", t.get_ref()), span(t));
-                        None
-                    }
-                    (Ok(ld), Some((l, d))) if (ld / (l / d) - 1.0).abs() > 1e-6 => {
-                        let msg = format!(
-                            "'{}' is for L/D = {ld}, the bearing has L/D = {}: write its own with `holzer \
-                             bearing-table`",
-                            t.get_ref(),
-                            l / d
-                        );
-                        v.push(&el, "table", msg, span(t));
-                        None
-                    }
-                    _ => Some((t.get_ref().clone(), text)),
-                },
-                Err(e) => {
-                    v.push(&el, "table", format!("cannot read '{}': {e}", t.get_ref()), span(t));
-                    None
-                }
-            },
-            (Some(t), _) => {
-                v.push(&el, "table", "a table file is used by model = \"table\" only", span(t));
-                None
-            }
-        };
-        if let (Some(l), Some(d), Some(BearingModel::Mobility)) = (length, diameter, model) {
-            if !(MOBILITY_L_OVER_D.0..=MOBILITY_L_OVER_D.1).contains(&(l / d)) {
-                warnings.push(
-                    Diagnostic::new(
-                        &el,
-                        "length",
-                        format!(
-                            "L/D = {:.3} is outside {} .. {}, where Butenschoen's fits of the mobility model hold",
-                            l / d,
-                            MOBILITY_L_OVER_D.0,
-                            MOBILITY_L_OVER_D.1
-                        ),
-                    )
-                    .at(span(r.length.as_ref().expect("length read"))),
-                );
-            }
-        }
-        if let (Some(l), Some(d), Some(BearingModel::Short)) = (length, diameter, model) {
-            if l / d > SHORT_BEARING_MAX_L_OVER_D {
-                warnings.push(
-                    Diagnostic::new(
-                        &el,
-                        "length",
-                        format!(
-                            "L/D = {:.2} is above {SHORT_BEARING_MAX_L_OVER_D}, where the short-bearing theory \
-                             over-predicts the load capacity (by 1.4x at eps 0.5, 2.4x at 0.9 for L/D = 1), so \
-                             the eccentricities come out too small",
-                            l / d
-                        ),
-                    )
-                    .at(span(r.length.as_ref().expect("length read"))),
-                );
-            }
+        let table = table(v, r, model, land_ld, &el, load);
+        if let (Some(ld), Some(m)) = (land_ld, model) {
+            validity_warnings(r, ld, m, &el, warnings);
         }
         let name = r.name.as_ref().map(|n| n.get_ref().clone());
-        if let (Some(journal), Some(diameter), Some(length), Some(clearance), Some(viscosity), Some(model)) =
-            (journal, diameter, length, clearance, viscosity, model)
+        if let (
+            Some(journal),
+            Some(diameter),
+            Some(length),
+            Some(clearance),
+            Some(viscosity),
+            Some(model),
+            Some(groove),
+        ) = (journal, diameter, length, clearance, viscosity, model, groove)
         {
             let name = name.unwrap_or_else(|| format!("mb{}", journal + 1));
             if out.iter().any(|b| b.name == name) {
                 v.push(&el, "name", format!("'{name}' is used by another main bearing"), at.clone());
                 continue;
             }
-            out.push(MainBearing { name, journal, diameter, length, clearance, viscosity, model, table, span: at });
+            out.push(MainBearing {
+                name,
+                journal,
+                diameter,
+                length,
+                clearance,
+                viscosity,
+                model,
+                groove,
+                table,
+                span: at,
+            });
         }
     }
     out
+}
+
+/// The main journal, from 0.
+fn journal(
+    v: &mut Validator,
+    r: &RawMainBearing,
+    journals: Option<usize>,
+    el: &str,
+    at: Option<std::ops::Range<usize>>,
+) -> Option<usize> {
+    match (&r.journal, journals) {
+        (None, _) => {
+            v.push(el, "journal", "missing; expected the main journal it carries, 1 .. throws + 1", at);
+            None
+        }
+        (Some(_), None) => {
+            v.push(el, "journal", "a main bearing needs an [engine]: its journals lie between the throws", at);
+            None
+        }
+        (Some(j), Some(n)) => {
+            let i = *j.get_ref();
+            if i >= 1 && (i as usize) <= n {
+                Some(i as usize - 1)
+            } else {
+                v.push(el, "journal", format!("must be 1 .. {n} (the engine has {} throws), got {i}", n - 1), span(j));
+                None
+            }
+        }
+    }
+}
+
+/// The radial clearance, m: `clearance` or half the `diametral_clearance`, below the journal radius.
+fn clearance(
+    v: &mut Validator,
+    r: &RawMainBearing,
+    diameter: Option<f64>,
+    el: &str,
+    at: Option<std::ops::Range<usize>>,
+) -> Option<f64> {
+    let clearance = match (&r.clearance, &r.diametral_clearance) {
+        (Some(_), Some(d)) => {
+            v.push(el, "diametral_clearance", "give `clearance` (radial) or `diametral_clearance`, not both", span(d));
+            None
+        }
+        (Some(c), None) => v.quantity(c, Quantity::Length, Rule::Positive, el, "clearance"),
+        (None, Some(d)) => v.quantity(d, Quantity::Length, Rule::Positive, el, "diametral_clearance").map(|s| s / 2.0),
+        (None, None) => {
+            v.push(el, "clearance", "missing; give `clearance` (radial, m) or `diametral_clearance` (m)", at);
+            None
+        }
+    };
+    if let (Some(c), Some(d)) = (clearance, diameter) {
+        if c >= d / 2.0 {
+            let (field, given) = match (&r.clearance, &r.diametral_clearance) {
+                (Some(c), _) => ("clearance", span(c)),
+                (None, d) => ("diametral_clearance", d.as_ref().and_then(span_of)),
+            };
+            let msg = format!("the radial clearance {c} m must be smaller than the journal radius {} m", d / 2.0);
+            v.push(el, field, msg, given);
+            return None;
+        }
+    }
+    clearance
+}
+
+fn film_model(v: &mut Validator, r: &RawMainBearing, el: &str) -> Option<BearingModel> {
+    match r.model.as_ref().map(|m| (m.get_ref().as_str(), span(m))) {
+        None | Some(("short", _)) => Some(BearingModel::Short),
+        Some(("mobility", _)) => Some(BearingModel::Mobility),
+        Some(("table", _)) => Some(BearingModel::Table),
+        Some((other, sp)) => {
+            v.push(el, "model", format!("unknown model '{other}'; expected \"short\", \"mobility\" or \"table\""), sp);
+            None
+        }
+    }
+}
+
+/// `groove` (`"none"` or `"circumferential"`) with its `groove_width` (m, below the bearing's length).
+fn groove(v: &mut Validator, r: &RawMainBearing, length: Option<f64>, el: &str) -> Option<Groove> {
+    match r.groove.as_ref().map(|g| (g.get_ref().as_str(), span(g))) {
+        None | Some(("none", _)) => {
+            if let Some(w) = &r.groove_width {
+                v.push(el, "groove_width", "a groove width needs `groove = \"circumferential\"`", span(w));
+                return None;
+            }
+            Some(Groove::None)
+        }
+        Some(("circumferential", sp)) => {
+            let width = v.required(&r.groove_width, Quantity::Length, Rule::Positive, el, "groove_width", sp)?;
+            match length {
+                Some(l) if width >= l => {
+                    let msg = format!("the groove ({width} m) must be narrower than the bearing's length ({l} m)");
+                    v.push(el, "groove_width", msg, r.groove_width.as_ref().and_then(span_of));
+                    None
+                }
+                _ => Some(Groove::Circumferential { width }),
+            }
+        }
+        Some(("partial" | "half" | "axial", sp)) => {
+            let msg = "a partial or axial groove is not modelled (it ties the film to the block frame, which the \
+                       film models' turning frame cannot hold); expected \"none\" or \"circumferential\"";
+            v.push(el, "groove", msg, sp);
+            None
+        }
+        Some((other, sp)) => {
+            v.push(el, "groove", format!("unknown groove '{other}'; expected \"none\" or \"circumferential\""), sp);
+            None
+        }
+    }
+}
+
+/// A table file for the table model (read now; its L/D must be a land's, `land_ld`).
+fn table(
+    v: &mut Validator,
+    r: &RawMainBearing,
+    model: Option<BearingModel>,
+    land_ld: Option<f64>,
+    el: &str,
+    load: &dyn Fn(&str) -> Result<String, String>,
+) -> Option<(String, String)> {
+    let t = r.table.as_ref()?;
+    if model != Some(BearingModel::Table) {
+        v.push(el, "table", "a table file is used by model = \"table\" only", span(t));
+        return None;
+    }
+    let text = match load(t.get_ref()) {
+        Ok(text) => text,
+        Err(e) => {
+            v.push(el, "table", format!("cannot read '{}': {e}", t.get_ref()), span(t));
+            return None;
+        }
+    };
+    match (table_l_over_d(&text), land_ld) {
+        (Err(e), _) => {
+            v.push(el, "table", format!("'{}' is not an impedance table: {e}", t.get_ref()), span(t));
+            None
+        }
+        (Ok(ld), Some(own)) if (ld / own - 1.0).abs() > 1e-6 => {
+            let msg = format!(
+                "'{}' is for L/D = {ld}, the bearing has L/D = {own} (a land's, with a groove): write its own with `holzer \
+                 bearing-table`",
+                t.get_ref()
+            );
+            v.push(el, "table", msg, span(t));
+            None
+        }
+        _ => Some((t.get_ref().clone(), text)),
+    }
+}
+
+/// Warnings where the film model leaves its L/D range (`ld`: a land's).
+fn validity_warnings(r: &RawMainBearing, ld: f64, model: BearingModel, el: &str, warnings: &mut Vec<Diagnostic>) {
+    let message = match model {
+        BearingModel::Mobility if !(MOBILITY_L_OVER_D.0..=MOBILITY_L_OVER_D.1).contains(&ld) => format!(
+            "L/D = {ld:.3} is outside {} .. {}, where Butenschoen's fits of the mobility model hold",
+            MOBILITY_L_OVER_D.0, MOBILITY_L_OVER_D.1
+        ),
+        BearingModel::Short if ld > SHORT_BEARING_MAX_L_OVER_D => format!(
+            "L/D = {ld:.2} is above {SHORT_BEARING_MAX_L_OVER_D}, where the short-bearing theory over-predicts the \
+             load capacity (by 1.4x at eps 0.5, 2.4x at 0.9 for L/D = 1), so the eccentricities come out too small"
+        ),
+        _ => return,
+    };
+    warnings.push(Diagnostic::new(el, "length", message).at(r.length.as_ref().and_then(span)));
 }
 
 /// The L/D an impedance table file (JSON, `holzer bearing-table`) was built for.

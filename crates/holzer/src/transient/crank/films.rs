@@ -112,12 +112,11 @@ pub(super) fn films(bearings: &[MainBearing], c: &Coupled, ops: &Operators) -> R
         let j = *c.crank.journals.get(b.journal).ok_or_else(|| {
             Error::Input(format!("main_bearing '{}': the crank has no journal {}", b.name, b.journal + 1))
         })?;
-        let r = b.diameter / 2.0;
         out.push(Film {
             journal: b.journal,
             dofs: [ops.of(Frame::dof(j, 1)), ops.of(Frame::dof(j, 2)), ops.of(Frame::dof(j, TWIST))],
             clearance: b.clearance,
-            scale: b.viscosity * r * b.length.powi(3) / (b.clearance * b.clearance),
+            scale: b.film_scale(),
             table,
         });
     }

@@ -108,6 +108,8 @@ pub enum Quantity {
     Area,
     /// m^2/s (`cSt` accepted): a kinematic viscosity
     KinematicViscosity,
+    /// N (`kN` accepted)
+    Force,
 }
 
 impl Quantity {
@@ -137,6 +139,7 @@ impl Quantity {
             Quantity::HeatTransfer => Dim([1, 0, -3, 0, -1]),
             Quantity::Area => Dim([0, 2, 0, 0, 0]),
             Quantity::KinematicViscosity => Dim([0, 2, -1, 0, 0]),
+            Quantity::Force => Dim([1, 1, -2, 0, 0]),
         }
     }
 
@@ -168,6 +171,7 @@ impl Quantity {
             Quantity::HeatTransfer => "a heat transfer coefficient",
             Quantity::Area => "an area",
             Quantity::KinematicViscosity => "a kinematic viscosity",
+            Quantity::Force => "a force",
         }
     }
 
@@ -198,6 +202,7 @@ impl Quantity {
             Quantity::HeatTransfer => "W/(m^2 K)",
             Quantity::Area => "m^2",
             Quantity::KinematicViscosity => "m^2/s",
+            Quantity::Force => "N",
         }
     }
 
@@ -229,6 +234,7 @@ impl Quantity {
             Quantity::HeatTransfer => "\"60 W/(m^2 K)\"",
             Quantity::Area => "\"0.05 m^2\", \"500 cm^2\"",
             Quantity::KinematicViscosity => "\"60000 cSt\", \"0.06 m^2/s\"",
+            Quantity::Force => "\"2.4 kN\", \"350 N\"",
         }
     }
 }
@@ -572,6 +578,7 @@ mod tests {
             ("60 W/(m^2 K)", Quantity::HeatTransfer, 60.0),
             ("500 cm^2", Quantity::Area, 0.05),
             ("60000 cSt", Quantity::KinematicViscosity, 0.06),
+            ("2.4 kN", Quantity::Force, 2400.0),
             ("80 degC", Quantity::Temperature, 80.0),
             ("80 °C", Quantity::Temperature, 80.0),
             ("80", Quantity::Temperature, 80.0),

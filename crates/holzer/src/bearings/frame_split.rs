@@ -11,10 +11,11 @@
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 
-use super::loads::{rotate, CycleLoads};
+use super::loads::{rotate, CycleLoads, Overhung};
 use crate::error::Error;
 use crate::frame::Frame;
 use crate::modal::coupled;
+use crate::model::crank_loads::End;
 use crate::system::System;
 
 /// The reactions of the crank's frame to its loads, prepared once per model.
@@ -25,6 +26,9 @@ pub struct FrameSplit {
     /// Per cylinder: its pin's column pair and the throw's angle (rad, from throw 1 in the direction of
     /// rotation).
     cylinders: Vec<(usize, f64)>,
+    /// Per overhung load: its column pair (a unit force along crank y and z at the end journal, with its
+    /// moment about it) and its force (N, block frame).
+    overhung: Vec<(usize, [f64; 2])>,
 }
 
 impl FrameSplit {
@@ -34,6 +38,15 @@ impl FrameSplit {
     /// [`Error::Input`] without a `[crankshaft]` or an engine; [`Error::Analysis`] when the frame is not
     /// held statically.
     pub fn new(system: &System) -> Result<FrameSplit, Error> {
+        FrameSplit::with_overhung(system, &[])
+    }
+
+    /// As [`FrameSplit::new`], with constant loads beyond the end mains: each a force F at its end journal
+    /// and the moment of F about it at the overhang (the nose or flange between them taken as rigid).
+    ///
+    /// # Errors
+    /// As [`FrameSplit::new`].
+    pub fn with_overhung(system: &System, overhung: &[Overhung]) -> Result<FrameSplit, Error> {
         let (Some(crank), Some(engine)) = (&system.crankshaft, &system.engine) else {
             return Err(Error::Input("--loads frame needs a [crankshaft] and an [engine]".into()));
         };
@@ -56,11 +69,25 @@ impl FrameSplit {
             };
             cylinders.push((col, crank.throws[throw].angle));
         }
-        let cols = 2 * pins.len() + 1;
+        let cols = 2 * pins.len() + 2 * overhung.len() + 1;
         let mut rhs = Mat::<f64>::zeros(n, cols);
         for (i, &p) in pins.iter().enumerate() {
             rhs[(Frame::dof(p, 1), 2 * i)] = 1.0;
             rhs[(Frame::dof(p, 2), 2 * i + 1)] = 1.0;
+        }
+        let mut columns = Vec::new();
+        for (i, o) in overhung.iter().enumerate() {
+            let col = 2 * pins.len() + 2 * i;
+            // The force at x = x_j -+ a: its moment r x F about the journal is (0, -r_x F_z, r_x F_y).
+            let (j, r_x) = match o.end {
+                End::Front => (c.crank.journals[0], -o.overhang),
+                End::Rear => (c.crank.journals[c.crank.journals.len() - 1], o.overhang),
+            };
+            rhs[(Frame::dof(j, 1), col)] = 1.0;
+            rhs[(Frame::dof(j, 5), col)] = r_x;
+            rhs[(Frame::dof(j, 2), col + 1)] = 1.0;
+            rhs[(Frame::dof(j, 4), col + 1)] = -r_x;
+            columns.push((col, o.force));
         }
         for (d, g) in c.centrifugal_load(system).iter().enumerate() {
             rhs[(d, cols - 1)] = *g;
@@ -79,7 +106,7 @@ impl FrameSplit {
                     .collect()
             })
             .collect();
-        Ok(FrameSplit { reactions, cylinders })
+        Ok(FrameSplit { reactions, cylinders, overhung: columns })
     }
 
     /// The loads of every main journal over one cycle at `steps` equal crank-angle steps and speed
@@ -101,6 +128,12 @@ impl FrameSplit {
                 let (er, et) = ([a.cos(), a.sin()], [-a.sin(), a.cos()]);
                 load[2 * col] += f[0] * er[0] + f[1] * et[0];
                 load[2 * col + 1] += f[0] * er[1] + f[1] * et[1];
+            }
+            for &(col, f) in &self.overhung {
+                // Fixed in the block, so turning backwards in the crank's frame.
+                let fc = rotate(f, -phi);
+                load[col] = fc[0];
+                load[col + 1] = fc[1];
             }
             load[cols - 1] = omega * omega;
             for (b, journal) in journals.iter_mut().enumerate() {

@@ -181,24 +181,15 @@ pub fn main_bearings_with(
             cycle: options.cycles.then(Vec::new),
         })
         .collect();
+    let extras = loads::Extras::of(model);
     let frame = match options.loads {
-        LoadSplit::Frame => Some(frame_split::FrameSplit::new(
+        LoadSplit::Frame => Some(frame_split::FrameSplit::with_overhung(
             system.ok_or_else(|| Error::Input("--loads frame needs the assembled model".into()))?,
+            &extras.overhung,
         )?),
         _ => None,
     };
-    let mut notes = vec![match options.loads {
-        LoadSplit::Static => "rigid crankshaft; loads split statically (each throw half to each of its mains); no \
-                              counterweights, no overhung pulley or flywheel loads; steady speed"
-            .to_string(),
-        LoadSplit::Beam => "rigid crankshaft; loads split by a continuous beam of uniform section on rigid, equally \
-                            spaced mains; no counterweights, no overhung pulley or flywheel loads; steady speed"
-            .to_string(),
-        LoadSplit::Frame => "loads split by the [crankshaft]'s static 3D frame on its linear supports (statically \
-                             indeterminate; counterweights and the crank's masses' centrifugal forces included; \
-                             quasi-static, steady speed)"
-            .to_string(),
-    }];
+    let mut notes = vec![split_note(options.loads, &extras)];
     let chosen: Vec<crate::model::bearing::MainBearing> = model
         .main_bearings
         .iter()
@@ -222,7 +213,7 @@ pub fn main_bearings_with(
         let omega = rpm * RPM_TO_RAD_S;
         let cycle = match &frame {
             Some(f) => f.cycle_loads(engine, omega, 2 * SAMPLES_PER_CYCLE),
-            None => loads::cycle_loads(engine, omega, 2 * SAMPLES_PER_CYCLE, options.loads),
+            None => loads::cycle_loads_with(engine, &extras, omega, 2 * SAMPLES_PER_CYCLE, options.loads),
         };
         let angles: Vec<f64> = cycle.crank_angle.iter().step_by(2).copied().collect();
         // The bearings are independent at a speed (each starts from its own orbit at the speed before):
@@ -274,6 +265,30 @@ pub fn main_bearings_with(
         ),
         notes,
     })
+}
+
+/// How the loads were split and what they include.
+fn split_note(split: LoadSplit, extras: &loads::Extras) -> String {
+    let cw = if extras.counterweights.is_empty() { "no counterweights" } else { "counterweights at their throws" };
+    let overhung = match extras.overhung.len() {
+        0 => "no overhung pulley or flywheel loads".to_string(),
+        n => format!("{n} overhung load(s) beyond the end mains"),
+    };
+    match split {
+        LoadSplit::Static => format!(
+            "rigid crankshaft; loads split statically (each throw half to each of its mains, overhung loads by \
+             the lever rule); {cw}; {overhung}; steady speed"
+        ),
+        LoadSplit::Beam => format!(
+            "rigid crankshaft; loads split by a continuous beam of uniform section on rigid, equally spaced \
+             mains; {cw}; {overhung}; steady speed"
+        ),
+        LoadSplit::Frame => format!(
+            "loads split by the [crankshaft]'s static 3D frame on its linear supports (statically \
+             indeterminate; counterweights and the crank's masses' centrifugal forces included; {overhung}; \
+             quasi-static, steady speed)"
+        ),
+    }
 }
 
 /// What to say about an orbit: not periodic, or at the film's limit.

@@ -12,6 +12,7 @@ mod catalogue;
 pub mod coupling;
 mod coupling_input;
 pub mod coupling_mean;
+pub mod crank_loads;
 pub mod crankshaft;
 pub mod damper;
 mod damper_temperature;
@@ -371,6 +372,11 @@ pub struct Model {
     pub crankshaft: Option<crankshaft::Crankshaft>,
     /// The operating cases of `[[case]]` (`holzer forced --cases`).
     pub cases: Vec<case::OperatingCase>,
+    /// Constant forces beyond the end mains (`[[overhung_load]]`), for the main-bearing loads.
+    pub overhung_loads: Vec<crank_loads::OverhungLoad>,
+    /// The crank's counterweights as the rigid crank's bearing loads take them: `[[counterweight]]`, or the
+    /// `[crankshaft]`'s (lumped at their throws).
+    pub counterweights: Vec<crank_loads::ThrowCounterweight>,
 }
 
 impl Model {

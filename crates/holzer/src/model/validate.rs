@@ -164,6 +164,10 @@ pub(crate) struct RawModel {
     pub crankshaft: Option<Spanned<super::crankshaft::RawCrankshaft>>,
     #[serde(default)]
     pub case: Vec<Spanned<super::case::RawCase>>,
+    #[serde(default)]
+    pub overhung_load: Vec<Spanned<super::crank_loads::RawOverhungLoad>>,
+    #[serde(default)]
+    pub counterweight: Vec<Spanned<super::crank_loads::RawCounterweight>>,
 }
 
 /// Parses and validates model text.
@@ -280,6 +284,13 @@ fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<M
     let cylinders = engine.as_ref().map_or(0, |e| e.throw_nodes().len());
     let cases = super::case::cases(&mut v, &raw.case, &damper_names, cylinders);
     let main_bearings = super::bearing::main_bearings(&mut v, &raw.main_bearing, journals, &load, &mut warnings);
+    let has_crank = raw.crankshaft.is_some();
+    let overhung_loads = super::crank_loads::overhung_loads(&mut v, &raw.overhung_load, engine.is_some(), has_crank);
+    let mut counterweights =
+        super::crank_loads::counterweights(&mut v, &raw.counterweight, journals.map(|j| j - 1), has_crank);
+    if let Some((c, _)) = &crank {
+        counterweights = super::crank_loads::from_crankshaft(c);
+    }
     if let (Some((c, _)), Some(e)) = (&crank, &engine) {
         warnings.extend(super::crankshaft::timing_warnings(c, e, &|k| names.get(c.pin_name(k).as_str()).copied()));
     }
@@ -309,6 +320,8 @@ fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<M
         main_bearings,
         crankshaft,
         cases,
+        overhung_loads,
+        counterweights,
         source: Some(source),
         warnings: Vec::new(),
     };

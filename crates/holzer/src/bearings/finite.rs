@@ -85,7 +85,7 @@ impl Film {
 
     /// As [`rate_for_load`].
     pub fn rate_for_load(&self, eps: [f64; 2], w: [f64; 2], omega: f64, k: f64) -> [f64; 2] {
-        let e_raw = eps[0].hypot(eps[1]);
+        let e_raw = (eps[0] * eps[0] + eps[1] * eps[1]).sqrt();
         // The line of centres as its unit vector (no angle needed); at the centre it is undefined and the
         // steady attitude there is 90 deg ahead of the load.
         let (e, cd, sd) = if e_raw < 1e-9 {

@@ -99,7 +99,7 @@ pub fn periodic_orbit(
                 eps[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
                 eps[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
             ];
-            let size = next[0].hypot(next[1]);
+            let size = (next[0] * next[0] + next[1] * next[1]).sqrt();
             eps = if size > MAX_ECCENTRICITY {
                 touched = true;
                 [next[0] * MAX_ECCENTRICITY / size, next[1] * MAX_ECCENTRICITY / size]
@@ -136,9 +136,10 @@ pub fn periodic_orbit(
 /// rate is steep and a stage may overshoot where no film exists (eps >= 1).
 fn add(a: [f64; 2], b: [f64; 2], t: f64) -> [f64; 2] {
     let p = [a[0] + t * b[0], a[1] + t * b[1]];
-    let size = p[0].hypot(p[1]);
-    if size > MAX_ECCENTRICITY {
-        [p[0] * MAX_ECCENTRICITY / size, p[1] * MAX_ECCENTRICITY / size]
+    let size2 = p[0] * p[0] + p[1] * p[1];
+    if size2 > MAX_ECCENTRICITY * MAX_ECCENTRICITY {
+        let scale = MAX_ECCENTRICITY / size2.sqrt();
+        [p[0] * scale, p[1] * scale]
     } else {
         p
     }

@@ -80,29 +80,43 @@ impl Inversion {
         w: [f64; 2],
         scale: f64,
     ) -> [f64; 2] {
-        let wn = w[0].hypot(w[1]);
+        // Loads and K are far from overflow when squared: sqrt, not the slower hypot.
+        let wn = (w[0] * w[0] + w[1] * w[1]).sqrt();
         if wn == 0.0 {
             return [0.0, 0.0];
         }
-        let target = w[1].atan2(w[0]);
-        // The angle of K minus the load's, wrapped to (-pi, pi]: through 0 at the root. The last K evaluated
-        // is kept: the root is usually the last point tried, and its K gives |nu|.
+        // The angle d from the load to K, as 2 tan(d/2) = 2 (w x K) / (|w||K| + w . K): through 0 at the
+        // root with slope 1 there (as d itself), monotone in d over (-pi, pi), and without the atan2 the
+        // secant would otherwise pay on every step; infinite where K points against the load (d = pi),
+        // which sends the secant to the scan. The last K evaluated is kept: the root is usually the last
+        // point tried, and its K gives |nu|.
         let last = std::cell::Cell::new((f64::NAN, [0.0; 2]));
         let miss = |psi: f64| {
             let k = k_vector(eps[0], eps[1], psi);
             last.set((psi, k));
-            let d = k[1].atan2(k[0]) - target;
-            (d + PI).rem_euclid(2.0 * PI) - PI
+            let (cross, dot) = (w[0] * k[1] - w[1] * k[0], w[0] * k[0] + w[1] * k[1]);
+            let den = wn * (k[0] * k[0] + k[1] * k[1]).sqrt() + dot;
+            if den > 0.0 {
+                2.0 * cross / den
+            } else {
+                f64::INFINITY
+            }
+        };
+        // The angle itself, in (-pi, pi], for the scan: its jump at d = pi is told from the root by size.
+        let angle = |psi: f64| {
+            let k = k_vector(eps[0], eps[1], psi);
+            last.set((psi, k));
+            (w[0] * k[1] - w[1] * k[0]).atan2(w[0] * k[0] + w[1] * k[1])
         };
         let psi = root(&miss, self.psi, &mut self.slope).unwrap_or_else(|| {
             // Scan the circle for the bracket (the map psi -> angle of K turns once around).
             let n = 72;
-            let mut found = target;
+            let mut found = w[1].atan2(w[0]);
             for i in 0..n {
                 let (p0, p1) = (2.0 * PI * i as f64 / n as f64, 2.0 * PI * (i + 1) as f64 / n as f64);
-                let (m0, m1) = (miss(p0), miss(p1));
+                let (m0, m1) = (angle(p0), angle(p1));
                 if (m0 <= 0.0) != (m1 <= 0.0) && (m1 - m0).abs() < PI {
-                    found = bisect(&miss, p0, p1);
+                    found = bisect(&angle, p0, p1);
                     break;
                 }
             }
@@ -113,7 +127,7 @@ impl Inversion {
             (p, k) if p == psi => k,
             _ => k_vector(eps[0], eps[1], psi),
         };
-        let size = wn / (scale * k[0].hypot(k[1]));
+        let size = wn / (scale * (k[0] * k[0] + k[1] * k[1]).sqrt());
         [size * psi.cos(), size * psi.sin()]
     }
 }

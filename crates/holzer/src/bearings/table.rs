@@ -33,10 +33,22 @@ pub struct ImpedanceTable {
     pub k: Vec<Vec<[f64; 2]>>,
     /// Largest P (in units of mu |nu| (R/C)^2) per eccentricity, per squeeze angle.
     pub peak: Vec<Vec<f64>>,
-    /// K and the peak over the short bearing's at the table's points (what is interpolated), made by
-    /// [`ImpedanceTable::prepare`].
+    /// K and the peak over the short bearing's at the table's points (what is interpolated), row after
+    /// row of eccentricity (stride: the squeeze angles), made by [`ImpedanceTable::prepare`].
     #[serde(skip)]
-    ratio: Vec<Vec<[f64; 3]>>,
+    ratio: Vec<[f64; 3]>,
+    /// Per eccentricity interval: the rows of its cubic (three at the ends) and the inverses of their
+    /// Lagrange denominators, made by [`ImpedanceTable::prepare`].
+    #[serde(skip)]
+    windows: Vec<Window>,
+}
+
+/// The eccentricity rows of the cubic for one interval and 1 / prod(e_i - e_m) of each.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Window {
+    index: [usize; 4],
+    inverse: [f64; 4],
+    count: usize,
 }
 
 /// Default table size: eccentricities (clustered toward the largest) and squeeze angles.
@@ -78,6 +90,7 @@ impl ImpedanceTable {
             k,
             peak,
             ratio: Vec::new(),
+            windows: Vec::new(),
         };
         t.prepare();
         t
@@ -111,15 +124,28 @@ impl ImpedanceTable {
     /// Computes what the look-ups interpolate: per point K / K_short (as complex numbers) and
     /// peak / peak_short.
     fn prepare(&mut self) {
-        self.ratio = (0..self.eccentricity.len())
-            .map(|i| {
-                (0..self.squeeze_angle.len())
-                    .map(|j| {
-                        let (e, psi) = (self.eccentricity[i], self.squeeze_angle[j]);
-                        let r = divide(self.k[i][j], super::short::k_vector(e, 0.0, psi));
-                        [r[0], r[1], self.peak[i][j] / short_peak(e, psi, self.l_over_d).max(1e-300)]
-                    })
-                    .collect()
+        let (ne, np) = (self.eccentricity.len(), self.squeeze_angle.len());
+        self.ratio = (0..ne * np)
+            .map(|n| {
+                let (i, j) = (n / np, n % np);
+                let (e, psi) = (self.eccentricity[i], self.squeeze_angle[j]);
+                let r = divide(self.k[i][j], super::short::k_vector(e, 0.0, psi));
+                [r[0], r[1], self.peak[i][j] / short_peak(e, psi, self.l_over_d).max(1e-300)]
+            })
+            .collect();
+        let last = ne - 1;
+        self.windows = (0..last)
+            .map(|i0| {
+                let (lo, hi) = (i0.saturating_sub(1), (i0 + 2).min(last));
+                let mut w = Window::default();
+                for i in lo..=hi {
+                    let den: f64 =
+                        (lo..=hi).filter(|&m| m != i).map(|m| self.eccentricity[i] - self.eccentricity[m]).product();
+                    w.index[w.count] = i;
+                    w.inverse[w.count] = 1.0 / den;
+                    w.count += 1;
+                }
+                w
             })
             .collect();
     }
@@ -137,76 +163,76 @@ impl ImpedanceTable {
         let (e, rel) = (x.hypot(y), psi - y.atan2(x));
         let short = |eps: f64, psi: f64| short_peak(eps, psi, self.l_over_d);
         // The ratio at the grid points is formed once, by `prepare`.
-        let ratio = self.lookup(e, rel, |t, i, j| [t.ratio[i][j][2], 0.0]);
-        ratio[0] * short(e.min(0.9999), rel)
+        self.lookup(e, rel, 2) * short(e.min(0.9999), rel)
     }
 
-    /// Interpolates `value` at eccentricity `e` (held at the table's largest beyond it) and relative
-    /// angle `rel`: periodic Catmull-Rom in the angle, a cubic through the four nearest eccentricities.
-    fn lookup(&self, e: f64, rel: f64, value: impl Fn(&Self, usize, usize) -> [f64; 2]) -> [f64; 2] {
-        self.lookup_rows(&self.rows(e), rel, value)
+    /// Interpolates component `c` of the ratios (0, 1: K's; 2: the peak's) at eccentricity `e` (held at
+    /// the table's largest beyond it) and relative angle `rel`: periodic Catmull-Rom in the angle, a cubic
+    /// through the four nearest eccentricities.
+    fn lookup(&self, e: f64, rel: f64, c: usize) -> f64 {
+        let rows = self.rows(e);
+        let (at, t) = self.columns(rel);
+        let mut p = [0.0; 4];
+        for (k, pk) in p.iter_mut().enumerate() {
+            for r in 0..rows.count {
+                *pk += rows.weight[r] * self.ratio[rows.base[r] + at[k]][c];
+            }
+        }
+        catmull_rom(p, t)
     }
 
     /// The eccentricity rows of a look-up at `e` and their cubic Lagrange weights (three at the ends:
-    /// quadratic).
+    /// quadratic): the interval by bisection, its denominators from `prepare`.
     fn rows(&self, e: f64) -> Rows {
         let last = self.eccentricity.len() - 1;
         let e = e.min(self.eccentricity[last]);
         let i0 = self.eccentricity.partition_point(|&x| x <= e).clamp(1, last) - 1;
-        let (lo, hi) = (i0.saturating_sub(1), (i0 + 2).min(last));
-        let mut rows = Rows { index: [0; 4], weight: [0.0; 4], count: 0 };
-        for i in lo..=hi {
-            let basis: f64 = (lo..=hi)
-                .filter(|&m| m != i)
-                .map(|m| (e - self.eccentricity[m]) / (self.eccentricity[i] - self.eccentricity[m]))
-                .product();
-            rows.index[rows.count] = i;
-            rows.weight[rows.count] = basis;
-            rows.count += 1;
+        let w = &self.windows[i0];
+        let d: [f64; 4] = std::array::from_fn(|k| if k < w.count { e - self.eccentricity[w.index[k]] } else { 1.0 });
+        let mut rows = Rows { base: [0; 4], weight: [0.0; 4], count: w.count };
+        let np = self.squeeze_angle.len();
+        for r in 0..w.count {
+            let others: f64 = (0..w.count).filter(|&m| m != r).map(|m| d[m]).product();
+            rows.base[r] = w.index[r] * np;
+            rows.weight[r] = others * w.inverse[r];
         }
         rows
     }
 
-    fn lookup_rows(&self, rows: &Rows, rel: f64, value: impl Fn(&Self, usize, usize) -> [f64; 2]) -> [f64; 2] {
+    /// The four squeeze-angle columns of the cubic at relative angle `rel` and the fraction between the
+    /// middle two.
+    fn columns(&self, rel: f64) -> ([usize; 4], f64) {
         let n_psi = self.squeeze_angle.len();
-        let step = 2.0 * PI / n_psi as f64;
-        let u = rel.rem_euclid(2.0 * PI) / step;
-        let j0 = u.floor() as usize;
-        let t = u - j0 as f64;
-        let along = |i: usize| {
-            let p: [[f64; 2]; 4] = std::array::from_fn(|k| value(self, i, (j0 + n_psi + k - 1) % n_psi));
-            let mut out = [0.0; 2];
-            for (k, o) in out.iter_mut().enumerate() {
-                let (p0, p1, p2, p3) = (p[0][k], p[1][k], p[2][k], p[3][k]);
-                *o = p1
-                    + 0.5 * t * (p2 - p0 + t * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3 + t * (3.0 * (p1 - p2) + p3 - p0)));
-            }
-            out
-        };
-        let mut v = [0.0; 2];
-        for r in 0..rows.count {
-            let a = along(rows.index[r]);
-            v[0] += rows.weight[r] * a[0];
-            v[1] += rows.weight[r] * a[1];
-        }
-        v
+        let n = n_psi as f64;
+        // The angle in steps, wrapped to [0, n) by a floor (not the slower fmod of rem_euclid).
+        let u = rel * (n / (2.0 * PI));
+        let u = u - (u / n).floor() * n;
+        let j0 = (u as usize).min(n_psi - 1);
+        (std::array::from_fn(|k| (j0 + n_psi + k - 1) % n_psi), u - j0 as f64)
     }
 
     /// The table at one journal position eps = (x, y): what a film inversion, which holds eps and varies
     /// the squeeze angle, evaluates many times (the line of centres and the eccentricity rows found once).
     pub fn at(&self, x: f64, y: f64) -> TableAt<'_> {
-        let (e, phi) = (x.hypot(y), y.atan2(x));
-        let (s, c) = phi.sin_cos();
+        let e = (x * x + y * y).sqrt();
+        let phi = y.atan2(x);
+        // The line of centres' direction without sin_cos (at the centre: along x, as atan2(0, 0) = 0).
+        let (s, c) = if e > 0.0 { (y / e, x / e) } else { (0.0, 1.0) };
         TableAt { table: self, e, phi, s, c, rows: self.rows(e) }
     }
 }
 
-/// Rows of a look-up: indices and weights (`count` of them).
+/// Rows of a look-up: offsets into the ratios and weights (`count` of them).
 #[derive(Clone, Copy, Debug)]
 struct Rows {
-    index: [usize; 4],
+    base: [usize; 4],
     weight: [f64; 4],
     count: usize,
+}
+
+/// The periodic Catmull-Rom cubic through p1, p2 (p0, p3 their neighbours) at fraction `t`.
+fn catmull_rom([p0, p1, p2, p3]: [f64; 4], t: f64) -> f64 {
+    p1 + 0.5 * t * (p2 - p0 + t * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3 + t * (3.0 * (p1 - p2) + p3 - p0)))
 }
 
 /// [`ImpedanceTable::k_vector`] at a fixed journal position ([`ImpedanceTable::at`]).
@@ -224,7 +250,17 @@ impl TableAt<'_> {
     /// K in the bearing frame squeezing at angle `psi` (rad): as [`ImpedanceTable::k_vector`].
     pub fn k_vector(&self, psi: f64) -> [f64; 2] {
         let rel = psi - self.phi;
-        let ratio = self.table.lookup_rows(&self.rows, rel, |t, i, j| [t.ratio[i][j][0], t.ratio[i][j][1]]);
+        let (at, t) = self.table.columns(rel);
+        let (rows, ratios) = (&self.rows, &self.table.ratio);
+        let mut p = [[0.0; 4]; 2];
+        for k in 0..4 {
+            for r in 0..rows.count {
+                let v = ratios[rows.base[r] + at[k]];
+                p[0][k] += rows.weight[r] * v[0];
+                p[1][k] += rows.weight[r] * v[1];
+            }
+        }
+        let ratio = [catmull_rom(p[0], t), catmull_rom(p[1], t)];
         let [a, b] = multiply(ratio, super::short::k_vector(self.e.min(0.9999), 0.0, rel));
         [a * self.c - b * self.s, a * self.s + b * self.c]
     }

@@ -1,14 +1,19 @@
 //! Main bearings of a rigid crankshaft: loads from the crank mechanism, the journal's orbit in its oil film
 //! (short bearing, Booker's mobility method) and what follows from it, at every speed of a range.
 //!
-//! - `loads.rs`: pin forces through the exact slider crank, the statically determinate split to the mains;
+//! - `loads.rs`: pin forces through the exact slider crank, counterweights and overhung loads, the
+//!   statically determinate split to the mains (`beam.rs`: the continuous beam's, `frame_split.rs`: the
+//!   crankshaft's own);
 //! - `short.rs`: the short-bearing film force for any journal motion and the squeeze that carries a load;
+//!   `finite.rs`: Butenschoen's finite-length fits; `reynolds.rs` and `table.rs`: the FD film and its
+//!   impedance table; `elrod.rs`: the steady FD film with mass-conserving (JFO) cavitation;
 //! - `orbit.rs`: the periodic orbit over the engine cycle.
 //!
 //! Cost per bearing and speed: 1440 load samples, then O(cycles x 720 x 4) film solves of a few closed-form
 //! evaluations each (two or three cycles).
 
 pub mod beam;
+pub mod elrod;
 pub mod finite;
 pub mod frame_split;
 pub mod loads;
@@ -149,38 +154,9 @@ pub fn main_bearings_with(
     system: Option<&crate::system::System>,
     options: &BearingOptions,
 ) -> Result<BearingReport, Error> {
-    let engine = model
-        .engine
-        .as_ref()
-        .ok_or_else(|| Error::Input("main bearings need an [engine] (its crank mechanism)".into()))?;
-    if model.main_bearings.is_empty() {
-        return Err(Error::Input("the model has no [[main_bearing]] (see docs/model-format.md)".into()));
-    }
-    if options.speeds_rpm.is_empty() {
-        return Err(Error::Input("no speeds to compute".into()));
-    }
-    if let Some(why) = options
-        .speeds_rpm
-        .iter()
-        .find_map(|&n| crate::units::speed_problem(n).or((n == 0.0).then(|| "a speed must be above 0 rpm".to_string())))
-    {
-        return Err(Error::Input(format!("speeds: {why}")));
-    }
-    let mut results: Vec<BearingResult> = model
-        .main_bearings
-        .iter()
-        .map(|b| BearingResult {
-            name: b.name.clone(),
-            journal: b.journal + 1,
-            max_relative_eccentricity: Vec::new(),
-            min_film_thickness_m: Vec::new(),
-            max_load_n: Vec::new(),
-            mean_load_n: Vec::new(),
-            peak_pressure_pa: Vec::new(),
-            max_eccentricity_angle_deg: Vec::new(),
-            cycle: options.cycles.then(Vec::new),
-        })
-        .collect();
+    let engine = requested(model, options)?;
+    let mut results: Vec<BearingResult> =
+        model.main_bearings.iter().map(|b| BearingResult::empty(b, options)).collect();
     let extras = loads::Extras::of(model);
     let frame = match options.loads {
         LoadSplit::Frame => Some(frame_split::FrameSplit::with_overhung(
@@ -195,18 +171,7 @@ pub fn main_bearings_with(
         .iter()
         .map(|b| crate::model::bearing::MainBearing { model: options.model.unwrap_or(b.model), ..b.clone() })
         .collect();
-    for b in &chosen {
-        if let crate::model::bearing::Groove::Circumferential { width } = b.groove {
-            notes.push(format!(
-                "{}: a circumferential groove of {:.1} mm, two lands of {:.1} mm (L/D {:.3}) side by side, each its \
-                 own film; the supply pressure is neglected",
-                b.name,
-                width * 1e3,
-                b.land_length() * 1e3,
-                b.land_l_over_d()
-            ));
-        }
-    }
+    notes.extend(chosen.iter().filter_map(groove_note));
     let tables = tables(&chosen, &mut notes)?;
     let mut starts = vec![[0.0, 0.0]; chosen.len()];
     for &rpm in &options.speeds_rpm {
@@ -236,21 +201,7 @@ pub fn main_bearings_with(
             record(&mut results[i], b, &o, &w, &angles);
         }
     }
-    // Values that are valid but extreme can still overflow inside the film formulas: refuse, never print NaN.
-    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-    if let Some(b) = results.iter().find(|b| {
-        !(finite(&b.max_relative_eccentricity)
-            && finite(&b.min_film_thickness_m)
-            && finite(&b.max_load_n)
-            && finite(&b.mean_load_n)
-            && finite(&b.peak_pressure_pa))
-    }) {
-        return Err(Error::Analysis(format!(
-            "main bearing '{}': a load, eccentricity or pressure is not finite; check the bearing's and the \
-             engine's values (see the plausibility warnings)",
-            b.name
-        )));
-    }
+    finite(&results)?;
     Ok(BearingReport {
         speeds_rpm: options.speeds_rpm.clone(),
         bearings: results,
@@ -265,6 +216,77 @@ pub fn main_bearings_with(
         ),
         notes,
     })
+}
+
+/// The model's engine, once the request is one the analysis can answer.
+fn requested<'a>(model: &'a Model, options: &BearingOptions) -> Result<&'a crate::model::engine::Engine, Error> {
+    let engine = model
+        .engine
+        .as_ref()
+        .ok_or_else(|| Error::Input("main bearings need an [engine] (its crank mechanism)".into()))?;
+    if model.main_bearings.is_empty() {
+        return Err(Error::Input("the model has no [[main_bearing]] (see docs/model-format.md)".into()));
+    }
+    if options.speeds_rpm.is_empty() {
+        return Err(Error::Input("no speeds to compute".into()));
+    }
+    if let Some(why) = options
+        .speeds_rpm
+        .iter()
+        .find_map(|&n| crate::units::speed_problem(n).or((n == 0.0).then(|| "a speed must be above 0 rpm".to_string())))
+    {
+        return Err(Error::Input(format!("speeds: {why}")));
+    }
+    Ok(engine)
+}
+
+impl BearingResult {
+    /// Bearing `b`'s result before any speed.
+    fn empty(b: &crate::model::bearing::MainBearing, options: &BearingOptions) -> BearingResult {
+        BearingResult {
+            name: b.name.clone(),
+            journal: b.journal + 1,
+            max_relative_eccentricity: Vec::new(),
+            min_film_thickness_m: Vec::new(),
+            max_load_n: Vec::new(),
+            mean_load_n: Vec::new(),
+            peak_pressure_pa: Vec::new(),
+            max_eccentricity_angle_deg: Vec::new(),
+            cycle: options.cycles.then(Vec::new),
+        }
+    }
+}
+
+/// What a groove does to the film, for the notes.
+fn groove_note(b: &crate::model::bearing::MainBearing) -> Option<String> {
+    let crate::model::bearing::Groove::Circumferential { width } = b.groove else { return None };
+    Some(format!(
+        "{}: a circumferential groove of {:.1} mm, two lands of {:.1} mm (L/D {:.3}) side by side, each its own \
+         film; the supply pressure is neglected",
+        b.name,
+        width * 1e3,
+        b.land_length() * 1e3,
+        b.land_l_over_d()
+    ))
+}
+
+/// Values that are valid but extreme can still overflow inside the film formulas: refuse, never print NaN.
+fn finite(results: &[BearingResult]) -> Result<(), Error> {
+    let ok = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    match results.iter().find(|b| {
+        !(ok(&b.max_relative_eccentricity)
+            && ok(&b.min_film_thickness_m)
+            && ok(&b.max_load_n)
+            && ok(&b.mean_load_n)
+            && ok(&b.peak_pressure_pa))
+    }) {
+        Some(b) => Err(Error::Analysis(format!(
+            "main bearing '{}': a load, eccentricity or pressure is not finite; check the bearing's and the \
+             engine's values (see the plausibility warnings)",
+            b.name
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// How the loads were split and what they include.

@@ -419,6 +419,7 @@ impl Study {
         if self.system.crankshaft.is_some() && !torsional_only {
             let mut notes = Vec::new();
             let mut run = transient::crank::CrankRun::from_spec(spec, &mut notes)?;
+            run.overhung = self.model.overhung_loads.clone();
             if spec.film_bearings {
                 if self.model.main_bearings.is_empty() {
                     return Err(Error::Input(

@@ -191,3 +191,28 @@ fn counterweights_balance_the_rotating_mass_and_follow_the_crank_frame() {
         assert!((sum[0] - expected[0]).hypot(sum[1] - expected[1]) < 1e-9 * largest, "{sum:?} vs {expected:?}");
     }
 }
+
+/// The load relative to the journal: the rotating mass' centrifugal force turns with the crank, so in the
+/// journal's frame it is fixed: main 1 carries half of throw 1's m r omega^2 along +x (throw 1's crank)
+/// at every crank angle (the difference of the engine with and without its rotating mass, 1e-9).
+#[test]
+fn the_rotating_mass_stands_still_on_the_journal() {
+    let (text, path) = example("inline-four.toml", "");
+    let with = Model::from_toml(&text, &path).unwrap();
+    let without =
+        Model::from_toml(&text.replace("rotating_mass = \"1.6 kg\"", "rotating_mass = \"0 kg\""), &path).unwrap();
+    let rpm = 1800.0;
+    let opts = BearingOptions::default().speeds_rpm(&[rpm]).cycles(true);
+    let (a, b) = (bearings::main_bearings(&with, &opts).unwrap(), bearings::main_bearings(&without, &opts).unwrap());
+    let (ca, cb) = (&a.bearings[0].cycle.as_ref().unwrap()[0], &b.bearings[0].cycle.as_ref().unwrap()[0]);
+    let omega = rpm * holzer::units::RPM_TO_RAD_S;
+    let half = 0.5 * 1.6 * 0.06 * omega * omega;
+    for k in 0..ca.crank_angle_deg.len() {
+        let dx = ca.journal_load_x_n[k] - cb.journal_load_x_n[k];
+        let dy = ca.journal_load_y_n[k] - cb.journal_load_y_n[k];
+        assert!((dx - half).abs() < 1e-9 * half && dy.abs() < 1e-9 * half, "{} deg: {dx}, {dy}", ca.crank_angle_deg[k]);
+        let (bx, by) = (ca.load_x_n[k], ca.load_y_n[k]);
+        let (jx, jy) = (ca.journal_load_x_n[k], ca.journal_load_y_n[k]);
+        assert!((bx.hypot(by) - jx.hypot(jy)).abs() < 1e-9 * bx.hypot(by).max(1.0));
+    }
+}

@@ -346,3 +346,54 @@ fn an_overloaded_film_is_reported_not_hidden() {
         Err(e) => assert!(e.to_string().contains("may not carry the load"), "{e}"),
     }
 }
+
+/// An overhung load (fixed in the block) in the 3D run: over whole revolutions the crank's own
+/// centrifugal forces average out, so what the load adds to the mains' mean block-frame forces must
+/// balance it: the sum equals the force and the moment about journal 1 is -F a (within 1 % of F, measured
+/// 0.3 %: the vibration the suddenly applied load starts, averaged over two revolutions).
+#[test]
+fn an_overhung_load_is_carried_by_the_mains_in_the_3d_run() {
+    let s = Study::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/virtual-engine-i4.toml")).unwrap();
+    let w = 3000.0 * std::f64::consts::PI / 30.0;
+    let belt = holzer::model::crank_loads::OverhungLoad {
+        name: "belt".into(),
+        end: holzer::model::crank_loads::End::Front,
+        overhang: 0.1,
+        span: None,
+        force: [3000.0, -2000.0],
+    };
+    let record: Vec<String> = (1..=5).flat_map(|j| [format!("force_x@mb{j}"), format!("force_y@mb{j}")]).collect();
+    let run = |overhung: Vec<holzer::model::crank_loads::OverhungLoad>| {
+        let r = CrankRun {
+            duration: 0.06,
+            step: 2e-5,
+            drive: "dyno".into(),
+            speed: (w, w),
+            engine: false,
+            record: record.clone(),
+            overhung,
+            ..Default::default()
+        };
+        crank_run(s.system(), &r).unwrap()
+    };
+    let (plain, loaded) = (run(Vec::new()), run(vec![belt]));
+    // The last two revolutions (0.04 s at 3000 rpm).
+    let mean = |t: &holzer::transient::Traces, q: &str, b: usize| {
+        let v = &t.find(q, &format!("mb{b}")).unwrap().values;
+        let from = v.len() - 2001;
+        v[from..v.len() - 1].iter().sum::<f64>() / 2000.0
+    };
+    let crank = s.model().crankshaft.as_ref().unwrap();
+    let mut x = vec![0.0];
+    for t in &crank.throws {
+        x.push(x[x.len() - 1] + crank.journal_length + 2.0 * t.web_thickness + t.pin_length);
+    }
+    for (c, q) in ["force_x", "force_y"].iter().enumerate() {
+        let d: Vec<f64> = (1..=5).map(|b| mean(&loaded, q, b) - mean(&plain, q, b)).collect();
+        let sum: f64 = d.iter().sum();
+        let moment: f64 = d.iter().zip(&x).map(|(f, x)| f * x).sum();
+        let f = [3000.0, -2000.0][c];
+        assert!((sum - f).abs() < 0.01 * 3000.0, "{q}: {d:?}");
+        assert!((moment + 0.1 * f).abs() < 0.01 * 3000.0 * 0.1, "{q}: moment {moment} vs {}", -0.1 * f);
+    }
+}

@@ -1,6 +1,6 @@
 //! The main-bearing pictures: over a speed range the largest relative eccentricity per bearing against speed
-//! (seed 002's Fig. 7); at one speed each journal's orbit inside its clearance circle and the polar diagram of
-//! its load in the block frame.
+//! (seed 002's Fig. 7); at one speed each journal's orbit inside its clearance circle and the polar diagrams of
+//! its load in the block frame and relative to the journal.
 
 use std::path::Path;
 
@@ -89,7 +89,7 @@ impl Figure for Cycle<'_> {
             line(&mut chart, pts, palette(k), format!("{} orbit", b.name))?;
         }
         legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
-        // Polar load diagrams, kN, block frame.
+        // Polar load diagrams, kN: in the block frame above, relative to the journal below.
         let top = r
             .bearings
             .iter()
@@ -97,16 +97,35 @@ impl Figure for Cycle<'_> {
             .flat_map(|c| c.load_x_n.iter().zip(&c.load_y_n).map(|(x, y)| x.hypot(*y) / 1e3))
             .fold(1e-9, f64::max)
             * 1.05;
-        let mut chart = Frame::panel(70).build(&right, -top..top, -top..top)?;
-        axes(&mut chart, "load x, kN (toward the head)", "load y, kN")
-            .x_label_formatter(&|x| axis_number(*x, top))
-            .y_label_formatter(&|y| axis_number(*y, top))
-            .draw()?;
-        for (k, b) in r.bearings.iter().enumerate() {
-            let Some(c) = b.cycle.as_ref().and_then(|c| c.first()) else { continue };
-            let pts: Vec<(f64, f64)> = c.load_x_n.iter().zip(&c.load_y_n).map(|(x, y)| (x / 1e3, y / 1e3)).collect();
-            line(&mut chart, pts, palette(k), format!("{} load", b.name))?;
-        }
-        legend(&mut chart, SeriesLabelPosition::UpperLeft)
+        let (upper, lower) = right.split_vertically(right.dim_in_pixel().1 / 2);
+        let block = |c: &holzer::bearings::BearingCycle| (c.load_x_n.clone(), c.load_y_n.clone());
+        let journal = |c: &holzer::bearings::BearingCycle| (c.journal_load_x_n.clone(), c.journal_load_y_n.clone());
+        polar(&upper, r, top, ("load x, kN (block, toward the head)", "load y, kN"), &block)?;
+        polar(&lower, r, top, ("load x, kN (on the journal)", "load y, kN"), &journal)
     }
+}
+
+/// One polar load diagram of every bearing's cycle, its two components chosen by `parts`.
+fn polar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    r: &BearingReport,
+    top: f64,
+    (x_label, y_label): (&str, &str),
+    parts: &dyn Fn(&holzer::bearings::BearingCycle) -> (Vec<f64>, Vec<f64>),
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let mut chart = Frame::panel(70).build(area, -top..top, -top..top)?;
+    axes(&mut chart, x_label, y_label)
+        .x_label_formatter(&|x| axis_number(*x, top))
+        .y_label_formatter(&|y| axis_number(*y, top))
+        .draw()?;
+    for (k, b) in r.bearings.iter().enumerate() {
+        let Some(c) = b.cycle.as_ref().and_then(|c| c.first()) else { continue };
+        let (x, y) = parts(c);
+        let pts: Vec<(f64, f64)> = x.iter().zip(&y).map(|(x, y)| (x / 1e3, y / 1e3)).collect();
+        line(&mut chart, pts, palette(k), format!("{} load", b.name))?;
+    }
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)
 }

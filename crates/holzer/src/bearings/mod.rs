@@ -89,6 +89,11 @@ pub struct BearingCycle {
     pub load_x_n: Vec<f64>,
     /// Load on the bearing, block frame (y in the direction the pin moves at TDC), N.
     pub load_y_n: Vec<f64>,
+    /// The same load relative to the journal (the frame turning with the crank, x along throw 1's crank
+    /// at cylinder 1's firing TDC), N: where on the journal's surface the load bears.
+    pub journal_load_x_n: Vec<f64>,
+    /// As [`BearingCycle::journal_load_x_n`], a quarter turn on in the direction of rotation, N.
+    pub journal_load_y_n: Vec<f64>,
     /// 2 e / (D_bore - D) at each angle.
     pub relative_eccentricity: Vec<f64>,
     /// Journal centre, block frame, units of the radial clearance.
@@ -364,6 +369,8 @@ fn record(
             crank_angle_deg: angles.iter().map(|&p| loads::degrees(p)).collect(),
             load_x_n: w.iter().map(|f| f[0]).collect(),
             load_y_n: w.iter().map(|f| f[1]).collect(),
+            journal_load_x_n: w.iter().zip(angles).map(|(f, &p)| loads::rotate(*f, -p)[0]).collect(),
+            journal_load_y_n: w.iter().zip(angles).map(|(f, &p)| loads::rotate(*f, -p)[1]).collect(),
             relative_eccentricity: rel,
             orbit_x: o.eps.iter().map(|e| e[0]).collect(),
             orbit_y: o.eps.iter().map(|e| e[1]).collect(),

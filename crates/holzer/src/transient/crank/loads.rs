@@ -20,6 +20,16 @@ struct Pin {
     throw_angle: f64,
 }
 
+/// An overhung load on q: the end journal's and its neighbour's (y, z), the end journal's twist, the
+/// lever-rule shares (1 + a/s, -a/s) and the force in the block frame, N.
+struct Overhung {
+    end: [usize; 2],
+    next: [usize; 2],
+    twist: usize,
+    shares: [f64; 2],
+    force: [f64; 2],
+}
+
 /// Everything that loads the run.
 pub(super) struct Loads<'a> {
     engine: Option<(&'a Engine, ExcitationOptions)>,
@@ -29,6 +39,7 @@ pub(super) struct Loads<'a> {
     /// The centrifugal load per unit omega^2 on q, and the q index whose speed it is taken at.
     pub centrifugal: Vec<f64>,
     drive: usize,
+    overhung: Vec<Overhung>,
 }
 
 impl<'a> Loads<'a> {
@@ -72,7 +83,8 @@ impl<'a> Loads<'a> {
         // unbalance puts on the bearings; its modulation by the torsional speed fluctuation, a parametric
         // term, is left out as in the frequency domain).
         let centrifugal = ops.project(&c.centrifugal_load(system));
-        Loads { engine, pins, sources, centrifugal, drive }
+        let overhung = run.overhung.iter().map(|o| overhung(o, c, ops)).collect();
+        Loads { engine, pins, sources, centrifugal, drive, overhung }
     }
 
     /// The loads on q at the state (x, v), into `f` (overwritten).
@@ -87,6 +99,15 @@ impl<'a> Loads<'a> {
                 f[i] += r * torque;
             }
         }
+        for o in &self.overhung {
+            // Fixed in the block: turned back by the crank's angle into its frame.
+            let (sn, cs) = x[o.twist].sin_cos();
+            let fc = [cs * o.force[0] + sn * o.force[1], -sn * o.force[0] + cs * o.force[1]];
+            for (dofs, share) in [(o.end, o.shares[0]), (o.next, o.shares[1])] {
+                f[dofs[0]] += share * fc[0];
+                f[dofs[1]] += share * fc[1];
+            }
+        }
         let Some((e, options)) = &self.engine else { return };
         for pin in &self.pins {
             let ([y, z], p, a) = (pin.dofs, pin.position, pin.throw_angle);
@@ -99,5 +120,25 @@ impl<'a> Loads<'a> {
             f[y] += force[0] * er[0] + force[1] * et[0];
             f[z] += force[0] * er[1] + force[1] * et[1];
         }
+    }
+}
+
+/// An overhung load's DOFs and lever-rule shares on the frame (the end journal and its neighbour, their
+/// distance from the frame's positions).
+fn overhung(o: &crate::model::crank_loads::OverhungLoad, c: &Coupled, ops: &Operators) -> Overhung {
+    use crate::model::crank_loads::End;
+    let js = &c.crank.journals;
+    let (end, next) = match o.end {
+        End::Front => (js[0], js[1]),
+        End::Rear => (js[js.len() - 1], js[js.len() - 2]),
+    };
+    let span = (c.frame.positions[next][0] - c.frame.positions[end][0]).abs();
+    let q = o.overhang / span;
+    Overhung {
+        end: [ops.of(Frame::dof(end, 1)), ops.of(Frame::dof(end, 2))],
+        next: [ops.of(Frame::dof(next, 1)), ops.of(Frame::dof(next, 2))],
+        twist: ops.of(Frame::dof(end, crate::model::crankshaft::TWIST)),
+        shares: [1.0 + q, -q],
+        force: o.force,
     }
 }

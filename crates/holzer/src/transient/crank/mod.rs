@@ -70,6 +70,10 @@ pub struct CrankRun {
     /// Main bearings whose oil films carry their journals instead of the linear supports (empty: the
     /// `[crankshaft]`'s linear bearings everywhere).
     pub films: Vec<crate::model::bearing::MainBearing>,
+    /// Constant loads beyond the end mains (`[[overhung_load]]`, fixed in the block): each as the
+    /// statically equivalent pair of forces on the end journal and its neighbour (lever rule at the
+    /// frame's journal spacing), turned into the crank's frame every step.
+    pub overhung: Vec<crate::model::crank_loads::OverhungLoad>,
 }
 
 impl Default for CrankRun {
@@ -89,6 +93,7 @@ impl Default for CrankRun {
             record: Vec::new(),
             excitations: true,
             films: Vec::new(),
+            overhung: Vec::new(),
         }
     }
 }
@@ -159,6 +164,7 @@ impl CrankRun {
             record: spec.record.clone(),
             excitations: spec.excitations,
             films: Vec::new(),
+            overhung: Vec::new(),
         })
     }
 }

@@ -216,3 +216,29 @@ fn the_rotating_mass_stands_still_on_the_journal() {
         assert!((bx.hypot(by) - jx.hypot(jy)).abs() < 1e-9 * bx.hypot(by).max(1.0));
     }
 }
+
+/// A bearing's journal by its node of the flexible crank: `"crank:journal3"` is journal 3; a node that is
+/// not a main journal (a pin, another inertia) is refused naming the journals, and a node name without a
+/// `[crankshaft]` asks for the number.
+#[test]
+fn a_journal_named_by_its_crank_node() {
+    let bearing = |journal: &str| {
+        format!(
+            "[[main_bearing]]\nname = \"x\"\njournal = {journal}\ndiameter = \"85 mm\"\nlength = \"28 mm\"\n\
+             clearance = \"40 um\"\nviscosity = \"10 mPa s\"\n"
+        )
+    };
+    let (text, path) = example("virtual-engine-i4.toml", "");
+    let by_node = Model::from_toml(&format!("{text}\n{}", bearing("\"crank:journal3\"")), &path).unwrap();
+    let by_index = Model::from_toml(&format!("{text}\n{}", bearing("3")), &path).unwrap();
+    let find = |m: &Model| m.main_bearings.iter().find(|b| b.name == "x").unwrap().journal;
+    assert_eq!((find(&by_node), find(&by_index)), (2, 2));
+    for (node, want) in [("\"crank:pin2\"", "not a main journal"), ("\"flywheel\"", "crank:journal1 .. crank:journal5")]
+    {
+        let e = Model::from_toml(&format!("{text}\n{}", bearing(node)), &path).unwrap_err().to_string();
+        assert!(e.contains("journal") && e.contains(want), "{e}");
+    }
+    let (text, path) = example("inline-four.toml", "");
+    let e = Model::from_toml(&format!("{text}\n{}", bearing("\"crank:journal3\"")), &path).unwrap_err().to_string();
+    assert!(e.contains("needs a [crankshaft]"), "{e}");
+}

@@ -438,6 +438,19 @@ fn an_oil_by_vogels_law_gives_the_viscosity_at_the_film_temperature() {
     let straight = "oil_temperatures = [40, 100, 160]\noil_viscosities = [0.1, 0.01, 0.001]\ntemperature = 110";
     assert!(bad(straight).contains("Vogel"));
     assert!(bad("oil_temperatures = [40, 100]\noil_viscosities = [0.1, 0.01]\ntemperature = 110").contains("three"));
+    // A named oil ([[oil]], once for all bearings) is the same law: the same report, exactly; each main at
+    // its own film temperature.
+    let named = format!(
+        "{}\n[[oil]]\nname = \"10W-40\"\ntemperatures = [40, 100, 150]\nviscosities = [\"90 mPa s\", \"12 mPa s\", \
+         \"3.7 mPa s\"]\n",
+        text.replace("viscosity = \"10 mPa s\"", "oil = \"10W-40\"\ntemperature = \"110 degC\"")
+    );
+    let by_name = Model::from_toml(&named, path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(bearings::main_bearings(&by_name, &o).unwrap(), bearings::main_bearings(&by_law, &o).unwrap());
+    let fail = |t: &str| Model::from_toml(t, path).map(|_| ()).unwrap_err().to_string();
+    assert!(fail(&named.replace("oil = \"10W-40\"", "oil = \"SAE 30\"")).contains("no [[oil]] named 'SAE 30'"));
+    assert!(fail(&named.replacen("temperature = \"110 degC\"", "", 1)).contains("temperature"));
+    assert!(fail(&named.replacen("oil = \"10W-40\"", "oil = \"10W-40\"\nviscosity = 0.01", 1)).contains("not both"));
 }
 
 /// A circumferential groove halves the film into two lands side by side: the bearing of length L with a

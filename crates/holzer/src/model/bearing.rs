@@ -14,7 +14,7 @@ use crate::units::Quantity;
 #[serde(deny_unknown_fields)]
 pub(super) struct RawMainBearing {
     pub name: Option<Spanned<String>>,
-    pub journal: Option<Spanned<i64>>,
+    pub journal: Option<Spanned<JournalRef>>,
     pub diameter: Option<Spanned<RawValue>>,
     pub length: Option<Spanned<RawValue>>,
     pub clearance: Option<Spanned<RawValue>>,
@@ -27,64 +27,89 @@ pub(super) struct RawMainBearing {
     pub table: Option<Spanned<String>>,
     pub groove: Option<Spanned<String>>,
     pub groove_width: Option<Spanned<RawValue>>,
+    pub oil: Option<Spanned<String>>,
 }
 
-/// The film's viscosity, Pa s: `viscosity`, or Vogel's law through `oil_temperatures` and
-/// `oil_viscosities` (three each) at the film's `temperature`.
-fn viscosity(v: &mut Validator, r: &RawMainBearing, el: &str, at: Option<std::ops::Range<usize>>) -> Option<f64> {
-    let oil = [r.oil_temperatures.as_ref().map(|x| x.span()), r.oil_viscosities.as_ref().map(|x| x.span())];
-    let temperature = r.temperature.as_ref().map(|x| x.span());
-    match (&r.viscosity, oil, temperature) {
-        (Some(x), [None, None], None) => v.quantity(x, Quantity::Viscosity, Rule::Positive, el, "viscosity"),
-        (None, [Some(_), Some(_)], Some(_)) => {
-            let (Some(ts), Some(es)) = (&r.oil_temperatures, &r.oil_viscosities) else { return None };
-            let list = |v: &mut Validator, l: &Spanned<Vec<Spanned<RawValue>>>, q, rule, field| -> Option<Vec<f64>> {
-                let vals: Vec<Option<f64>> = l.get_ref().iter().map(|x| v.quantity(x, q, rule, el, field)).collect();
-                vals.into_iter().collect()
-            };
-            let t = list(v, ts, Quantity::Temperature, Rule::Any, "oil_temperatures")?;
-            let e = list(v, es, Quantity::Viscosity, Rule::Positive, "oil_viscosities")?;
-            let film = v.optional(&r.temperature, Quantity::Temperature, Rule::Any, el, "temperature")?;
-            let ([t1, t2, t3], [e1, e2, e3]) = (t.as_slice(), e.as_slice()) else {
-                v.push(el, "oil_viscosities", "Vogel's law needs three temperatures and three viscosities", span(es));
-                return None;
-            };
-            let law = match super::oil::Vogel::through([(*t1, *e1), (*t2, *e2), (*t3, *e3)]) {
-                Ok(l) => l,
-                Err(m) => {
-                    v.push(el, "oil_viscosities", m, span(es));
-                    return None;
-                }
-            };
-            let mu = law.at(film);
-            if mu.is_none() {
-                v.push(
-                    el,
-                    "temperature",
-                    format!("{film} degC lies below where the oil's Vogel law holds"),
-                    r.temperature.as_ref().and_then(span),
+/// `journal = 3` or `journal = "crank:journal3"` (a node of the flexible crank).
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub(super) enum JournalRef {
+    Index(i64),
+    Node(String),
+}
+
+/// The film's viscosity, Pa s: `viscosity`, or Vogel's law at the film's `temperature` of a named `oil`
+/// (an `[[oil]]`) or of the bearing's own `oil_temperatures` and `oil_viscosities` (three each).
+fn viscosity(
+    v: &mut Validator,
+    r: &RawMainBearing,
+    oils: &[super::oil::Oil],
+    el: &str,
+    at: Option<std::ops::Range<usize>>,
+) -> Option<f64> {
+    let own = (&r.oil_temperatures, &r.oil_viscosities);
+    let law = match (&r.viscosity, &r.oil, own) {
+        (Some(x), None, (None, None)) if r.temperature.is_none() => {
+            return v.quantity(x, Quantity::Viscosity, Rule::Positive, el, "viscosity");
+        }
+        (None, Some(name), (None, None)) => match oils.iter().find(|o| &o.name == name.get_ref()) {
+            Some(o) => o.law,
+            None => {
+                let known: Vec<&str> = oils.iter().map(|o| o.name.as_str()).collect();
+                let msg = format!(
+                    "no [[oil]] named '{}'; the model has {}",
+                    name.get_ref(),
+                    if known.is_empty() { "none".to_string() } else { known.join(", ") }
                 );
+                v.push(el, "oil", msg, span(name));
+                return None;
             }
-            mu
+        },
+        (None, None, (Some(ts), Some(es))) => {
+            super::oil::law_through(v, (ts, es), el, ["oil_temperatures", "oil_viscosities"])?
+        }
+        (None, None, (None, None)) => {
+            v.push(el, "viscosity", "missing; expected the oil's viscosity in Pa s (\"10 mPa s\"), or a named `oil` (an [[oil]]) or `oil_temperatures`, `oil_viscosities` (three each) with the film's `temperature`", at);
+            return None;
         }
         (Some(x), _, _) => {
-            v.push(el, "viscosity", "give `viscosity` or the oil's `oil_temperatures`, `oil_viscosities` and the film's `temperature`, not both", span(x));
-            None
+            v.push(el, "viscosity", "give `viscosity` alone, or the oil (`oil`, or `oil_temperatures` and `oil_viscosities`) with the film's `temperature`, not both", span(x));
+            return None;
         }
-        (None, [None, None], None) => {
-            v.push(el, "viscosity", "missing; expected the oil's viscosity in Pa s (\"10 mPa s\"), or `oil_temperatures`, `oil_viscosities` (three each) and the film's `temperature`", at);
-            None
+        (None, Some(name), _) => {
+            v.push(
+                el,
+                "oil",
+                "give a named `oil` or the bearing's own `oil_temperatures` and `oil_viscosities`, not both",
+                span(name),
+            );
+            return None;
         }
-        _ => {
+        (None, None, _) => {
             v.push(
                 el,
                 "oil_temperatures",
                 "Vogel's law needs `oil_temperatures`, `oil_viscosities` (three each) and the film's `temperature`",
                 at,
             );
-            None
+            return None;
         }
+    };
+    let Some(t) = &r.temperature else {
+        v.push(
+            el,
+            "temperature",
+            "missing; expected the film's effective temperature in degC, where the oil's Vogel law gives the viscosity",
+            at,
+        );
+        return None;
+    };
+    let film = v.quantity(t, Quantity::Temperature, Rule::Any, el, "temperature")?;
+    let mu = law.at(film);
+    if mu.is_none() {
+        v.push(el, "temperature", format!("{film} degC lies below where the oil's Vogel law holds"), span(t));
     }
+    mu
 }
 
 /// How the oil film's force is computed.
@@ -197,7 +222,7 @@ pub const MOBILITY_L_OVER_D: (f64, f64) = (0.125, 1.0);
 pub(super) fn main_bearings(
     v: &mut Validator,
     raw: &[Spanned<RawMainBearing>],
-    journals: Option<usize>,
+    (journals, crank, oils): (Option<usize>, Option<&super::crankshaft::Crankshaft>, &[super::oil::Oil]),
     load: &dyn Fn(&str) -> Result<String, String>,
     warnings: &mut Vec<Diagnostic>,
 ) -> Vec<MainBearing> {
@@ -209,11 +234,11 @@ pub(super) fn main_bearings(
             None => format!("main_bearing #{}", k + 1),
         };
         let at = span(b);
-        let journal = journal(v, r, journals, &el, at.clone());
+        let journal = journal(v, r, (journals, crank), &el, at.clone());
         let diameter = v.required(&r.diameter, Quantity::Length, Rule::Positive, &el, "diameter", at.clone());
         let length = v.required(&r.length, Quantity::Length, Rule::Positive, &el, "length", at.clone());
         let clearance = clearance(v, r, diameter, &el, at.clone());
-        let viscosity = viscosity(v, r, &el, at.clone());
+        let viscosity = viscosity(v, r, oils, &el, at.clone());
         let model = film_model(v, r, &el);
         let groove = groove(v, r, length, &el);
         // The film models see one land.
@@ -259,31 +284,48 @@ pub(super) fn main_bearings(
     out
 }
 
-/// The main journal, from 0.
+/// The main journal, from 0: its number, or its node of the flexible crank.
 fn journal(
     v: &mut Validator,
     r: &RawMainBearing,
-    journals: Option<usize>,
+    (journals, crank): (Option<usize>, Option<&super::crankshaft::Crankshaft>),
     el: &str,
     at: Option<std::ops::Range<usize>>,
 ) -> Option<usize> {
-    match (&r.journal, journals) {
-        (None, _) => {
+    let given = match &r.journal {
+        None => {
             v.push(el, "journal", "missing; expected the main journal it carries, 1 .. throws + 1", at);
+            return None;
+        }
+        Some(j) => j,
+    };
+    let Some(n) = journals else {
+        v.push(el, "journal", "a main bearing needs an [engine]: its journals lie between the throws", at);
+        return None;
+    };
+    match given.get_ref() {
+        JournalRef::Index(i) if *i >= 1 && (*i as usize) <= n => Some(*i as usize - 1),
+        JournalRef::Index(i) => {
+            v.push(el, "journal", format!("must be 1 .. {n} (the engine has {} throws), got {i}", n - 1), span(given));
             None
         }
-        (Some(_), None) => {
-            v.push(el, "journal", "a main bearing needs an [engine]: its journals lie between the throws", at);
-            None
-        }
-        (Some(j), Some(n)) => {
-            let i = *j.get_ref();
-            if i >= 1 && (i as usize) <= n {
-                Some(i as usize - 1)
-            } else {
-                v.push(el, "journal", format!("must be 1 .. {n} (the engine has {} throws), got {i}", n - 1), span(j));
-                None
+        JournalRef::Node(name) => {
+            let Some(c) = crank else {
+                let msg =
+                    format!("'{name}': a journal named by its node needs a [crankshaft]; give its number, 1 .. {n}");
+                v.push(el, "journal", msg, span(given));
+                return None;
+            };
+            let found = (0..=c.throw_count()).find(|&k| c.journal_name(k) == *name);
+            if found.is_none() {
+                let msg = format!(
+                    "'{name}' is not a main journal of the crankshaft; its journals are {} .. {}",
+                    c.journal_name(0),
+                    c.journal_name(c.throw_count())
+                );
+                v.push(el, "journal", msg, span(given));
             }
+            found
         }
     }
 }

@@ -1,8 +1,9 @@
 //! An oil's viscosity over temperature by Vogel's law, eta(T) = a exp(b / (T + c)) (T in degC), through
 //! three of its viscosities: a datasheet's at 40 and 100 degC (kinematic times density) and its HTHS
 //! viscosity at 150 degC, say. Three points fix the three constants exactly; the law is what engine
-//! simulation programs use for the film's viscosity at its temperature. No named grades: the SAE and ISO
-//! grades fix a range, not a curve, so the oil's own data are asked for.
+//! simulation programs use for the film's viscosity at its temperature. No built-in named grades: the SAE
+//! and ISO grades fix a range, not a curve, so the oil's own data are asked for, once per oil in an
+//! `[[oil]]` that bearings name (`oil = "15W-40"`), or on the bearing itself.
 
 /// Vogel's constants: eta = a exp(b / (T + c)), T in degC.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -75,4 +76,85 @@ mod tests {
         // ln(eta) straight or bending the wrong way: no Vogel law.
         assert!(Vogel::through([(40.0, 0.1), (100.0, 0.01), (160.0, 0.001)]).is_err());
     }
+}
+
+/// `[[oil]]` as written: a named oil by three of its viscosities.
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawOil {
+    pub name: Option<toml::Spanned<String>>,
+    pub temperatures: Option<toml::Spanned<Vec<toml::Spanned<super::file::RawValue>>>>,
+    pub viscosities: Option<toml::Spanned<Vec<toml::Spanned<super::file::RawValue>>>>,
+}
+
+/// A named oil's law.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Oil {
+    /// Its name, unique among the oils.
+    pub name: String,
+    /// Its viscosity over temperature.
+    pub law: Vogel,
+}
+
+/// Vogel's law through three temperatures (degC) and dynamic viscosities (Pa s) as written, the messages
+/// naming `fields` (temperatures, viscosities) of element `el`.
+pub(super) fn law_through(
+    v: &mut super::validate::Validator,
+    (ts, es): (
+        &toml::Spanned<Vec<toml::Spanned<super::file::RawValue>>>,
+        &toml::Spanned<Vec<toml::Spanned<super::file::RawValue>>>,
+    ),
+    el: &str,
+    fields: [&str; 2],
+) -> Option<Vogel> {
+    use super::validate::{span, Rule};
+    use crate::units::Quantity;
+    let list = |v: &mut super::validate::Validator,
+                l: &toml::Spanned<Vec<toml::Spanned<super::file::RawValue>>>,
+                q,
+                rule,
+                field| {
+        let vals: Vec<Option<f64>> = l.get_ref().iter().map(|x| v.quantity(x, q, rule, el, field)).collect();
+        vals.into_iter().collect::<Option<Vec<f64>>>()
+    };
+    let t = list(v, ts, Quantity::Temperature, Rule::Any, fields[0])?;
+    let e = list(v, es, Quantity::Viscosity, Rule::Positive, fields[1])?;
+    let ([t1, t2, t3], [e1, e2, e3]) = (t.as_slice(), e.as_slice()) else {
+        v.push(el, fields[1], "Vogel's law needs three temperatures and three viscosities", span(es));
+        return None;
+    };
+    match Vogel::through([(*t1, *e1), (*t2, *e2), (*t3, *e3)]) {
+        Ok(l) => Some(l),
+        Err(m) => {
+            v.push(el, fields[1], m, span(es));
+            None
+        }
+    }
+}
+
+/// Reads the `[[oil]]` tables.
+pub(super) fn oils(v: &mut super::validate::Validator, raw: &[toml::Spanned<RawOil>]) -> Vec<Oil> {
+    use super::validate::span;
+    let mut out: Vec<Oil> = Vec::new();
+    for (k, item) in raw.iter().enumerate() {
+        let (r, at) = (item.get_ref(), span(item));
+        let Some(name) = &r.name else {
+            v.push(&format!("oil #{}", k + 1), "name", "missing; the name bearings give as `oil`", at);
+            continue;
+        };
+        let el = format!("oil '{}'", name.get_ref());
+        let (Some(ts), Some(es)) = (&r.temperatures, &r.viscosities) else {
+            let msg = "needs `temperatures` (degC) and `viscosities` (Pa s), three each (Vogel's law through them)";
+            v.push(&el, if r.temperatures.is_none() { "temperatures" } else { "viscosities" }, msg, at);
+            continue;
+        };
+        if out.iter().any(|o| &o.name == name.get_ref()) {
+            v.push(&el, "name", format!("'{}' is used by another oil", name.get_ref()), span(name));
+            continue;
+        }
+        if let Some(law) = law_through(v, (ts, es), &el, ["temperatures", "viscosities"]) {
+            out.push(Oil { name: name.get_ref().clone(), law });
+        }
+    }
+    out
 }

@@ -168,6 +168,8 @@ pub(crate) struct RawModel {
     pub overhung_load: Vec<Spanned<super::crank_loads::RawOverhungLoad>>,
     #[serde(default)]
     pub counterweight: Vec<Spanned<super::crank_loads::RawCounterweight>>,
+    #[serde(default)]
+    pub oil: Vec<Spanned<super::oil::RawOil>>,
 }
 
 /// Parses and validates model text.
@@ -283,7 +285,10 @@ fn from_toml_collecting(text: &str, source_name: &str, depth: usize) -> Result<M
     let damper_names: Vec<String> = dampers.iter().map(|d| d.name.clone()).collect();
     let cylinders = engine.as_ref().map_or(0, |e| e.throw_nodes().len());
     let cases = super::case::cases(&mut v, &raw.case, &damper_names, cylinders);
-    let main_bearings = super::bearing::main_bearings(&mut v, &raw.main_bearing, journals, &load, &mut warnings);
+    let crank_ref = crank.as_ref().map(|(c, _)| c);
+    let oils = super::oil::oils(&mut v, &raw.oil);
+    let main_bearings =
+        super::bearing::main_bearings(&mut v, &raw.main_bearing, (journals, crank_ref, &oils), &load, &mut warnings);
     let has_crank = raw.crankshaft.is_some();
     let overhung_loads = super::crank_loads::overhung_loads(&mut v, &raw.overhung_load, engine.is_some(), has_crank);
     let mut counterweights =

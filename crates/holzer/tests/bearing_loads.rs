@@ -242,3 +242,36 @@ fn a_journal_named_by_its_crank_node() {
     let e = Model::from_toml(&format!("{text}\n{}", bearing("\"crank:journal3\"")), &path).unwrap_err().to_string();
     assert!(e.contains("needs a [crankshaft]"), "{e}");
 }
+
+/// The crank mechanism's inertia alone does no work over a cycle at constant speed (its torque is the
+/// derivative of the reciprocating mass' kinetic energy with the crank angle): the mean of each cylinder's
+/// inertia torque over 720 deg is zero (1e-9 of its peak; the trapezoidal mean of a periodic function is
+/// exact to rounding). And the static split balances moments as well as forces: with the mains at 0, 1, ..
+/// and each throw at mid-span, sum R_j j = sum F_t (t + 1/2) (1e-9).
+#[test]
+fn inertia_does_no_work_and_the_lever_rule_balances_moments() {
+    let m = model("inline-four.toml", "");
+    let e = m.engine.as_ref().unwrap();
+    let omega = 2400.0 * holzer::units::RPM_TO_RAD_S;
+    let n = 1440;
+    for j in 0..e.cylinder_count() {
+        let t: Vec<f64> = (0..n)
+            .map(|k| {
+                let phi = 4.0 * std::f64::consts::PI * k as f64 / n as f64;
+                e.cylinder_torque(j, phi, omega, &Default::default()).unwrap().inertia
+            })
+            .collect();
+        let peak = t.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        let mean = t.iter().sum::<f64>() / n as f64;
+        assert!(peak > 0.0 && mean.abs() < 1e-9 * peak, "cylinder {j}: mean {mean} of peak {peak}");
+    }
+    let cycle = loads::cycle_loads(e, omega, 144, LoadSplit::Static);
+    for (i, &phi) in cycle.crank_angle.iter().enumerate() {
+        let throws = loads::throw_forces(e, phi, omega);
+        for c in 0..2 {
+            let mains: f64 = cycle.journals.iter().enumerate().map(|(j, f)| f[i][c] * j as f64).sum();
+            let applied: f64 = throws.iter().enumerate().map(|(t, f)| f[c] * (t as f64 + 0.5)).sum();
+            assert!((mains - applied).abs() <= 1e-9 * (1.0 + applied.abs()), "{mains} vs {applied}");
+        }
+    }
+}

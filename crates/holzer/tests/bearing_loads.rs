@@ -229,10 +229,24 @@ fn a_journal_named_by_its_crank_node() {
         )
     };
     let (text, path) = example("virtual-engine-i4.toml", "");
-    let by_node = Model::from_toml(&format!("{text}\n{}", bearing("\"crank:journal3\"")), &path).unwrap();
-    let by_index = Model::from_toml(&format!("{text}\n{}", bearing("3")), &path).unwrap();
-    let find = |m: &Model| m.main_bearings.iter().find(|b| b.name == "x").unwrap().journal;
-    assert_eq!((find(&by_node), find(&by_index)), (2, 2));
+    let mb3 = "name = \"mb3\"\njournal = 3";
+    assert!(text.contains(mb3));
+    let by_node = Model::from_toml(&text.replace(mb3, "name = \"mb3\"\njournal = \"crank:journal3\""), &path).unwrap();
+    let by_index = Model::from_toml(&text, &path).unwrap();
+    assert_eq!(
+        by_node.main_bearings,
+        by_index
+            .main_bearings
+            .iter()
+            .map(|b| holzer::model::bearing::MainBearing {
+                span: by_node.main_bearings[b.journal].span.clone(),
+                ..b.clone()
+            })
+            .collect::<Vec<_>>()
+    );
+    // One bearing per journal.
+    let e = Model::from_toml(&format!("{text}\n{}", bearing("\"crank:journal3\"")), &path).unwrap_err().to_string();
+    assert!(e.contains("already has main bearing 'mb3'"), "{e}");
     for (node, want) in [("\"crank:pin2\"", "not a main journal"), ("\"flywheel\"", "crank:journal1 .. crank:journal5")]
     {
         let e = Model::from_toml(&format!("{text}\n{}", bearing(node)), &path).unwrap_err().to_string();

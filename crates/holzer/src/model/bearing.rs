@@ -267,6 +267,15 @@ pub(super) fn main_bearings(
                 v.push(&el, "name", format!("'{name}' is used by another main bearing"), at.clone());
                 continue;
             }
+            if let Some(other) = out.iter().find(|b| b.journal == journal) {
+                let msg = format!(
+                    "journal {} already has main bearing '{}' (one bearing per journal)",
+                    journal + 1,
+                    other.name
+                );
+                v.push(&el, "journal", msg, r.journal.as_ref().and_then(span));
+                continue;
+            }
             out.push(MainBearing {
                 name,
                 journal,

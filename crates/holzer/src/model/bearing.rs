@@ -31,11 +31,31 @@ pub(super) struct RawMainBearing {
 }
 
 /// `journal = 3` or `journal = "crank:journal3"` (a node of the flexible crank).
-#[derive(Debug, Deserialize)]
-#[serde(untagged)]
+#[derive(Debug)]
 pub(super) enum JournalRef {
     Index(i64),
     Node(String),
+}
+
+impl<'de> Deserialize<'de> for JournalRef {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Journal;
+        impl serde::de::Visitor<'_> for Journal {
+            type Value = JournalRef;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "the main journal's number (1 .. throws + 1) or its node of the crankshaft (\"crank:journal3\")",
+                )
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<JournalRef, E> {
+                Ok(JournalRef::Index(v))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<JournalRef, E> {
+                Ok(JournalRef::Node(v.to_string()))
+            }
+        }
+        d.deserialize_any(Journal)
+    }
 }
 
 /// The film's viscosity, Pa s: `viscosity`, or Vogel's law at the film's `temperature` of a named `oil`

@@ -798,3 +798,41 @@ fn periodic_start_equals_the_settled_run() {
         }
     }
 }
+
+#[test]
+fn a_trace_does_not_depend_on_what_else_is_recorded() {
+    // The recorder keeps blocks of whole states when many outputs are recorded and reads the outputs at the
+    // step when few are (recorder.rs): every trace must be the same, bit for bit, either way. The clutch
+    // start has a nonlinear clutch (link torques) and a controlled drive (reaction from its controller);
+    // the inline four an ideal speed source (reaction from the residual) and the engine (applied torques).
+    // 211 records: the last block is partial.
+    let ideal = |model: &Model| SimulationSpec {
+        record: vec![],
+        initial: InitialState { speed: 150.0, nodes: vec![] },
+        drives: vec![Drive::ideal("dyno", SpeedLaw::Constant { speed: 150.0 })],
+        engine: Some(Default::default()),
+        ..model.simulation.clone().unwrap_or_else(|| SimulationSpec::new(1.0, 2e-5))
+    };
+    for (file, with_drive) in [("clutch-start.toml", false), ("inline-four.toml", true)] {
+        let path = format!("{}/../../examples/{file}", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let model = Model::from_toml(&text, &path).unwrap_or_else(|e| panic!("{e}"));
+        let system = System::new(&model, None).unwrap();
+        let base = if with_drive { ideal(&model) } else { model.simulation.clone().unwrap() };
+        let spec = SimulationSpec { record: vec![], duration: 210.0 * base.step, ..base };
+        let all = transient::simulate(&system, &spec).unwrap();
+        assert_eq!(all.time.len(), 211, "{file}");
+        assert!(all.series.len() > 10, "{file}: {} outputs", all.series.len());
+        for quantity in ["reaction", "applied", "torque"] {
+            assert!(all.series.iter().any(|s| s.quantity == quantity), "{file}: no {quantity} recorded");
+        }
+        for s in &all.series {
+            let name = format!("{}@{}", s.quantity, s.at);
+            let one =
+                transient::simulate(&system, &SimulationSpec { record: vec![name.clone()], ..spec.clone() }).unwrap();
+            assert_eq!(one.series.len(), 1);
+            let same = one.series[0].values.iter().zip(&s.values).all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same && one.series[0].values.len() == s.values.len(), "{file}: {name} differs");
+        }
+    }
+}

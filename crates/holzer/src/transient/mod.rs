@@ -86,6 +86,7 @@ mod nonlinear;
 mod options;
 mod periodic;
 mod record;
+mod recorder;
 mod run;
 mod setup;
 mod spec;

@@ -53,6 +53,12 @@ pub struct Load {
 pub trait Excitation {
     /// Loads at reference speed `speed` (rad/s); orders may repeat (they are summed).
     fn loads(&self, system: &System, speed: f64) -> Result<Vec<Load>, Error>;
+
+    /// The same excitation as one that may be shared between threads, when it is (then a sweep forms
+    /// the loads of its speeds in parallel); `None`, the default, keeps them on the calling thread.
+    fn as_sync(&self) -> Option<&(dyn Excitation + Sync)> {
+        None
+    }
 }
 
 /// The `[[excitation]]` torque sources of a model.
@@ -71,6 +77,10 @@ impl Excitation for TorqueSources<'_> {
                 Load { order: s.order * node.ratio.abs(), torque }
             })
             .collect())
+    }
+
+    fn as_sync(&self) -> Option<&(dyn Excitation + Sync)> {
+        Some(self)
     }
 }
 
@@ -368,28 +378,27 @@ pub fn forced_response(
     }
     let rpm_to_rad = crate::units::RPM_TO_RAD_S;
 
-    // Loads per speed; the set of orders is the union over speeds.
-    let mut per_speed: Vec<Vec<Load>> = Vec::with_capacity(options.speeds_rpm.len());
+    // Loads per speed (in parallel when the excitation can be shared); the set of orders is the union
+    // over speeds.
+    let keep = options.orders.as_deref();
+    let per_speed: Vec<Vec<Load>> = match excitation.as_sync() {
+        Some(e) => options
+            .speeds_rpm
+            .par_iter()
+            .with_min_len(SPEEDS_PER_TASK)
+            .map(|&rpm| Ok(merge(e.loads(system, rpm * rpm_to_rad)?, keep)))
+            .collect::<Result<_, Error>>()?,
+        None => options
+            .speeds_rpm
+            .iter()
+            .map(|&rpm| Ok(merge(excitation.loads(system, rpm * rpm_to_rad)?, keep)))
+            .collect::<Result<_, Error>>()?,
+    };
     let mut orders: Vec<f64> = Vec::new();
-    for &rpm in &options.speeds_rpm {
-        let mut merged: Vec<Load> = Vec::new();
-        for l in excitation.loads(system, rpm * rpm_to_rad)? {
-            if let Some(keep) = &options.orders {
-                if !keep.iter().any(|q| (q - l.order).abs() <= ORDER_TOLERANCE * q) {
-                    continue;
-                }
-            }
-            match merged.iter_mut().find(|m| (m.order - l.order).abs() <= ORDER_TOLERANCE * l.order) {
-                Some(m) => m.torque.iter_mut().zip(&l.torque).for_each(|(a, b)| *a += b),
-                None => merged.push(l),
-            }
+    for l in per_speed.iter().flatten() {
+        if !orders.iter().any(|q| (q - l.order).abs() <= ORDER_TOLERANCE * l.order) {
+            orders.push(l.order);
         }
-        for l in &merged {
-            if !orders.iter().any(|q| (q - l.order).abs() <= ORDER_TOLERANCE * l.order) {
-                orders.push(l.order);
-            }
-        }
-        per_speed.push(merged);
     }
     orders.sort_by(f64::total_cmp);
     if orders.is_empty() {
@@ -424,13 +433,15 @@ pub fn forced_response(
         .with_min_len(SPEEDS_PER_TASK)
         .map_init(|| synth.scratch(), |buf, (loads, &rpm)| sweep.row(loads, rpm, buf))
         .collect();
-    // values[output][order or synthesis (index nq)][speed]
+    let rows = rows.into_iter().collect::<Result<Vec<_>, Error>>()?;
+    // values[output][order or synthesis (index nq)][speed], filled a block of speeds at a time: one
+    // speed's row at a time would write each value to another cache line.
     let mut values = vec![vec![vec![0.0; ns]; nq + 1]; outs.len()];
-    for (si, row) in rows.into_iter().enumerate() {
-        let row = row?;
-        for (oi, v) in values.iter_mut().enumerate() {
-            for (qi, v) in v.iter_mut().enumerate() {
-                v[si] = row[oi * (nq + 1) + qi];
+    for (b, block) in rows.chunks(TRANSPOSE_BLOCK).enumerate() {
+        let at = b * TRANSPOSE_BLOCK;
+        for (j, v) in values.iter_mut().flatten().enumerate() {
+            for (x, row) in v[at..at + block.len()].iter_mut().zip(block) {
+                *x = row[j];
             }
         }
     }
@@ -464,6 +475,28 @@ pub fn forced_response(
 
 /// Speeds of a sweep handed to one parallel task at least (a row takes microseconds).
 const SPEEDS_PER_TASK: usize = 8;
+
+/// Speeds whose rows are moved into the series together.
+const TRANSPOSE_BLOCK: usize = 16;
+
+/// The loads of one speed with the orders that repeat summed (in the order they come) and, with `keep`,
+/// only the orders in it.
+fn merge(loads: Vec<Load>, keep: Option<&[f64]>) -> Vec<Load> {
+    let mut merged: Vec<Load> = Vec::new();
+    for l in loads {
+        if let Some(keep) = keep {
+            if !keep.iter().any(|q| (q - l.order).abs() <= ORDER_TOLERANCE * q) {
+                continue;
+            }
+        }
+        // The last order matched first: sources of one order often come together.
+        match merged.iter_mut().rev().find(|m| (m.order - l.order).abs() <= ORDER_TOLERANCE * l.order) {
+            Some(m) => m.torque.iter_mut().zip(&l.torque).for_each(|(a, b)| *a += b),
+            None => merged.push(l),
+        }
+    }
+    merged
+}
 
 /// What every speed of a sweep shares.
 struct Sweep<'a> {

@@ -24,8 +24,8 @@ pub const MAX_POINTS: usize = 1 << 16;
 const SAMPLES_PER_PERIOD: usize = 8;
 /// Newton steps on each extreme.
 const NEWTON_STEPS: usize = 3;
-/// Newton stops when its step times the highest harmonic is below this (rad): the extreme is then exact
-/// to rounding.
+/// Newton stops when its next step times the highest harmonic would be below this (rad): the step's
+/// predicted extreme is then exact to rounding.
 const NEWTON_DONE: f64 = 1e-5;
 /// Samples per chunk of the candidate search.
 const CHUNK: usize = 16;
@@ -195,9 +195,7 @@ impl Group {
         let curvature: f64 = z.iter().zip(&self.harmonics).map(|(zq, &h)| (h * h) as f64 * magnitude(*zq)).sum();
         let slack = 0.5 * curvature * (0.5 * step).powi(2);
         chunks.clear();
-        chunks.extend(
-            signal.chunks(CHUNK).map(|c| c.iter().fold((f64::MIN, f64::MAX), |(hi, lo), &x| (hi.max(x), lo.min(x)))),
-        );
+        chunks.extend(signal.chunks(CHUNK).map(extremes));
         let (top, bottom) = chunks.iter().fold((f64::MIN, f64::MAX), |(hi, lo), c| (hi.max(c.0), lo.min(c.1)));
         maxima.clear();
         minima.clear();
@@ -208,7 +206,9 @@ impl Group {
                 continue;
             }
             for i in k * CHUNK..((k + 1) * CHUNK).min(p) {
-                let (a, b, c) = (signal[(i + p - 1) % p], signal[i], signal[(i + 1) % p]);
+                // Neighbours on the circle, without an integer division per sample.
+                let (a, b, c) =
+                    (signal[if i == 0 { p - 1 } else { i - 1 }], signal[i], signal[if i + 1 == p { 0 } else { i + 1 }]);
                 // The vertex of the parabola through the three samples: a start nearer the extreme than
                 // the sample (about one Newton step saved).
                 let vertex = || {
@@ -250,9 +250,10 @@ impl Group {
     }
 
     /// The exact extreme near a sample (`sample` = (phi, x)): Newton steps on x'(phi) = 0 from `start`;
-    /// a step that does not improve the extreme is not taken. Stops when the step times the highest
-    /// harmonic is below [`NEWTON_DONE`] (the next would then move x by about (1e-5)^4 of its curvature's
-    /// scale: nothing).
+    /// a step that does not improve the extreme is not taken. When the next step dphi times the highest
+    /// harmonic would be below [`NEWTON_DONE`] (and the curvature has the extreme's sign), that step's own
+    /// prediction x - x'^2 / (2 x'') is the extreme, without evaluating it: the Taylor series leaves
+    /// x''' dphi^3 / 6 <= (1e-5)^3 / 6 of sum |z_h| (|x'''| <= top^3 sum |z_h|), below rounding.
     fn refine(&self, dense: (&[f64], &[f64]), sample: (f64, f64), start: f64, maximum: bool) -> f64 {
         let better = |x: f64, than: f64| if maximum { x >= than } else { x <= than };
         let (mut phi, mut best) = sample;
@@ -267,15 +268,15 @@ impl Group {
                 break;
             }
             let dphi = d1 / d2;
+            if dphi.abs() * self.top as f64 <= NEWTON_DONE && (d2 < 0.0) == maximum {
+                return best - 0.5 * d1 * dphi;
+            }
             let next = phi - dphi;
             let (x, n1, n2) = eval(dense, next);
             if !better(x, best) {
                 break;
             }
             (best, phi, d1, d2) = (x, next, n1, n2);
-            if dphi.abs() * self.top as f64 <= NEWTON_DONE {
-                break;
-            }
         }
         best
     }
@@ -310,6 +311,25 @@ fn eval(dense: (&[f64], &[f64]), phi: f64) -> (f64, f64, f64) {
     }
     let sum = |v: [f64; BLOCK]| v.iter().sum::<f64>();
     (sum(x), sum(d1), sum(d2))
+}
+
+/// (max, min) of a chunk, in four independent lanes (one running max would wait on itself at every
+/// sample).
+#[inline]
+fn extremes(c: &[f64]) -> (f64, f64) {
+    let (mut hi, mut lo) = ([f64::MIN; 4], [f64::MAX; 4]);
+    let quads = c.chunks_exact(4);
+    for &x in quads.remainder() {
+        hi[0] = if x > hi[0] { x } else { hi[0] };
+        lo[0] = if x < lo[0] { x } else { lo[0] };
+    }
+    for q in quads {
+        for j in 0..4 {
+            hi[j] = if q[j] > hi[j] { q[j] } else { hi[j] };
+            lo[j] = if q[j] < lo[j] { q[j] } else { lo[j] };
+        }
+    }
+    (hi[0].max(hi[1]).max(hi[2].max(hi[3])), lo[0].min(lo[1]).min(lo[2].min(lo[3])))
 }
 
 /// |z| without `hypot`'s care for overflow where none can occur (both parts within 1e150 and at least

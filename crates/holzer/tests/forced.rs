@@ -563,3 +563,46 @@ fn many_frequencies_in_parallel_equal_single_solves_on_any_thread_count() {
         assert_eq!(x, one[k], "frequency {k}");
     }
 }
+
+#[test]
+fn merged_loads_of_sources_are_their_loads_summed_by_order() {
+    // A sweep solves the sources' loads summed per order (`Excitation::merged_loads`, formed without a
+    // vector per source): against the one-load-per-source `loads` summed here. The geared branch's three
+    // sources plus copies of each on two other nodes (the propeller's order 4 copied to the generator is
+    // another order in the reference frame) and a second source of the same order on the same node.
+    use holzer::forced::Excitation;
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/geared-branch.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let model = Model::from_toml(&text, path).unwrap_or_else(|e| panic!("{e}"));
+    let system = System::new(&model, None).unwrap();
+    let mut sources = model.excitations.clone();
+    for s in model.excitations.iter() {
+        for at in [0, 2] {
+            let mut c = s.clone();
+            c.at = at;
+            c.phase += 0.3;
+            sources.push(c);
+        }
+    }
+    sources.push(model.excitations[0].clone());
+    let e = TorqueSources(&sources);
+    let omega = 70.0;
+    let loads = e.loads(&system, omega).unwrap();
+    assert_eq!(loads.len(), sources.len());
+    let mut summed: Vec<(f64, Vec<c64>)> = Vec::new();
+    for l in &loads {
+        match summed.iter_mut().find(|(q, _)| (q - l.order).abs() <= 1e-9 * l.order) {
+            Some((_, t)) => t.iter_mut().zip(&l.torque).for_each(|(a, b)| *a += b),
+            None => summed.push((l.order, l.torque.clone())),
+        }
+    }
+    let merged = e.merged_loads(&system, omega).unwrap();
+    assert!(summed.len() >= 5 && summed.len() < sources.len(), "{} orders", summed.len());
+    assert_eq!(merged.len(), summed.len());
+    for (m, (q, t)) in merged.iter().zip(&summed) {
+        assert_eq!(m.order, *q);
+        for (a, b) in m.torque.iter().zip(t) {
+            assert!((a - b).norm() <= 1e-15 * b.norm(), "order {q}: {a} vs {b}");
+        }
+    }
+}

@@ -59,10 +59,28 @@ pub trait Excitation {
     fn as_sync(&self) -> Option<&(dyn Excitation + Sync)> {
         None
     }
+
+    /// [`Excitation::loads`] with the orders that repeat summed, in the order they come (to a relative
+    /// 1e-9): what a sweep solves. An excitation of many sources per order can form them without a
+    /// vector per source.
+    fn merged_loads(&self, system: &System, speed: f64) -> Result<Vec<Load>, Error> {
+        Ok(merge(self.loads(system, speed)?, None))
+    }
 }
 
 /// The `[[excitation]]` torque sources of a model.
 pub struct TorqueSources<'a>(pub &'a [TorqueSource]);
+
+impl TorqueSources<'_> {
+    /// Source `s` at reference speed `speed` (rad/s): its DOF, its order per revolution of the reference
+    /// and its torque on the DOF (virtual work: a torque T on a node of speed ratio n acts as n T on its
+    /// DOF).
+    fn on_dof(system: &System, s: &TorqueSource, speed: f64) -> (usize, f64, c64) {
+        let node = &system.nodes[s.at];
+        let t = c64::from_polar(s.amplitude_at(speed * node.ratio.abs()) * node.ratio, s.phase);
+        (node.dof, s.order * node.ratio.abs(), t)
+    }
+}
 
 impl Excitation for TorqueSources<'_> {
     fn loads(&self, system: &System, speed: f64) -> Result<Vec<Load>, Error> {
@@ -70,17 +88,32 @@ impl Excitation for TorqueSources<'_> {
             .0
             .iter()
             .map(|s| {
-                let node = &system.nodes[s.at];
+                let (dof, order, t) = Self::on_dof(system, s, speed);
                 let mut torque = vec![c64::new(0.0, 0.0); system.dofs()];
-                // Virtual work: a torque T on a node of speed ratio n acts as n T on its DOF.
-                torque[node.dof] = c64::from_polar(s.amplitude_at(speed * node.ratio.abs()) * node.ratio, s.phase);
-                Load { order: s.order * node.ratio.abs(), torque }
+                torque[dof] = t;
+                Load { order, torque }
             })
             .collect())
     }
 
     fn as_sync(&self) -> Option<&(dyn Excitation + Sync)> {
         Some(self)
+    }
+
+    fn merged_loads(&self, system: &System, speed: f64) -> Result<Vec<Load>, Error> {
+        let mut merged: Vec<Load> = Vec::new();
+        for s in self.0 {
+            let (dof, order, t) = Self::on_dof(system, s, speed);
+            let i = match merged.iter().rposition(|m| (m.order - order).abs() <= ORDER_TOLERANCE * order) {
+                Some(i) => i,
+                None => {
+                    merged.push(Load { order, torque: vec![c64::new(0.0, 0.0); system.dofs()] });
+                    merged.len() - 1
+                }
+            };
+            merged[i].torque[dof] += t;
+        }
+        Ok(merged)
     }
 }
 
@@ -386,12 +419,12 @@ pub fn forced_response(
             .speeds_rpm
             .par_iter()
             .with_min_len(SPEEDS_PER_TASK)
-            .map(|&rpm| Ok(merge(e.loads(system, rpm * rpm_to_rad)?, keep)))
+            .map(|&rpm| Ok(merge(e.merged_loads(system, rpm * rpm_to_rad)?, keep)))
             .collect::<Result<_, Error>>()?,
         None => options
             .speeds_rpm
             .iter()
-            .map(|&rpm| Ok(merge(excitation.loads(system, rpm * rpm_to_rad)?, keep)))
+            .map(|&rpm| Ok(merge(excitation.merged_loads(system, rpm * rpm_to_rad)?, keep)))
             .collect::<Result<_, Error>>()?,
     };
     let mut orders: Vec<f64> = Vec::new();
@@ -490,7 +523,7 @@ fn merge(loads: Vec<Load>, keep: Option<&[f64]>) -> Vec<Load> {
             }
         }
         // The last order matched first: sources of one order often come together.
-        match merged.iter_mut().rev().find(|m| (m.order - l.order).abs() <= ORDER_TOLERANCE * l.order) {
+        match merged.iter_mut().rfind(|m| (m.order - l.order).abs() <= ORDER_TOLERANCE * l.order) {
             Some(m) => m.torque.iter_mut().zip(&l.torque).for_each(|(a, b)| *a += b),
             None => merged.push(l),
         }
@@ -518,21 +551,20 @@ impl Sweep<'_> {
         if let Err(e) = self.ds.solve_many_at(&ws, omega, &mut xs) {
             return Err(explain_failure(self.system, self.ds, &active, &ws, rpm, e));
         }
+        let at: Vec<usize> = active
+            .iter()
+            .map(|l| self.orders.iter().position(|q| (q - l.order).abs() <= ORDER_TOLERANCE * l.order).unwrap_or(0))
+            .collect();
         let mut row = vec![0.0; self.outs.len() * (nq + 1)];
-        let mut amplitudes = vec![c64::new(0.0, 0.0); self.outs.len() * nq];
-        for ((load, x), &w) in active.iter().zip(&xs).zip(&ws) {
-            let qi =
-                self.orders.iter().position(|q| (q - load.order).abs() <= ORDER_TOLERANCE * load.order).unwrap_or(0);
-            for (oi, o) in self.outs.iter().enumerate() {
-                let z = o.probe.read(x, w, omega);
-                amplitudes[oi * nq + qi] = z;
-                row[oi * (nq + 1) + qi] = if o.probe.is_power() { z.re } else { synthesis::magnitude(z) };
+        let mut z = vec![c64::new(0.0, 0.0); nq];
+        // Output by output: its amplitudes at every order, then its synthesis.
+        for (o, row) in self.outs.iter().zip(row.chunks_exact_mut(nq + 1)) {
+            let power = o.probe.is_power();
+            for ((x, &w), &qi) in xs.iter().zip(&ws).zip(&at) {
+                z[qi] = o.probe.read(x, w, omega);
+                row[qi] = if power { z[qi].re } else { synthesis::magnitude(z[qi]) };
             }
-        }
-        for (oi, o) in self.outs.iter().enumerate() {
-            let z = &amplitudes[oi * nq..(oi + 1) * nq];
-            row[oi * (nq + 1) + nq] =
-                if o.probe.is_power() { z.iter().map(|z| z.re).sum() } else { self.synth.half_range(z, buf) };
+            row[nq] = if power { z.iter().map(|z| z.re).sum() } else { self.synth.half_range(&z, buf) };
         }
         Ok(row)
     }

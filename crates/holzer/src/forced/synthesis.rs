@@ -42,6 +42,8 @@ struct Group {
     harmonics: Vec<usize>,
     top: usize,
     fft: Arc<dyn ComplexToReal<f64>>,
+    /// e^{i k step} at the samples, (cos, sin): Newton starts from them without a `sin_cos`.
+    twiddle: Vec<(f64, f64)>,
 }
 
 /// Sampling plan for a set of orders, built once and used for every quantity and speed (like an FFT
@@ -113,7 +115,9 @@ impl Synthesizer {
                     members.iter().map(|&m| ((orders[m] * r as f64).round() as usize).max(1)).collect();
                 let top = harmonics.iter().copied().max().unwrap_or(1);
                 let points = (SAMPLES_PER_PERIOD * top).clamp(64, MAX_POINTS).next_multiple_of(CHUNK);
-                Group { members, harmonics, top, fft: planner.plan_fft_inverse(points) }
+                let step = 2.0 * std::f64::consts::PI / points as f64;
+                let twiddle = (0..points).map(|k| (k as f64 * step).sin_cos()).map(|(s, c)| (c, s)).collect();
+                Group { members, harmonics, top, fft: planner.plan_fft_inverse(points), twiddle }
             })
             .collect();
         Synthesizer { orders: orders.len(), groups }
@@ -211,16 +215,20 @@ impl Group {
                     (signal[if i == 0 { p - 1 } else { i - 1 }], signal[i], signal[if i + 1 == p { 0 } else { i + 1 }]);
                 // The vertex of the parabola through the three samples: a start nearer the extreme than
                 // the sample (about one Newton step saved).
+                // (In samples from i.)
                 let vertex = || {
                     let d = a - 2.0 * b + c;
-                    let t = if d != 0.0 { (0.5 * (a - c) / d).clamp(-0.5, 0.5) } else { 0.0 };
-                    (i as f64 + t) * step
+                    if d != 0.0 {
+                        (0.5 * (a - c) / d).clamp(-0.5, 0.5)
+                    } else {
+                        0.0
+                    }
                 };
                 if look_hi && b + slack >= top && b >= a && b >= c {
-                    maxima.push((b, i as f64 * step, vertex()));
+                    maxima.push((b, i as f64, vertex()));
                 }
                 if look_lo && b - slack <= bottom && b <= a && b <= c {
-                    minima.push((b, i as f64 * step, vertex()));
+                    minima.push((b, i as f64, vertex()));
                 }
             }
         }
@@ -233,14 +241,14 @@ impl Group {
             if hi != f64::MIN && x + slack <= hi {
                 break;
             }
-            hi = hi.max(self.refine(dense, (at, x), start, true));
+            hi = hi.max(self.refine(dense, (at as usize, x), start * step, true));
         }
         let mut lo = f64::MAX;
         for &(x, at, start) in minima.iter() {
             if lo != f64::MAX && x - slack >= lo {
                 break;
             }
-            lo = lo.min(self.refine(dense, (at, x), start, false));
+            lo = lo.min(self.refine(dense, (at as usize, x), start * step, false));
         }
         if hi >= lo {
             0.5 * (hi - lo)
@@ -249,17 +257,20 @@ impl Group {
         }
     }
 
-    /// The exact extreme near a sample (`sample` = (phi, x)): Newton steps on x'(phi) = 0 from `start`;
+    /// The exact extreme near a sample (`sample` = (index, x)): Newton steps on x'(phi) = 0 from `start`
+    /// (rad from the sample);
     /// a step that does not improve the extreme is not taken. When the next step dphi times the highest
     /// harmonic would be below [`NEWTON_DONE`] (and the curvature has the extreme's sign), that step's own
     /// prediction x - x'^2 / (2 x'') is the extreme, without evaluating it: the Taylor series leaves
     /// x''' dphi^3 / 6 <= (1e-5)^3 / 6 of sum |z_h| (|x'''| <= top^3 sum |z_h|), below rounding.
-    fn refine(&self, dense: (&[f64], &[f64]), sample: (f64, f64), start: f64, maximum: bool) -> f64 {
+    fn refine(&self, dense: (&[f64], &[f64]), sample: (usize, f64), start: f64, maximum: bool) -> f64 {
         let better = |x: f64, than: f64| if maximum { x >= than } else { x <= than };
-        let (mut phi, mut best) = sample;
-        let (x, mut d1, mut d2) = eval(dense, start);
+        // The points as e^{i phi}: each from the last by a small turn.
+        let (mut phi, mut best) = (self.twiddle[sample.0], sample.1);
+        let from = times(phi, turn(start));
+        let (x, mut d1, mut d2) = eval(dense, from);
         if better(x, best) {
-            (phi, best) = (start, x);
+            (phi, best) = (from, x);
         } else {
             (_, d1, d2) = eval(dense, phi);
         }
@@ -271,7 +282,7 @@ impl Group {
             if dphi.abs() * self.top as f64 <= NEWTON_DONE && (d2 < 0.0) == maximum {
                 return best - 0.5 * d1 * dphi;
             }
-            let next = phi - dphi;
+            let next = times(phi, turn(-dphi));
             let (x, n1, n2) = eval(dense, next);
             if !better(x, best) {
                 break;
@@ -282,12 +293,33 @@ impl Group {
     }
 }
 
-/// x, x' and x'' at `phi` of x = sum_h Re(z_h e^{i h phi}), h = 1, 2, ... with `dense` = (Re z_h, Im z_h)
-/// (length a multiple of [`BLOCK`]). Lane j of a block holds harmonic 8 b + j + 1 and steps to the next block
-/// by one product with e^{8 i phi}: the lanes are independent, so the loop vectorises and no long chain of
+/// e^{i x} as (cos, sin): by its Taylor series for the small turns of Newton's steps (|x| <= 0.05: the
+/// first term left out is below 3e-20), `sin_cos` otherwise.
+#[inline]
+fn turn(x: f64) -> (f64, f64) {
+    if x.abs() > 0.05 {
+        let (s, c) = x.sin_cos();
+        return (c, s);
+    }
+    let x2 = x * x;
+    let c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0)));
+    let s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))));
+    (c, s)
+}
+
+/// The product of two unit complex numbers (cos, sin).
+#[inline]
+fn times(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0)
+}
+
+/// x, x' and x'' at `e` = e^{i phi} = (cos, sin) of x = sum_h Re(z_h e^{i h phi}), h = 1, 2, ... with
+/// `dense` = (Re z_h, Im z_h)
+/// (length a multiple of [`BLOCK`]). Lane j of block b holds harmonic BLOCK b + j + 1 and steps to the next
+/// block by one product with e^{i BLOCK phi}: the lanes are independent, so the loop vectorises and no long chain of
 /// products waits on itself.
-fn eval(dense: (&[f64], &[f64]), phi: f64) -> (f64, f64, f64) {
-    let (s, c) = phi.sin_cos();
+fn eval(dense: (&[f64], &[f64]), e: (f64, f64)) -> (f64, f64, f64) {
+    let (c, s) = e;
     let (mut pr, mut pi, mut h) = ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
     let (mut r, mut i) = (c, s);
     for j in 0..BLOCK {

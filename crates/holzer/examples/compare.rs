@@ -13,7 +13,7 @@
 //!   node and the kinetic- and strain-energy shares. Result: the elastic natural frequencies, Hz.
 //! - `forced`: the complex amplitudes at every node for the model's one `[[excitation]]` at 1000
 //!   frequencies spread evenly over `[analysis] speed_range` (rad/s; order 1 at the reference node, so the
-//!   speed is the frequency): `forced::kernel::DynamicStiffness::new` and `solve_many`, the job
+//!   speed is the frequency): `forced::kernel::DynamicStiffness::new` and `solve_many_flat` (one buffer), the job
 //!   openTorsion's `ss_response` does (`time_s`). Also timed, separately: the whole `forced::forced_response`
 //!   at the same 1000 speeds, which also forms every twist and torque and their synthesis
 //!   (`forced_response_time_s`). Results: node amplitudes (rad) from both.
@@ -140,14 +140,16 @@ fn forced_case(model: &Model, system: &System, budget: Duration) -> Value {
     // The loads are the same at every frequency (constant amplitude): the right-hand side of each solve.
     let loads = sources.loads(system, ws[0]).unwrap_or_else(|e| fail(e));
     let rhs = &loads[0].torque;
+    // One buffer for all frequencies' amplitudes, as openTorsion's one array.
     let kernel = || {
         let ds = DynamicStiffness::new(system, model.modal_damping).unwrap();
-        let mut xs: Vec<Vec<c64>> = vec![rhs.clone(); ws.len()];
-        ds.solve_many(&ws, &mut xs).unwrap();
+        let mut xs: Vec<c64> = rhs.repeat(ws.len());
+        ds.solve_many_flat(&ws, &mut xs).unwrap();
         xs
     };
     let runs = time(budget, kernel);
-    let xs = kernel();
+    let flat = kernel();
+    let xs: Vec<&[c64]> = flat.chunks_exact(rhs.len()).collect();
     // Amplitudes of the model's inertias, in file order, own frame.
     let nodes: Vec<&holzer::system::Node> = system.nodes.iter().filter(|n| n.inertia_index.is_some()).collect();
     let amplitudes: Vec<Vec<f64>> =
@@ -173,7 +175,7 @@ fn forced_case(model: &Model, system: &System, budget: Duration) -> Value {
     merge(
         timings,
         json!({
-            "timed": "forced::kernel::DynamicStiffness::new + solve_many: complex amplitudes at every node, 1000 frequencies",
+            "timed": "forced::kernel::DynamicStiffness::new + solve_many_flat: complex amplitudes at every node, 1000 frequencies (one buffer)",
             "forced_response_series": response.series.len(),
             "tree_kernel": DynamicStiffness::new(system, model.modal_damping).unwrap().is_tree(),
             "nodes": nodes.iter().map(|n| n.name.clone()).collect::<Vec<_>>(),

@@ -556,6 +556,17 @@ fn many_frequencies_in_parallel_equal_single_solves_on_any_thread_count() {
     };
     let (one, two) = (run(1), run(2));
     assert_eq!(one, two);
+    // The same rows in one flat buffer (`solve_many_flat`), on one thread and on two.
+    let flat = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let mut t: Vec<c64> = rhs.concat();
+        pool.install(|| ds.solve_many_flat(&ws, &mut t)).unwrap();
+        t
+    };
+    assert_eq!(flat(1), one.concat());
+    assert_eq!(flat(2), one.concat());
+    let mut short = vec![c64::new(1.0, 0.0); count * n - 1];
+    assert!(matches!(ds.solve_many_flat(&ws, &mut short), Err(holzer::Error::Input(_))));
     let mut s = vec![c64::new(0.0, 0.0); n];
     for k in [0, 63, 64, 500, 999, 1000] {
         let mut x = rhs[k].clone();

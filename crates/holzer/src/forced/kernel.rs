@@ -286,6 +286,65 @@ impl DynamicStiffness {
     /// # Errors
     /// As [`DynamicStiffness::solve`].
     pub fn solve_many_at(&self, ws: &[f64], omega: f64, t: &mut [Vec<c64>]) -> Result<(), Error> {
+        self.solve_rows(ws, omega, t)
+    }
+
+    /// As [`DynamicStiffness::solve_many`] with the right-hand sides in one flat buffer, frequency after
+    /// frequency: `t[k n..(k + 1) n]` is frequency k's (n = [`DynamicStiffness::dofs`]), in and out. One
+    /// allocation for a sweep's results instead of one per frequency.
+    ///
+    /// ```
+    /// # use holzer::{Model, System};
+    /// # use holzer::forced::kernel::DynamicStiffness;
+    /// # use faer::c64;
+    /// let text = "[[inertia]]\nname = \"a\"\ninertia = 1.0\n[[inertia]]\nname = \"b\"\ninertia = 2.0\n\
+    ///             [[shaft]]\nname = \"s\"\nbetween = [\"a\", \"b\"]\nstiffness = 1e4\n";
+    /// let system = System::new(&Model::from_toml(text, "doc").unwrap(), None).unwrap();
+    /// let ds = DynamicStiffness::new(&system, 0.0).unwrap();
+    /// let ws = [10.0, 20.0, 30.0];
+    /// let mut t = vec![c64::new(0.0, 0.0); ws.len() * ds.dofs()];
+    /// t.chunks_exact_mut(ds.dofs()).for_each(|row| row[0] = c64::new(1.0, 0.0));
+    /// ds.solve_many_flat(&ws, &mut t).unwrap();
+    /// let mut one = vec![c64::new(1.0, 0.0), c64::new(0.0, 0.0)];
+    /// ds.solve(20.0, &mut one, &mut vec![c64::new(0.0, 0.0); 2]).unwrap();
+    /// assert!((t[2] - one[0]).norm() < 1e-15 * one[0].norm());
+    /// ```
+    ///
+    /// # Errors
+    /// As [`DynamicStiffness::solve`]; [`Error::Input`] when `t` does not hold `ws.len()` rows of n.
+    pub fn solve_many_flat(&self, ws: &[f64], t: &mut [c64]) -> Result<(), Error> {
+        self.solve_many_flat_at(ws, 0.0, t)
+    }
+
+    /// As [`DynamicStiffness::solve_many_flat`] with the reference turning at `omega` (rad/s), as
+    /// [`DynamicStiffness::solve_at`].
+    ///
+    /// # Errors
+    /// As [`DynamicStiffness::solve_many_flat`].
+    pub fn solve_many_flat_at(&self, ws: &[f64], omega: f64, t: &mut [c64]) -> Result<(), Error> {
+        if t.len() != ws.len() * self.n {
+            return Err(Error::Input(format!(
+                "solve_many_flat: {} values for {} frequencies of {} DOFs (expected {})",
+                t.len(),
+                ws.len(),
+                self.n,
+                ws.len() * self.n
+            )));
+        }
+        if self.n == 0 {
+            return Ok(());
+        }
+        let mut rows: Vec<&mut [c64]> = t.chunks_exact_mut(self.n).collect();
+        self.solve_rows(ws, omega, &mut rows)
+    }
+
+    /// Number of DOFs (the length of a right-hand side).
+    pub fn dofs(&self) -> usize {
+        self.n
+    }
+
+    /// The solves of [`DynamicStiffness::solve_many_at`] on rows of any storage.
+    fn solve_rows<R: AsMut<[c64]> + Send>(&self, ws: &[f64], omega: f64, t: &mut [R]) -> Result<(), Error> {
         if ws.len() < PARALLEL_FREQUENCIES || rayon::current_num_threads() == 1 {
             return self.solve_block(ws, omega, t);
         }
@@ -298,22 +357,15 @@ impl DynamicStiffness {
     }
 
     /// [`DynamicStiffness::solve_many`] on one thread.
-    fn solve_block(&self, ws: &[f64], omega: f64, t: &mut [Vec<c64>]) -> Result<(), Error> {
-        let Some(tree) = &self.tree else {
+    fn solve_block<R: AsMut<[c64]>>(&self, ws: &[f64], omega: f64, t: &mut [R]) -> Result<(), Error> {
+        let Some(tree) = self.tree.as_ref().filter(|_| self.laws.is_empty()) else {
+            // No tree, or springs with a law (their terms differ per frequency): one frequency at a time.
             let mut scratch = vec![c64::new(0.0, 0.0); self.n];
             for (w, x) in ws.iter().zip(t.iter_mut()) {
-                self.solve_at(*w, omega, x, &mut scratch)?;
+                self.solve_at(*w, omega, x.as_mut(), &mut scratch)?;
             }
             return Ok(());
         };
-        if !self.laws.is_empty() {
-            // Springs with a law: one frequency at a time (their terms differ per frequency).
-            let mut scratch = vec![c64::new(0.0, 0.0); self.n];
-            for (w, x) in ws.iter().zip(t.iter_mut()) {
-                self.solve_at(*w, omega, x, &mut scratch)?;
-            }
-            return Ok(());
-        }
         let mut d = vec![Lanes::ZERO; self.n];
         let mut x = vec![Lanes::ZERO; self.n];
         let mut factor = TreeFactor::default();
@@ -324,27 +376,27 @@ impl DynamicStiffness {
             w[..m].copy_from_slice(wc);
             for i in 0..self.n {
                 d[i] = Lanes::from_fn(|l| tree.diagonal(i, w[l]));
-                x[i] = Lanes::from_fn(|l| if l < m { tc[l][i] } else { c64::new(0.0, 0.0) });
+                x[i] = Lanes::from_fn(|l| if l < m { tc[l].as_mut()[i] } else { c64::new(0.0, 0.0) });
             }
             let off = |i: usize| Lanes::from_fn(|l| tree.off(i, w[l]));
             let mut stable = [true; LANES];
             let stability = |i, p: Lanes| {
                 for l in 0..LANES {
-                    stable[l] &= tree.stable(i, w[l], p.0[l]);
+                    stable[l] &= tree.stable(i, w[l], p.lane(l));
                 }
                 Some(p)
             };
             tree.forest.factor_into(&mut d, off, stability, &mut factor);
             factor.solve(&mut x);
             for l in 0..m {
-                if stable[l] && x.iter().all(|v| v.0[l].re.is_finite() && v.0[l].im.is_finite()) {
+                if stable[l] && x.iter().all(|v| v.re[l].is_finite() && v.im[l].is_finite()) {
                     for i in 0..self.n {
-                        tc[l][i] = x[i].0[l];
+                        tc[l].as_mut()[i] = x[i].lane(l);
                     }
                 } else {
                     // A zero pivot (anti-resonance of a subtree): pivot densely, as `solve` does.
-                    self.solve_dense(w[l], omega, &mut tc[l])?;
-                    finite_or_singular(&tc[l], w[l])?;
+                    self.solve_dense(w[l], omega, tc[l].as_mut())?;
+                    finite_or_singular(tc[l].as_mut(), w[l])?;
                 }
             }
         }
@@ -513,22 +565,44 @@ pub const PARALLEL_FREQUENCIES: usize = 256;
 pub const FREQUENCY_BLOCK: usize = 64;
 
 /// One complex value per frequency of a [`DynamicStiffness::solve_many`] batch: the elimination runs on
-/// these element-wise, so the lanes' chains of dependent operations interleave.
+/// these element-wise, so the lanes' chains of dependent operations interleave. Real and imaginary parts
+/// are separate arrays, so that each operation is the same on every lane (two SSE2 vectors of two), not a
+/// complex product per lane.
 #[derive(Clone, Copy, Debug)]
-struct Lanes([c64; LANES]);
+struct Lanes {
+    re: [f64; LANES],
+    im: [f64; LANES],
+}
 
 impl Lanes {
     #[inline(always)]
-    fn from_fn(f: impl FnMut(usize) -> c64) -> Lanes {
-        Lanes(std::array::from_fn(f))
+    fn from_fn(mut f: impl FnMut(usize) -> c64) -> Lanes {
+        let mut v = Lanes::ZERO;
+        for l in 0..LANES {
+            let z = f(l);
+            (v.re[l], v.im[l]) = (z.re, z.im);
+        }
+        v
+    }
+
+    /// Lane `l` as a complex number.
+    #[inline(always)]
+    fn lane(&self, l: usize) -> c64 {
+        c64::new(self.re[l], self.im[l])
     }
 }
 
 impl std::ops::Mul for Lanes {
     type Output = Lanes;
+    /// As c64's product in each lane: (a c - b d) + i (a d + b c).
     #[inline(always)]
     fn mul(self, o: Lanes) -> Lanes {
-        Lanes::from_fn(|l| self.0[l] * o.0[l])
+        let mut v = Lanes::ZERO;
+        for l in 0..LANES {
+            v.re[l] = self.re[l] * o.re[l] - self.im[l] * o.im[l];
+            v.im[l] = self.re[l] * o.im[l] + self.im[l] * o.re[l];
+        }
+        v
     }
 }
 
@@ -536,7 +610,9 @@ impl std::ops::Sub for Lanes {
     type Output = Lanes;
     #[inline(always)]
     fn sub(self, o: Lanes) -> Lanes {
-        Lanes::from_fn(|l| self.0[l] - o.0[l])
+        let mut v = self;
+        v -= o;
+        v
     }
 }
 
@@ -544,16 +620,24 @@ impl std::ops::SubAssign for Lanes {
     #[inline(always)]
     fn sub_assign(&mut self, o: Lanes) {
         for l in 0..LANES {
-            self.0[l] -= o.0[l];
+            self.re[l] -= o.re[l];
+            self.im[l] -= o.im[l];
         }
     }
 }
 
 impl Scalar for Lanes {
-    const ZERO: Lanes = Lanes([<c64 as Scalar>::ZERO; LANES]);
+    const ZERO: Lanes = Lanes { re: [0.0; LANES], im: [0.0; LANES] };
+    /// As c64's reciprocal in each lane: conj(z) / |z|^2, one real division.
     #[inline(always)]
     fn recip(self) -> Lanes {
-        Lanes::from_fn(|l| Scalar::recip(self.0[l]))
+        let mut v = Lanes::ZERO;
+        for l in 0..LANES {
+            let s = 1.0 / (self.re[l] * self.re[l] + self.im[l] * self.im[l]);
+            v.re[l] = self.re[l] * s;
+            v.im[l] = -self.im[l] * s;
+        }
+        v
     }
 }
 

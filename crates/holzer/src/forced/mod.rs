@@ -547,8 +547,8 @@ impl Sweep<'_> {
         let omega = rpm * crate::units::RPM_TO_RAD_S;
         let active: Vec<&Load> = loads.iter().filter(|l| l.order * omega != 0.0).collect();
         let ws: Vec<f64> = active.iter().map(|l| l.order * omega).collect();
-        let mut xs: Vec<Vec<c64>> = active.iter().map(|l| l.torque.clone()).collect();
-        if let Err(e) = self.ds.solve_many_at(&ws, omega, &mut xs) {
+        let mut xs: Vec<c64> = active.iter().flat_map(|l| l.torque.iter().copied()).collect();
+        if let Err(e) = self.ds.solve_many_flat_at(&ws, omega, &mut xs) {
             return Err(explain_failure(self.system, self.ds, &active, &ws, rpm, e));
         }
         let at: Vec<usize> = active
@@ -560,7 +560,7 @@ impl Sweep<'_> {
         // Output by output: its amplitudes at every order, then its synthesis.
         for (o, row) in self.outs.iter().zip(row.chunks_exact_mut(nq + 1)) {
             let power = o.probe.is_power();
-            for ((x, &w), &qi) in xs.iter().zip(&ws).zip(&at) {
+            for ((x, &w), &qi) in xs.chunks_exact(self.ds.dofs().max(1)).zip(&ws).zip(&at) {
                 z[qi] = o.probe.read(x, w, omega);
                 row[qi] = if power { z[qi].re } else { synthesis::magnitude(z[qi]) };
             }

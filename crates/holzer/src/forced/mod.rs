@@ -469,15 +469,22 @@ pub fn forced_response(
     let rows = rows.into_iter().collect::<Result<Vec<_>, Error>>()?;
     // values[output][order or synthesis (index nq)][speed], filled a block of speeds at a time: one
     // speed's row at a time would write each value to another cache line.
-    let mut values = vec![vec![vec![0.0; ns]; nq + 1]; outs.len()];
-    for (b, block) in rows.chunks(TRANSPOSE_BLOCK).enumerate() {
-        let at = b * TRANSPOSE_BLOCK;
-        for (j, v) in values.iter_mut().flatten().enumerate() {
-            for (x, row) in v[at..at + block.len()].iter_mut().zip(block) {
-                *x = row[j];
+    // Outputs in parallel (each its own series: the same values on any thread count).
+    let values: Vec<Vec<Vec<f64>>> = (0..outs.len())
+        .into_par_iter()
+        .map(|oi| {
+            let mut v = vec![vec![0.0; ns]; nq + 1];
+            for (b, block) in rows.chunks(TRANSPOSE_BLOCK).enumerate() {
+                let at = b * TRANSPOSE_BLOCK;
+                for (qi, v) in v.iter_mut().enumerate() {
+                    for (x, row) in v[at..at + block.len()].iter_mut().zip(block) {
+                        *x = row[oi * (nq + 1) + qi];
+                    }
+                }
             }
-        }
-    }
+            v
+        })
+        .collect();
     // Valid but extreme values overflow or underflow: a result that is not finite is refused, not printed.
     for (o, vals) in outs.iter().zip(&values) {
         if let Some(si) = (0..ns).find(|&si| vals.iter().any(|v| !v[si].is_finite())) {

@@ -801,11 +801,10 @@ fn periodic_start_equals_the_settled_run() {
 
 #[test]
 fn a_trace_does_not_depend_on_what_else_is_recorded() {
-    // The recorder keeps blocks of whole states when many outputs are recorded and reads the outputs at the
-    // step when few are (recorder.rs): every trace must be the same, bit for bit, either way. The clutch
-    // start has a nonlinear clutch (link torques) and a controlled drive (reaction from its controller);
-    // the inline four an ideal speed source (reaction from the residual) and the engine (applied torques).
-    // 211 records: the last block is partial.
+    // Every trace is the same, bit for bit, whether it is recorded alone or with every other output (a
+    // recording that shares work between outputs must not change a value). The clutch start has a
+    // nonlinear clutch (link torques) and a controlled drive (reaction from its controller); the inline
+    // four an ideal speed source (reaction from the residual) and the engine (applied torques). 211 records.
     let ideal = |model: &Model| SimulationSpec {
         record: vec![],
         initial: InitialState { speed: 150.0, nodes: vec![] },

@@ -86,7 +86,6 @@ mod nonlinear;
 mod options;
 mod periodic;
 mod record;
-mod recorder;
 mod run;
 mod setup;
 mod spec;

@@ -35,11 +35,20 @@ pub(crate) struct Output {
     pub probe: Probe,
 }
 
+impl Output {
+    /// The value at the state: DOF angles `base + u` (ground at 0), speeds `v`, drive reactions.
+    /// `f` holds the external torques on the DOFs (reference frame).
+    /// `links` holds the true torques of the couplings. Called per output per recorded step: always inlined
+    /// into the recording loop (with a plain `#[inline]` rustc's heuristics drop it on small changes
+    /// elsewhere, which cost 10 to 40 % of a run recording 93 outputs).
+    #[inline(always)]
+    pub fn read(&self, base: f64, u: &[f64], v: &[f64], reactions: &[f64], f: &[f64], links: &[f64]) -> f64 {
+        self.probe.read(base, u, v, reactions, f, links)
+    }
+}
+
 impl Probe {
-    /// The value at the state: DOF angles `base + u` (ground at 0), speeds `v`, drive reactions, `f` the
-    /// external torques on the DOFs (reference frame), `links` the true torques of the couplings. (The
-    /// torsional run reads its outputs from blocks of recorded rows instead: `recorder.rs`, the same
-    /// expressions.)
+    /// As [`Output::read`].
     #[inline(always)]
     pub fn read(&self, base: f64, u: &[f64], v: &[f64], reactions: &[f64], f: &[f64], links: &[f64]) -> f64 {
         // Differences of u: the common base cancels without rounding (ground is at -base in u).

@@ -5,10 +5,92 @@ use crate::model::simulation::{AdaptiveStep, SimulationSpec};
 use crate::system::System;
 
 use super::initial::State;
-use super::recorder::Recorder;
-use super::setup::Setup;
-use super::spec::Traces;
-use super::stepper::{rebase, Stepper};
+use super::kernel::Structure;
+use super::nonlinear::Nonlinear;
+use super::record::Output;
+use super::setup::{IdealDrive, Setup};
+use super::spec::{Trace, Traces};
+use super::stepper::{rebase, residual, Stepper};
+
+/// The recorded series and what the recording needs beyond the state.
+struct Recorder<'r> {
+    outputs: &'r [Output],
+    want_reaction: bool,
+    structure: &'r Structure,
+    drives: &'r [IdealDrive],
+    reaction_of: &'r [Result<usize, usize>],
+    times: Vec<f64>,
+    traces: Vec<Trace>,
+    /// Per spec drive, N m on its node.
+    reactions: Vec<f64>,
+    /// Per coupling, N m in its own frame.
+    link_torques: Vec<f64>,
+}
+
+impl<'r> Recorder<'r> {
+    /// The recorder of the run `setup` with `links` couplings (their elements are out of `setup` by now).
+    fn new(setup: &'r Setup, links: usize, spec: &SimulationSpec) -> Recorder<'r> {
+        let outputs = &setup.outputs;
+        let expected_records = match spec.adaptive {
+            // Reserve up to 2^24 values in all, so that a long run does not reserve memory it may never use.
+            None => ((spec.duration / spec.step).ceil() as usize / spec.record_every)
+                .saturating_add(2)
+                .min((1 << 24) / (outputs.len() + 1)),
+            Some(_) => 0,
+        };
+        let traces = outputs
+            .iter()
+            .map(|o| Trace {
+                quantity: o.quantity,
+                at: o.at.clone(),
+                unit: o.unit,
+                values: Vec::with_capacity(expected_records),
+            })
+            .collect();
+        Recorder {
+            outputs,
+            want_reaction: outputs.iter().any(|o| o.quantity == "reaction"),
+            structure: &setup.structure,
+            drives: &setup.drives,
+            reaction_of: &setup.reaction_of,
+            times: Vec::with_capacity(expected_records),
+            traces,
+            reactions: vec![0.0; spec.drives.len()],
+            link_torques: vec![0.0; links],
+        }
+    }
+
+    /// Records the outputs at time `t` of the state (`f`: its external torques; `scratch`: a buffer of N).
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        t: f64,
+        nl: &Nonlinear,
+        base: f64,
+        u: &[f64],
+        v: &[f64],
+        a: &[f64],
+        f: &[f64],
+        scratch: &mut [f64],
+    ) {
+        if self.want_reaction {
+            residual(self.structure, nl, base, u, v, a, f, scratch);
+            for (r, which) in self.reactions.iter_mut().zip(self.reaction_of) {
+                *r = match *which {
+                    Ok(k) => scratch[self.drives[k].1] / self.drives[k].2,
+                    Err(k) => nl.controllers[k].torque0,
+                };
+            }
+        }
+        for (x, l) in self.link_torques.iter_mut().zip(&nl.links) {
+            *x = l.torque0;
+        }
+        self.times.push(t);
+        for (tr, o) in self.traces.iter_mut().zip(self.outputs) {
+            tr.values.push(o.read(base, u, v, &self.reactions, f, &self.link_torques));
+        }
+    }
+}
 
 /// What the run counts as it steps.
 struct Counts {
@@ -168,7 +250,7 @@ pub(super) fn run(
         }
     }
     progress(1.0);
-    let (times, traces) = recorder.finish();
+    let Recorder { times, traces, .. } = recorder;
     Ok(Traces {
         reference: system.nodes[system.reference].name.clone(),
         time: times,

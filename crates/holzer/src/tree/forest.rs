@@ -15,6 +15,8 @@ pub struct Forest {
     pub(super) parent: Vec<usize>,
     /// True when the edges have no loop (parallel edges between the same two DOFs are one edge).
     is_tree: bool,
+    /// True when it is a forest of chains (no DOF has more than two neighbours).
+    chains: bool,
 }
 
 impl Forest {
@@ -45,7 +47,8 @@ impl Forest {
             }
         }
         order.reverse();
-        Forest { order, parent, is_tree: pairs == n - roots.len() }
+        let chains = (0..n).all(|x| adj.of(x).len() <= 2);
+        Forest { order, parent, is_tree: pairs == n - roots.len(), chains }
     }
 
     /// Number of DOFs.
@@ -56,6 +59,12 @@ impl Forest {
     /// True when there are no DOFs.
     pub fn is_empty(&self) -> bool {
         self.parent.is_empty()
+    }
+
+    /// True when every component is a chain (no DOF with more than two neighbours): the sweeps' steps then
+    /// alternate between the two halves of each chain.
+    pub fn is_chains(&self) -> bool {
+        self.chains
     }
 
     /// True when the edges form a forest: elimination in [`Forest::order`] is exact and creates no fill-in.

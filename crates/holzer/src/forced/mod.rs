@@ -346,6 +346,9 @@ pub fn forced_response(
             .par_iter()
             .with_min_len(SPEEDS_PER_TASK)
             .map(|&rpm| Ok(merge(e.merged_loads(system, rpm * rpm_to_rad)?, keep)))
+            // All results first, then the first error in speed order: the same on any thread count.
+            .collect::<Vec<Result<_, Error>>>()
+            .into_iter()
             .collect::<Result<_, Error>>()?,
         None => options
             .speeds_rpm

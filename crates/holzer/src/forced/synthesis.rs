@@ -213,9 +213,8 @@ impl Group {
                 // Neighbours on the circle, without an integer division per sample.
                 let (a, b, c) =
                     (signal[if i == 0 { p - 1 } else { i - 1 }], signal[i], signal[if i + 1 == p { 0 } else { i + 1 }]);
-                // The vertex of the parabola through the three samples: a start nearer the extreme than
-                // the sample (about one Newton step saved).
-                // (In samples from i.)
+                // The vertex of the parabola through the three samples, in samples from i: a start nearer
+                // the extreme than the sample (about one Newton step saved).
                 let vertex = || {
                     let d = a - 2.0 * b + c;
                     if d != 0.0 {
@@ -258,11 +257,11 @@ impl Group {
     }
 
     /// The exact extreme near a sample (`sample` = (index, x)): Newton steps on x'(phi) = 0 from `start`
-    /// (rad from the sample);
-    /// a step that does not improve the extreme is not taken. When the next step dphi times the highest
-    /// harmonic would be below [`NEWTON_DONE`] (and the curvature has the extreme's sign), that step's own
-    /// prediction x - x'^2 / (2 x'') is the extreme, without evaluating it: the Taylor series leaves
-    /// x''' dphi^3 / 6 <= (1e-5)^3 / 6 of sum |z_h| (|x'''| <= top^3 sum |z_h|), below rounding.
+    /// (rad from the sample); a step that does not improve the extreme is not taken. When the next step
+    /// dphi times the highest harmonic would be below [`NEWTON_DONE`] (and the curvature has the
+    /// extreme's sign), that step's own prediction x - x'^2 / (2 x'') is the extreme, without evaluating
+    /// it: the Taylor series leaves x''' dphi^3 / 6 <= (1e-5)^3 / 6 of sum |z_h| (|x'''| <= top^3 sum
+    /// |z_h|), below rounding.
     fn refine(&self, dense: (&[f64], &[f64]), sample: (usize, f64), start: f64, maximum: bool) -> f64 {
         let better = |x: f64, than: f64| if maximum { x >= than } else { x <= than };
         // The points as e^{i phi}: each from the last by a small turn.

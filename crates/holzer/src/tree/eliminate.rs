@@ -17,7 +17,7 @@ use super::{Forest, GROUND};
 pub trait Scalar: Copy + Mul<Output = Self> + Sub<Output = Self> + SubAssign {
     /// The additive identity.
     const ZERO: Self;
-    /// Whether the sweeps carry the values just written in registers ([`sweeps`]): a gain for a real
+    /// Whether a solve's sweeps on chains carry the values just written in registers: a gain for a real
     /// scalar, a loss for wide ones (a complex or a four-lane value), whose copies cost more registers
     /// than the reload they save.
     const CARRY: bool = false;

@@ -93,9 +93,10 @@ fn tune_prints_the_contract_writes_the_model_and_draws_both_curves() {
     // The written model has the tuned values and gives the tuned peak.
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(text.starts_with("# Damper 'pulley_damper' tuned by holzer tune"), "{text}");
-    // Read as if beside the original (its pressure curves are named relative to it).
-    let beside = common::root().join("examples/tuned.toml");
-    let m = holzer::Model::from_toml(&text, beside.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
+    // Read where it was written: its pressure curves are named from there (relative to the original,
+    // they would not be found in the temporary folder).
+    assert!(!text.contains("\"data/diesel"), "{text}");
+    let m = holzer::Model::from_toml(&text, out.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
     let d = &m.dampers[0];
     let rel = |a: f64, b: f64| (a - b).abs() <= 1e-8 * b.abs();
     assert!(rel(d.damping, r["parameters"]["damping"].as_f64().unwrap()), "{}", d.damping);

@@ -105,3 +105,35 @@ fn bad_motor_excitations_name_the_field() {
     assert!(bad("slip_amplitude = 1.0", ok).contains("needs a slip > 0"));
     assert!(bad("slip = 0.7", ok).contains("below 0.5"));
 }
+
+#[test]
+fn a_phase_is_in_degrees_unless_its_text_names_the_unit() {
+    // Both kinds of `[[excitation]]`: a bare number is degrees (the documented contract), "30 deg" and
+    // "0.5 rad" carry their unit, a length is refused naming the field.
+    let phase_of = |kind: &str, phase: &str| -> Result<Vec<f64>, String> {
+        let text = format!(
+            r#"
+            [[inertia]]
+            name = "motor"
+            inertia = 0.3
+            [[excitation]]
+            at = "motor"
+            {kind}
+            phase = {phase}
+        "#
+        );
+        holzer::Model::from_toml(&text, "phase")
+            .map(|m| m.excitations.iter().map(|e| e.phase).collect())
+            .map_err(|e| e.to_string())
+    };
+    for kind in ["order = 2.0\namplitude = 1.0", "kind = \"motor\"\npole_pairs = 2\nharmonic_amplitudes = [1.0, 1.0]"] {
+        let degrees = phase_of(kind, "30.0").unwrap();
+        assert!(!degrees.is_empty());
+        assert!(degrees.iter().all(|&p| (p - 30f64.to_radians()).abs() < 1e-15), "{degrees:?}");
+        assert_eq!(phase_of(kind, "\"30 deg\"").unwrap(), degrees);
+        let rad = phase_of(kind, "\"0.5 rad\"").unwrap();
+        assert!(rad.iter().all(|&p| p == 0.5), "{rad:?}");
+        let e = phase_of(kind, "\"30 m\"").unwrap_err();
+        assert!(e.contains("phase"), "{e}");
+    }
+}

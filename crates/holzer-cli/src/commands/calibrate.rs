@@ -106,8 +106,14 @@ fn write_model(a: &CalibrateArgs, fit: &Calibration, out: &std::path::Path) -> R
         a.data.measured.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "),
         if names.is_empty() { "nothing identifiable changed".to_string() } else { names.join(", ") }
     );
-    let edited = render::model_edit::scaled(&text, &fit.model, &changes, &note)
-        .map_err(|e| Failure::Input(format!("error: --output '{}': {e}", out.display())))?;
+    let edited = render::model_edit::scaled(
+        &text,
+        &fit.model,
+        &changes,
+        &note,
+        &render::model_edit::Relocation::new(&a.model.model, out),
+    )
+    .map_err(|e| Failure::Input(format!("error: --output '{}': {e}", out.display())))?;
     render::report::write_file(out, &edited)
 }
 

@@ -114,8 +114,14 @@ fn write_model(a: &TuneArgs, model: &holzer::Model, r: &TuneResult, out: &std::p
         sig(r.after.peak, 5),
         r.unit
     );
-    let edited = render::model_edit::scaled(&text, &fitted, &changes, &note)
-        .map_err(|e| Failure::Input(format!("error: --output '{}': {e}", out.display())))?;
+    let edited = render::model_edit::scaled(
+        &text,
+        &fitted,
+        &changes,
+        &note,
+        &render::model_edit::Relocation::new(&a.model.model, out),
+    )
+    .map_err(|e| Failure::Input(format!("error: --output '{}': {e}", out.display())))?;
     render::report::write_file(out, &edited)
 }
 

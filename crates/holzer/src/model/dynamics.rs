@@ -205,7 +205,7 @@ pub(super) fn excitations(
                 order = None;
             }
         }
-        let phase = v.optional(&r.phase, Quantity::Dimensionless, Rule::Any, &el, "phase").unwrap_or(0.0).to_radians();
+        let phase = v.optional_degrees(&r.phase, &el, "phase").unwrap_or(0.0);
         let scaling_name = r.scaling.as_ref().map(|s| (s.get_ref().as_str(), s.span()));
         let scaling = match scaling_name {
             None | Some(("constant", _)) => Some(Scaling::Constant),

@@ -71,7 +71,7 @@ pub(super) fn sources(
         v.push(el, "harmonic_amplitudes", msg, span(amps));
         return None;
     }
-    let phase = v.optional(&r.phase, Quantity::Dimensionless, Rule::Any, el, "phase").unwrap_or(0.0).to_radians();
+    let phase = v.optional_degrees(&r.phase, el, "phase").unwrap_or(0.0);
     let per_rev = p / (1.0 - s);
     let source = |label: String, order: f64, amplitude: f64| TorqueSource {
         name: label,

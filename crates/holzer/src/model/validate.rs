@@ -133,6 +133,16 @@ impl Validator {
     ) -> Option<f64> {
         v.as_ref().and_then(|v| self.quantity(v, q, rule, el, field))
     }
+
+    /// An optional angle in rad whose bare number is in degrees (phases are written in degrees in
+    /// practice); a text carries its unit (`"30 deg"`, `"0.5 rad"`).
+    pub(super) fn optional_degrees(&mut self, v: &Option<Spanned<RawValue>>, el: &str, field: &str) -> Option<f64> {
+        let v = v.as_ref()?;
+        match v.get_ref() {
+            RawValue::Number(_) => self.quantity(v, Quantity::Dimensionless, Rule::Any, el, field).map(f64::to_radians),
+            RawValue::Text(_) => self.quantity(v, Quantity::Angle, Rule::Any, el, field),
+        }
+    }
 }
 
 /// The top level of a model file: its tables. A new element type adds its table here and its reading in

@@ -126,6 +126,17 @@ fn main() {
             });
         });
     }
+    // The cold test's full sweep (engine excitation, undamped shafts, stresses), every output synthesised.
+    let name = "forced/cold-test (48 orders x 1000 speeds, all outputs)";
+    if run(name) {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/cold-test.toml");
+        let study = holzer::Study::from_file(path).unwrap();
+        let options =
+            ForcedOptions::default().speed_list_rpm(&(0..1000).map(|i| 300.0 + 2.7 * i as f64).collect::<Vec<_>>());
+        HARNESS.time(name, || {
+            black_box(study.forced(&options).unwrap());
+        });
+    }
     // Issue 14: a design study of the cold test, 100 Latin-hypercube variants of two stiffnesses, each
     // modes + Campbell + the forced sweep (48 orders x 200 speeds, every output synthesised) and one peak;
     // on two threads and on one.

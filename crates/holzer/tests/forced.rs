@@ -617,3 +617,32 @@ fn merged_loads_of_sources_are_their_loads_summed_by_order() {
         }
     }
 }
+
+#[test]
+fn a_synthesis_taken_as_a_multiple_of_another_output_equals_the_output_synthesised_alone() {
+    // The sweep synthesises a torque of an undamped shaft as its stiffness times the twist's synthesis,
+    // a stress as its section factor times the torque's (the same shape at every order, a real factor):
+    // every output of the cold test (undamped shafts and damped couplings, stresses) and of the damped
+    // in-line four (a damper: a pure dashpot's torque) against the same output computed alone
+    // (`ForcedOptions::only`, where nothing is shared). Rounding differs only in the last bits: 1e-13.
+    for (file, options) in [
+        ("cold-test.toml", ForcedOptions::default().speeds_rpm(300.0, 3000.0, 90.0)),
+        ("inline-four-damper.toml", ForcedOptions::default().speeds_rpm(1100.0, 2400.0, 100.0)),
+    ] {
+        let path = format!("{}/../../examples/{file}", env!("CARGO_MANIFEST_DIR"));
+        let study = holzer::Study::from_file(&path).unwrap();
+        let all = study.forced(&options).unwrap();
+        let mut compared = 0;
+        for s in all.series.iter().filter(|s| s.order == OrderKey::Synthesis) {
+            let mut one = options.clone();
+            one.only = Some(vec![(s.quantity.to_string(), s.at.clone())]);
+            let alone = study.forced(&one).unwrap();
+            let a = alone.find(s.quantity, &s.at, OrderKey::Synthesis).unwrap();
+            for (x, y) in s.values.iter().zip(&a.values) {
+                assert!((x - y).abs() <= 1e-13 * y.abs().max(1e-300), "{file}: {}@{}: {x} vs {y}", s.quantity, s.at);
+            }
+            compared += 1;
+        }
+        assert!(compared > 20, "{file}: {compared}");
+    }
+}

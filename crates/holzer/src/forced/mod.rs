@@ -27,6 +27,7 @@ pub mod engine;
 pub mod kernel;
 mod lanes;
 mod loads;
+mod probe;
 pub mod synthesis;
 
 use faer::c64;
@@ -34,12 +35,12 @@ use serde::ser::SerializeStruct;
 use serde::{Serialize, Serializer};
 
 use crate::error::Error;
-use crate::places::{Place, Places, Quantity, Read};
-use crate::system::{SpringLaw, System};
-use crate::tree::GROUND;
+use crate::places::Places;
+use crate::system::System;
 use kernel::DynamicStiffness;
 use loads::merge;
 pub use loads::{Excitation, Load, TorqueSources};
+use probe::{outputs, shares, Output};
 use rayon::prelude::*;
 use synthesis::{SynthesisScratch, Synthesizer};
 
@@ -177,137 +178,6 @@ impl ForcedResponse {
     }
 }
 
-/// A linear read-out of the DOF amplitudes.
-#[derive(Clone, Debug)]
-enum Probe {
-    /// n x[dof].
-    Angle { dof: usize, ratio: f64 },
-    /// own-frame twist r (x[a] - x[b]); the ground is [`GROUND`].
-    Twist { a: usize, b: usize, r: f64 },
-    /// Element torque, own frame: (k (1 + i eta) + i w c) r (x[a] - x[b]), scaled by `stress` for stress.
-    Torque { a: usize, b: usize, r: f64, k: f64, c: f64, eta: f64, scale: f64 },
-    /// Mean power: (w^2 c + w eta k) |r (x[a] - x[b])|^2 / 2.
-    Power { a: usize, b: usize, r: f64, k: f64, c: f64, eta: f64 },
-    /// As `Torque` (`power` false) or `Power` for a spring with a law: k and k eta from it at w and its
-    /// speed (boxed and apart, so that the common probes stay small).
-    Law { a: usize, b: usize, r: f64, c: f64, power: bool, law: Box<SpringLaw> },
-}
-
-impl Probe {
-    /// A mean power (summed over the orders), not an amplitude.
-    fn is_power(&self) -> bool {
-        matches!(self, Probe::Power { .. } | Probe::Law { power: true, .. })
-    }
-
-    #[inline(always)]
-    fn read(&self, x: &[c64], w: f64, omega: f64) -> c64 {
-        let at = |d: usize| {
-            if d == GROUND {
-                c64::new(0.0, 0.0)
-            } else {
-                x[d]
-            }
-        };
-        match *self {
-            Probe::Angle { dof, ratio } => x[dof] * ratio,
-            Probe::Twist { a, b, r } => (at(a) - at(b)) * r,
-            Probe::Torque { a, b, r, k, c, eta, scale } => (at(a) - at(b)) * r * c64::new(k, k * eta + w * c) * scale,
-            Probe::Power { a, b, r, k, c, eta } => {
-                let d = ((at(a) - at(b)) * r).norm_sqr();
-                c64::new(0.5 * (w * w * c + w * eta * k) * d, 0.0)
-            }
-            Probe::Law { a, b, r, c, power, ref law } => {
-                read_law((at(a) - at(b)) * r, c, power, law, w, r.abs() * omega)
-            }
-        }
-    }
-}
-
-/// A law spring's torque or mean power from its own-frame twist `d` (kept out of line: rare).
-#[inline(never)]
-fn read_law(d: c64, c: f64, power: bool, law: &SpringLaw, w: f64, omega: f64) -> c64 {
-    let (k, ke) = law.at(w, omega);
-    if power {
-        c64::new(0.5 * (w * w * c + w * ke) * d.norm_sqr(), 0.0)
-    } else {
-        d * c64::new(k, ke + w * c)
-    }
-}
-
-struct Output {
-    quantity: &'static str,
-    at: String,
-    unit: &'static str,
-    probe: Probe,
-}
-
-/// The quantities of the forced response, in the order of their series.
-const QUANTITIES: [Quantity; 5] =
-    [Quantity::Angle, Quantity::Twist, Quantity::Torque, Quantity::Stress, Quantity::DamperPower];
-
-/// The outputs: the catalogue's places of [`QUANTITIES`], then the twist of each node pair.
-fn outputs(system: &System, places: &Places, twists: &[(String, String)]) -> Result<Vec<Output>, Error> {
-    let mut out: Vec<Output> = places
-        .of(&QUANTITIES)
-        .map(|p| Output {
-            quantity: p.quantity.name(),
-            at: p.at.clone(),
-            unit: p.quantity.unit(),
-            probe: probe(system, p),
-        })
-        .collect();
-    let mut pairs: Vec<&(String, String)> = Vec::new();
-    for pair in twists {
-        if !pairs.contains(&pair) {
-            pairs.push(pair);
-        }
-    }
-    for (p, q) in pairs {
-        let find = |name: &str| {
-            system.node_index(name).ok_or_else(|| Error::Input(format!("twist {p}:{q}: unknown node '{name}'")))
-        };
-        let (ia, ib) = (find(p)?, find(q)?);
-        let (na, nb) = (&system.nodes[ia], &system.nodes[ib]);
-        if (na.ratio - nb.ratio).abs() > 1e-9 * na.ratio.abs() {
-            return Err(Error::Input(format!(
-                "twist {p}:{q}: the nodes turn at different speeds (ratios {} and {}); a twist needs one speed frame",
-                na.ratio, nb.ratio
-            )));
-        }
-        out.push(Output {
-            quantity: Quantity::Twist.name(),
-            at: format!("{p}-{q}"),
-            unit: Quantity::Twist.unit(),
-            probe: Probe::Twist { a: na.dof, b: nb.dof, r: na.ratio },
-        });
-    }
-    Ok(out)
-}
-
-/// The read-out of a catalogue place from the complex DOF amplitudes.
-fn probe(system: &System, p: &Place) -> Probe {
-    match p.read {
-        Read::Node { dof, ratio, .. } => Probe::Angle { dof, ratio },
-        Read::Span { a, b, ratio } => Probe::Twist { a, b, r: ratio },
-        Read::Spring { spring, scale } => {
-            let s = &system.springs[spring];
-            let dof = |node: Option<usize>| node.map_or(GROUND, |i| system.nodes[i].dof);
-            let (a, b, r) = (dof(s.nodes[0]), dof(s.nodes[1]), s.ratio);
-            let (k, c, eta) = (s.stiffness / (r * r), s.damping / (r * r), s.loss_factor);
-            let power = p.quantity == Quantity::DamperPower;
-            match &s.law {
-                // A law that holds the damping (a Maxwell silicone) gives the whole impedance.
-                Some(law) => {
-                    let c = if law.holds_damping() { 0.0 } else { c };
-                    Probe::Law { a, b, r, c, power, law: Box::new(law.clone()) }
-                }
-                None if power => Probe::Power { a, b, r, k, c, eta },
-                None => Probe::Torque { a, b, r, k, c, eta, scale },
-            }
-        }
-    }
-}
-
 /// Steps of a speed range given as MIN:MAX only (the `[analysis] speed_range` default and `--speed MIN:MAX`).
 pub const DEFAULT_SPEED_STEPS: usize = 200;
 
@@ -388,7 +258,8 @@ pub fn forced_response(
     let ns = options.speeds_rpm.len();
     // Speeds are independent: each row is computed alone (in parallel on rayon's pool, with per-thread
     // work buffers), so the rows do not depend on the number of threads.
-    let sweep = Sweep { system, ds: &ds, outs: &outs, orders: &orders, synth: &synth };
+    let shared = shares(&outs);
+    let sweep = Sweep { system, ds: &ds, outs: &outs, shared: &shared, orders: &orders, synth: &synth };
     let rows: Vec<Result<Vec<f64>, Error>> = per_speed
         .par_iter()
         .zip(&options.speeds_rpm)
@@ -453,6 +324,8 @@ struct Sweep<'a> {
     system: &'a System,
     ds: &'a DynamicStiffness,
     outs: &'a [Output],
+    /// Per output, the earlier output whose synthesis times a factor is its own ([`shares`]).
+    shared: &'a [Option<(usize, f64)>],
     orders: &'a [f64],
     synth: &'a Synthesizer,
 }
@@ -474,14 +347,21 @@ impl Sweep<'_> {
             .collect();
         let mut row = vec![0.0; self.outs.len() * (nq + 1)];
         let mut z = vec![c64::new(0.0, 0.0); nq];
-        // Output by output: its amplitudes at every order, then its synthesis.
-        for (o, row) in self.outs.iter().zip(row.chunks_exact_mut(nq + 1)) {
+        // Output by output: its amplitudes at every order, then its synthesis (or a multiple of an earlier
+        // output's).
+        for (oi, (o, &shared)) in self.outs.iter().zip(self.shared).enumerate() {
             let power = o.probe.is_power();
+            let values = &mut row[oi * (nq + 1)..(oi + 1) * (nq + 1)];
             for ((x, &w), &qi) in xs.chunks_exact(self.ds.dofs().max(1)).zip(&ws).zip(&at) {
                 z[qi] = o.probe.read(x, w, omega);
-                row[qi] = if power { z[qi].re } else { synthesis::magnitude(z[qi]) };
+                values[qi] = if power { z[qi].re } else { synthesis::magnitude(z[qi]) };
             }
-            row[nq] = if power { z.iter().map(|z| z.re).sum() } else { self.synth.half_range(&z, buf) };
+            let synthesis = match shared {
+                Some((base, factor)) => factor * row[base * (nq + 1) + nq],
+                None if power => z.iter().map(|z| z.re).sum(),
+                None => self.synth.half_range(&z, buf),
+            };
+            row[oi * (nq + 1) + nq] = synthesis;
         }
         Ok(row)
     }

@@ -4,6 +4,7 @@
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 
+use super::cycle::{Cycle, CycleScratch};
 use super::engine_loads;
 use crate::error::Error;
 use crate::frame::Frame;
@@ -26,7 +27,7 @@ pub fn mean_bearing_loads(system: &System, options: ExcitationOptions, speed: f6
     let mut mean = vec![0.0; n];
     if let Some(e) = &system.engine {
         let mut loads: Vec<Vec<c64>> = Vec::new();
-        engine_loads(e, options, speed, &[], crank, &c, system, &mut loads, &mut mean);
+        engine_loads(e, options, speed, &[], crank, &c, system, &mut loads, &mut mean, None);
     }
     Ok(bearings.mean_loads(&mean, speed))
 }
@@ -79,42 +80,8 @@ impl Bearings {
 
     /// The largest load magnitude over one cycle of the mean plus every order (magnitudes do not depend
     /// on the frame they are written in).
-    pub(super) fn peak(&self, mean: [f64; 2], amps: &[[c64; 2]], orders: &[f64], cycle: f64) -> f64 {
-        cycle_max(mean, amps, orders, cycle, |y, z, _| (y * y + z * z).sqrt())
-    }
-}
-
-/// The largest value over one cycle (`cycle` rad of crank angle) of `value(y, z, theta)`, with (y, z) the
-/// crank-frame load of the mean plus every order at crank angle theta: sampled 16 times per period of the
-/// highest order and refined by a parabola through the largest sample and its neighbours.
-pub(super) fn cycle_max(
-    mean: [f64; 2],
-    amps: &[[c64; 2]],
-    orders: &[f64],
-    cycle: f64,
-    value: impl Fn(f64, f64, f64) -> f64,
-) -> f64 {
-    let q_max = orders.iter().fold(1.0_f64, |a, &b| a.max(b)) + 1.0;
-    let samples = ((16.0 * q_max * cycle / (2.0 * std::f64::consts::PI)).ceil() as usize).max(64);
-    let at = |theta: f64| -> f64 {
-        let (mut y, mut z) = (mean[0], mean[1]);
-        for (a, &q) in amps.iter().zip(orders) {
-            let e = c64::from_polar(1.0, q * theta);
-            y += (a[0] * e).re;
-            z += (a[1] * e).re;
-        }
-        value(y, z, theta)
-    };
-    let step = cycle / samples as f64;
-    let values: Vec<f64> = (0..samples).map(|i| at(i as f64 * step)).collect();
-    let (i, &best) = values.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).expect("samples");
-    let (l, r) = (values[(i + samples - 1) % samples], values[(i + 1) % samples]);
-    let den = l - 2.0 * best + r;
-    if den < 0.0 {
-        let t = 0.5 * (l - r) / den;
-        best.max(at((i as f64 + t) * step))
-    } else {
-        best
+    pub(super) fn peak(&self, mean: [f64; 2], amps: &[[c64; 2]], cycle: &Cycle, w: &mut CycleScratch) -> f64 {
+        cycle.max(mean, amps, w, |y, z, _| (y * y + z * z).sqrt())
     }
 }
 
@@ -123,6 +90,11 @@ pub(super) fn cycle_max(
 /// of rotation (where the pin moves at TDC); the crank frame has turned by theta.
 pub(crate) fn to_block(y: f64, z: f64, theta: f64) -> [f64; 2] {
     let (s, c) = theta.sin_cos();
+    turned(y, z, (c, s))
+}
+
+/// As [`to_block`] with theta given as (cos theta, sin theta).
+pub(super) fn turned(y: f64, z: f64, (c, s): (f64, f64)) -> [f64; 2] {
     [y * c - z * s, y * s + z * c]
 }
 

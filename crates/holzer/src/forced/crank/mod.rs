@@ -34,11 +34,15 @@ use faer::c64;
 
 pub(crate) mod basis;
 mod bearings;
+mod cycle;
+mod pins;
 
 use basis::Reduced;
 pub use bearings::mean_bearing_loads;
 pub(crate) use bearings::to_block;
-use bearings::{block_harmonics, cycle_max, ellipse, Bearings};
+use bearings::{block_harmonics, ellipse, turned, Bearings};
+use cycle::Cycle;
+use pins::PinSpectra;
 
 use super::synthesis::Synthesizer;
 use super::{outputs, Excitation, ForcedOptions, ForcedResponse, OrderKey, Series, ORDER_TOLERANCE};
@@ -54,33 +58,6 @@ use crate::system::System;
 pub const CUTOFF_FACTOR: f64 = 5.0;
 /// Fewest modes kept (rigid-body modes included).
 pub const MIN_MODES: usize = 12;
-/// Samples per working cycle for the pin-force harmonics.
-const SAMPLES: usize = 2048;
-
-/// Pin-force harmonics of one cylinder state at one speed: radial and tangential, C_k for k = 1..=k_max
-/// (force = Re sum C_k e^{i q theta} at the local angle).
-fn pin_spectrum(
-    engine: &Engine,
-    speed: f64,
-    state: crate::model::engine::CylinderState,
-    k_max: usize,
-) -> [Vec<c64>; 2] {
-    use realfft::RealFftPlanner;
-    let n = SAMPLES * engine.spec().strokes as usize / 2;
-    let step = engine.cycle_angle() / n as f64;
-    let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
-    let mut out: [Vec<c64>; 2] = [Vec::new(), Vec::new()];
-    for (part, slot) in out.iter_mut().enumerate() {
-        let mut input: Vec<f64> = (0..n).map(|i| engine.local_pin_force(i as f64 * step, speed, state)[part]).collect();
-        let mut spectrum = fft.make_output_vec();
-        fft.process(&mut input, &mut spectrum).expect("buffers made by the plan");
-        *slot = std::iter::once(spectrum[0] / n as f64)
-            .chain((1..=k_max.min(n / 2 - 1)).map(|k| spectrum[k] * (2.0 / n as f64)))
-            .collect();
-    }
-    out
-}
-
 /// The 3D forced response (see the module documentation). `sources` are the torque loads of the model's
 /// `[[excitation]]` entries (applied to the nodes' twist; on a pin as a tangential force); `engine` the
 /// engine with its options and the orders of it to keep (`[analysis] orders`; every source order is kept).
@@ -142,9 +119,11 @@ pub fn crank_forced_response_cut(
     let (nq, ns) = (orders.len(), options.speeds_rpm.len());
     let nout = torsional.len() + 2 * points.len();
     let bearings = Bearings::new(system, c)?;
-    let cycle = engine.map_or(2.0 * std::f64::consts::PI, |(e, _, _)| e.cycle_angle());
+    let cycle = Cycle::new(&orders, engine.map_or(2.0 * std::f64::consts::PI, |(e, _, _)| e.cycle_angle()));
+    let mut cycle_buf = cycle.scratch();
     let mut values = vec![vec![vec![0.0; ns]; nq + 1]; nout + 3 * bearings.names.len()];
     let mut buf = synth.scratch();
+    let mut pins = engine.map(|(e, _, _)| PinSpectra::new(e, k_of(e, &orders)));
     let n = c.frame.dofs();
     let weights = c.angle_weights(system);
     for (si, &speed_rpm) in options.speeds_rpm.iter().enumerate() {
@@ -152,7 +131,7 @@ pub fn crank_forced_response_cut(
         let mut loads: Vec<Vec<c64>> = vec![vec![c64::new(0.0, 0.0); n]; nq];
         let mut mean = vec![0.0; n];
         if let Some((e, opts, _)) = engine {
-            engine_loads(e, opts, omega, &orders, crank, c, system, &mut loads, &mut mean);
+            engine_loads(e, opts, omega, &orders, crank, c, system, &mut loads, &mut mean, pins.as_mut());
         }
         let static_loads = bearings.mean_loads(&mean, omega);
         let mut bearing_amplitudes = vec![vec![[c64::new(0.0, 0.0); 2]; nq]; bearings.names.len()];
@@ -187,14 +166,14 @@ pub fn crank_forced_response_cut(
             for (qi, a) in amps.iter().enumerate() {
                 values[row][qi][si] = ellipse(a);
             }
-            values[row][nq][si] = bearings.peak(mean, amps, &orders, cycle);
+            values[row][nq][si] = bearings.peak(mean, amps, &cycle, &mut cycle_buf);
             for (qi, a) in block_harmonics(mean, amps, &orders, &orders).iter().enumerate() {
                 values[row + 1][qi][si] = a[0].norm();
                 values[row + 2][qi][si] = a[1].norm();
             }
             for part in 0..2 {
                 values[row + 1 + part][nq][si] =
-                    cycle_max(mean, amps, &orders, cycle, |y, z, theta| to_block(y, z, theta)[part].abs());
+                    cycle.max(mean, amps, &mut cycle_buf, |y, z, turn| turned(y, z, turn)[part].abs());
             }
         }
         let power = |oi: usize| oi < torsional.len() && torsional[oi].probe.is_power();
@@ -290,10 +269,16 @@ pub(crate) fn crank_points(system: &System, c: &Coupled) -> Vec<Point> {
     out
 }
 
-/// The engine's pin forces at order q of every cylinder, on its pin's lateral DOFs.
+/// The highest harmonic of the engine's order step among `orders`.
+fn k_of(e: &Engine, orders: &[f64]) -> usize {
+    orders.iter().map(|q| (q / e.order_step()).round() as usize).max().unwrap_or(0)
+}
+
+/// The engine's pin forces at order q of every cylinder, on its pin's lateral DOFs (the spectra from
+/// `pins`, made for these orders, or made here).
 #[allow(clippy::too_many_arguments)]
-fn engine_loads(
-    e: &Engine,
+fn engine_loads<'e>(
+    e: &'e Engine,
     opts: ExcitationOptions,
     omega: f64,
     orders: &[f64],
@@ -302,14 +287,22 @@ fn engine_loads(
     system: &System,
     loads: &mut [Vec<c64>],
     mean: &mut [f64],
+    pins: Option<&mut PinSpectra<'e>>,
 ) {
     let step = e.order_step();
-    let k_max = orders.iter().map(|q| (q / step).round() as usize).max().unwrap_or(0);
+    let mut own;
+    let pins = match pins {
+        Some(p) => p,
+        None => {
+            own = PinSpectra::new(e, k_of(e, orders));
+            &mut own
+        }
+    };
     let mut spectra: Vec<(crate::model::engine::CylinderState, [Vec<c64>; 2])> = Vec::new();
     for j in 0..e.cylinder_count() {
         let state = e.state(j, &opts);
         if !spectra.iter().any(|(s, _)| *s == state) {
-            spectra.push((state, pin_spectrum(e, omega, state, k_max)));
+            spectra.push((state, pins.at(omega, state)));
         }
         let spec = &spectra.iter().find(|(s, _)| *s == state).expect("just added").1;
         let node = e.spec().cylinders[j];

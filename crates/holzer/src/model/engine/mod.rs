@@ -504,7 +504,12 @@ impl Engine {
 
     /// Gas torque of one [`GasShape`] at local angle `theta` (rad), N m.
     pub(crate) fn gas_of(&self, shape: GasShape, theta: f64) -> f64 {
-        let p = match shape {
+        self.gas_torque(theta, self.pressure_of(shape, theta))
+    }
+
+    /// Absolute cylinder pressure of one [`GasShape`] at local angle `theta` (rad), Pa.
+    pub(crate) fn pressure_of(&self, shape: GasShape, theta: f64) -> f64 {
+        match shape {
             GasShape::Firing(i) => match &self.spec.pressure {
                 PressureSource::Measured(curves) => {
                     let speed = curves[i].speed.unwrap_or(0.0);
@@ -513,8 +518,7 @@ impl Engine {
                 _ => self.pressure(theta, 0.0),
             },
             GasShape::Motored(k) => pressure::closed_cycle_pressure_from(self, None, theta, k as f64 * BAR),
-        };
-        self.gas_torque(theta, p)
+        }
     }
 
     /// Torque of a cylinder in the given state at its local angle `theta` (rad) and speed (rad/s).
@@ -541,10 +545,17 @@ impl Engine {
         };
         let fk = (p - self.spec.crankcase_pressure) * self.piston_area()
             - self.spec.reciprocating_mass * speed * speed * self.piston_acceleration_factor(theta);
+        let g = self.pin_directions(theta);
+        [fk * g[0], fk * g[1]]
+    }
+
+    /// The pin force per newton of rod-axis piston force F_K at local angle `theta` (rad), in the crank's
+    /// rotating frame `[radial, tangential]`: [-cos(theta + beta), sin(theta + beta)] / cos beta.
+    pub(crate) fn pin_directions(&self, theta: f64) -> [f64; 2] {
         let s = self.lambda() * theta.sin();
         let tan_beta = s / (1.0 - s * s).sqrt();
         let (sn, cs) = theta.sin_cos();
-        [fk * (-cs + tan_beta * sn), fk * (sn + tan_beta * cs)]
+        [-cs + tan_beta * sn, sn + tan_beta * cs]
     }
 
     /// The force of cylinder `j` (0-based) on its crank pin at crank angle `crank_angle` (rad, from cylinder

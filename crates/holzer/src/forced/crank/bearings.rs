@@ -4,7 +4,7 @@
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 
-use super::cycle::{Cycle, CycleScratch};
+use super::cycle::{Cycle, CycleScratch, Value};
 use super::engine_loads;
 use crate::error::Error;
 use crate::frame::Frame;
@@ -81,7 +81,7 @@ impl Bearings {
     /// The largest load magnitude over one cycle of the mean plus every order (magnitudes do not depend
     /// on the frame they are written in).
     pub(super) fn peak(&self, mean: [f64; 2], amps: &[[c64; 2]], cycle: &Cycle, w: &mut CycleScratch) -> f64 {
-        cycle.max(mean, amps, w, |y, z, _| (y * y + z * z).sqrt())
+        cycle.max(mean, amps, w, Value::Magnitude)
     }
 }
 

@@ -1,6 +1,6 @@
 //! The bearing loads over one working cycle: sampled once per speed by inverse FFTs of their harmonics
-//! (a plan built once per sweep, like an FFT plan), the largest value refined at the vertex of the
-//! parabola through the largest sample and its neighbours.
+//! (a plan built once per sweep, like an FFT plan), the largest value refined by Newton steps on the
+//! exact sums in every lobe that could hold it.
 
 use std::sync::Arc;
 
@@ -9,6 +9,8 @@ use realfft::{ComplexToReal, RealFftPlanner};
 
 /// Tolerance for an order's harmonic of the cycle to be whole.
 const WHOLE: f64 = 1e-9;
+/// Newton steps on each lobe.
+const NEWTON_STEPS: usize = 6;
 
 /// The samples of one cycle and how they are formed.
 pub(super) struct Cycle {
@@ -27,6 +29,10 @@ pub(super) struct CycleScratch {
     scratch: Vec<c64>,
     y: Vec<f64>,
     z: Vec<f64>,
+    /// The value at each sample.
+    values: Vec<f64>,
+    /// Candidate lobes: (sample value, Newton's start, the sample's angle).
+    lobes: Vec<(f64, f64, f64)>,
 }
 
 impl Cycle {
@@ -38,6 +44,12 @@ impl Cycle {
         // would make the FFTs slow).
         let per_rev = cycle / (2.0 * std::f64::consts::PI);
         let samples = ((16.0 * q_max * per_rev - 1e-9).ceil() as usize).max(64).next_multiple_of(16);
+        Cycle::with_samples(orders, cycle, samples)
+    }
+
+    /// As [`Cycle::new`] with `samples` samples over the cycle.
+    fn with_samples(orders: &[f64], cycle: f64, samples: usize) -> Cycle {
+        let per_rev = cycle / (2.0 * std::f64::consts::PI);
         let step = cycle / samples as f64;
         let turns = (0..samples).map(|i| (i as f64 * step).sin_cos()).map(|(s, c)| (c, s)).collect();
         let harmonics: Option<Vec<usize>> = orders
@@ -61,33 +73,95 @@ impl Cycle {
             Some((_, f)) => (f.make_input_vec(), f.make_scratch_vec()),
             None => (Vec::new(), Vec::new()),
         };
-        CycleScratch { spectrum, scratch, y: vec![0.0; n], z: vec![0.0; n] }
+        CycleScratch { spectrum, scratch, y: vec![0.0; n], z: vec![0.0; n], values: Vec::new(), lobes: Vec::new() }
     }
 
-    /// The largest value over the cycle of `value(y, z, (cos theta, sin theta))`, (y, z) the crank-frame
-    /// load of the mean plus every order (amplitudes `amps` aligned with the orders) at crank angle theta.
-    pub(super) fn max(
-        &self,
-        mean: [f64; 2],
-        amps: &[[c64; 2]],
-        w: &mut CycleScratch,
-        value: impl Fn(f64, f64, (f64, f64)) -> f64,
-    ) -> f64 {
+    /// The largest `value` over the cycle of the crank-frame load (y, z): the mean plus every order
+    /// (amplitudes `amps` aligned with the orders, value Re(a e^{i q theta})) at crank angle theta. Every
+    /// sampled lobe that could hold the maximum (its sample within the sampling's error bound
+    /// |f''|max (step/2)^2 / 2 of the largest) is refined by Newton steps on the exact sums, so the result
+    /// is exact to rounding, not to the sampling.
+    pub(super) fn max(&self, mean: [f64; 2], amps: &[[c64; 2]], w: &mut CycleScratch, value: Value) -> f64 {
         self.sample(mean, amps, w);
         let n = self.turns.len();
-        let (i, best) = (0..n)
-            .map(|i| (i, value(w.y[i], w.z[i], self.turns[i])))
-            .max_by(|a, b| a.1.total_cmp(&b.1))
-            .expect("at least 64 samples");
-        let at = |k: usize| value(w.y[k], w.z[k], self.turns[k]);
-        let (l, r) = (at((i + n - 1) % n), at((i + 1) % n));
-        let den = l - 2.0 * best + r;
-        if den < 0.0 {
-            let t = 0.5 * (l - r) / den;
-            best.max(self.exact(mean, amps, (i as f64 + t) * self.step, &value))
-        } else {
-            best
+        w.values.clear();
+        w.values.extend((0..n).map(|k| value.of(w.y[k], w.z[k], self.turns[k])));
+        let f = |k: usize| w.values[k];
+        let best = w.values.iter().copied().fold(f64::MIN, f64::max);
+        // Bounds of |w|, |w'| and |w''| for w = (y, z): the mean and the orders' amplitudes summed.
+        let (mut b0, mut b1, mut b2) = (mean[0].abs() + mean[1].abs(), 0.0, 0.0);
+        for (a, &q) in amps.iter().zip(&self.orders) {
+            let m = a[0].norm() + a[1].norm();
+            (b0, b1, b2) = (b0 + m, b1 + q * m, b2 + q * q * m);
         }
+        let curvature = match value {
+            // |w|'' <= |w''| + |w'|^2 / |w|, with |w| at least half the largest sample near the maximum.
+            Value::Magnitude => b2 + b1 * b1 / (0.5 * best).max(f64::MIN_POSITIVE),
+            // The block frame turns with theta: (R w)'' = R (w'' + 2 J w' - w).
+            Value::Block(_) => b2 + 2.0 * b1 + b0,
+        };
+        let slack = 0.5 * curvature * (0.5 * self.step).powi(2);
+        w.lobes.clear();
+        for k in 0..n {
+            let (l, c, r) = (f(if k == 0 { n - 1 } else { k - 1 }), f(k), f(if k + 1 == n { 0 } else { k + 1 }));
+            if c >= l && c >= r && c + slack >= best {
+                let d = l - 2.0 * c + r;
+                let vertex = if d < 0.0 { (0.5 * (l - r) / d).clamp(-0.5, 0.5) } else { 0.0 };
+                w.lobes.push((c, (k as f64 + vertex) * self.step, k as f64 * self.step));
+            }
+        }
+        w.lobes.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut top = best;
+        for &(sample, start, at) in w.lobes.iter() {
+            if sample + slack < top {
+                break;
+            }
+            top = top.max(self.refine(mean, amps, value, start, at));
+        }
+        top
+    }
+
+    /// The lobe's maximum by Newton steps on f' = 0 from `start` (rad), the lobe's sample at `at`: a step
+    /// that does not raise f is not taken; once the next step times the highest order is below 1e-5 rad,
+    /// that step's own prediction f - f'^2 / (2 f'') is the maximum (the Taylor remainder is below
+    /// rounding).
+    fn refine(&self, mean: [f64; 2], amps: &[[c64; 2]], value: Value, start: f64, at: f64) -> f64 {
+        let top_order = self.orders.iter().fold(1.0_f64, |a, &b| a.max(b)) + 1.0;
+        let (mut theta, mut f) = (start, value.derivatives(self.load(mean, amps, start), start));
+        let sample = value.derivatives(self.load(mean, amps, at), at);
+        if sample[0] > f[0] {
+            (theta, f) = (at, sample);
+        }
+        for _ in 0..NEWTON_STEPS {
+            if f[2] >= 0.0 {
+                break;
+            }
+            let step = -f[1] / f[2];
+            if step.abs() * top_order <= 1e-5 {
+                return f[0] - 0.5 * f[1] * f[1] / f[2];
+            }
+            let next = value.derivatives(self.load(mean, amps, theta + step), theta + step);
+            if next[0] <= f[0] {
+                break;
+            }
+            (theta, f) = (theta + step, next);
+        }
+        f[0]
+    }
+
+    /// The load and its first two derivatives in theta at `theta`: [y, y', y''] and [z, z', z''].
+    fn load(&self, mean: [f64; 2], amps: &[[c64; 2]], theta: f64) -> [[f64; 3]; 2] {
+        let mut out = [[mean[0], 0.0, 0.0], [mean[1], 0.0, 0.0]];
+        for (a, &q) in amps.iter().zip(&self.orders) {
+            let e = c64::from_polar(1.0, q * theta);
+            for (o, a) in out.iter_mut().zip(a) {
+                let v = a * e;
+                o[0] += v.re;
+                o[1] -= q * v.im;
+                o[2] -= q * q * v.re;
+            }
+        }
+        out
     }
 
     /// The loads at every sample into `w.y`, `w.z`.
@@ -114,26 +188,53 @@ impl Cycle {
 
     /// The load summed order by order at crank angle `theta`.
     fn sum(&self, mean: [f64; 2], amps: &[[c64; 2]], theta: f64) -> (f64, f64) {
-        let (mut y, mut z) = (mean[0], mean[1]);
-        for (a, &q) in amps.iter().zip(&self.orders) {
-            let e = c64::from_polar(1.0, q * theta);
-            y += (a[0] * e).re;
-            z += (a[1] * e).re;
+        let l = self.load(mean, amps, theta);
+        (l[0][0], l[1][0])
+    }
+}
+
+/// What [`Cycle::max`] maximises.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Value {
+    /// The load's magnitude |(y, z)|.
+    Magnitude,
+    /// The absolute value of a component in the block frame (0: x, 1: y; see [`super::to_block`]).
+    Block(usize),
+}
+
+impl Value {
+    /// The value at a sample from the load (y, z) and (cos theta, sin theta).
+    fn of(self, y: f64, z: f64, turn: (f64, f64)) -> f64 {
+        match self {
+            Value::Magnitude => (y * y + z * z).sqrt(),
+            Value::Block(part) => super::bearings::turned(y, z, turn)[part].abs(),
         }
-        (y, z)
     }
 
-    /// `value` of the load summed order by order at `theta`.
-    fn exact(
-        &self,
-        mean: [f64; 2],
-        amps: &[[c64; 2]],
-        theta: f64,
-        value: &impl Fn(f64, f64, (f64, f64)) -> f64,
-    ) -> f64 {
-        let (y, z) = self.sum(mean, amps, theta);
-        let (s, c) = theta.sin_cos();
-        value(y, z, (c, s))
+    /// [f, f', f''] at `theta` from the load's derivatives ([`Cycle::load`]).
+    fn derivatives(self, l: [[f64; 3]; 2], theta: f64) -> [f64; 3] {
+        let ([y, y1, y2], [z, z1, z2]) = (l[0], l[1]);
+        match self {
+            Value::Magnitude => {
+                let f = (y * y + z * z).sqrt();
+                if f == 0.0 {
+                    return [0.0, 0.0, 0.0];
+                }
+                let f1 = (y * y1 + z * z1) / f;
+                [f, f1, (y1 * y1 + z1 * z1 + y * y2 + z * z2 - f1 * f1) / f]
+            }
+            Value::Block(part) => {
+                // b = R w, b' = R (w' + J w), b'' = R (w'' + 2 J w' - w), J (y, z) = (-z, y).
+                let (s, c) = theta.sin_cos();
+                let b = [
+                    super::bearings::turned(y, z, (c, s)),
+                    super::bearings::turned(y1 - z, z1 + y, (c, s)),
+                    super::bearings::turned(y2 - 2.0 * z1 - y, z2 + 2.0 * y1 - z, (c, s)),
+                ];
+                let sign = if b[0][part] < 0.0 { -1.0 } else { 1.0 };
+                [sign * b[0][part], sign * b[1][part], sign * b[2][part]]
+            }
+        }
     }
 }
 
@@ -150,43 +251,57 @@ mod tests {
     }
 
     #[test]
-    fn sampled_by_inverse_ffts_as_summed_order_by_order() {
-        // The 48 half orders of a four-stroke (cycle 4 pi): the samples from the inverse FFTs equal the
-        // order-by-order sums at the same angles (1e-12 of the amplitude sum: rounding of two ways of
-        // adding 48 terms), so the peak and the block-frame components are the same; the peak is at least
-        // the largest of 20,000 exact evaluations over the cycle and above it by no more than the parabola's
-        // error (1e-4 relative here, 16 samples per period of the highest order).
+    fn sampled_by_inverse_ffts_as_summed_order_by_order_and_refined_exactly() {
+        // The 48 half orders of a four-stroke (cycle 4 pi), random amplitudes decaying as 1/h and random
+        // phases: the samples from the inverse FFTs equal the order-by-order sums at the same angles
+        // (1e-12 of the amplitude sum: two ways of adding 48 terms). The refined maximum of the magnitude
+        // and of each block-frame component does not depend on the sampling (800, 1000 or 3000 samples:
+        // 1e-12 relative; the parabola through three samples it replaces moved by up to 1e-3), is at least
+        // the largest of 100,000 exact evaluations (to 1e-12) and above it by no more than their spacing's
+        // bound |f''|max (dtheta/2)^2 / 2.
         let orders: Vec<f64> = (1..=48).map(|k| 0.5 * k as f64).collect();
         let cycle = 4.0 * std::f64::consts::PI;
         let fast = Cycle::new(&orders, cycle);
         assert!(fast.fft.is_some());
+        assert_eq!(fast.turns.len(), 800);
         let mut slow = Cycle::new(&orders, cycle);
         slow.fft = None;
+        let others = [Cycle::with_samples(&orders, cycle, 1000), Cycle::with_samples(&orders, cycle, 3000)];
         let (mut wf, mut ws) = (fast.scratch(), slow.scratch());
         let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        for case in 0..20 {
-            let mean = [uniform(&mut seed) - 0.5, uniform(&mut seed) - 0.5];
+        for case in 0..6 {
+            let mean = [2.0 * uniform(&mut seed) - 1.0, 2.0 * uniform(&mut seed) - 1.0];
             let amps: Vec<[c64; 2]> = (1..=48)
                 .map(|h| {
                     let mut z = || c64::from_polar((0.1 + uniform(&mut seed)) / h as f64, 6.3 * uniform(&mut seed));
                     [z(), z()]
                 })
                 .collect();
-            let total: f64 = amps.iter().map(|a| a[0].norm() + a[1].norm()).sum::<f64>() + 1.0;
+            let total: f64 = amps.iter().map(|a| a[0].norm() + a[1].norm()).sum::<f64>() + 2.0;
             fast.sample(mean, &amps, &mut wf);
             slow.sample(mean, &amps, &mut ws);
             for k in 0..wf.y.len() {
                 assert!((wf.y[k] - ws.y[k]).abs() <= 1e-12 * total && (wf.z[k] - ws.z[k]).abs() <= 1e-12 * total);
             }
-            let magnitude = |y: f64, z: f64, _: (f64, f64)| (y * y + z * z).sqrt();
-            let block_x = |y: f64, z: f64, (c, s): (f64, f64)| (y * c - z * s).abs();
-            for value in [&magnitude as &dyn Fn(f64, f64, (f64, f64)) -> f64, &block_x] {
-                let (a, b) = (fast.max(mean, &amps, &mut wf, value), slow.max(mean, &amps, &mut ws, value));
-                assert!((a - b).abs() <= 1e-12 * total, "case {case}: {a} vs {b}");
-                let brute = (0..20_000)
-                    .map(|i| fast.exact(mean, &amps, cycle * i as f64 / 20_000.0, &value))
-                    .fold(f64::MIN, f64::max);
-                assert!(a >= brute - 1e-4 * brute && a <= brute + 1e-4 * brute, "case {case}: {a} vs {brute}");
+            let dense = 100_000;
+            let loads: Vec<(f64, [[f64; 3]; 2])> =
+                (0..dense).map(|i| cycle * i as f64 / dense as f64).map(|t| (t, fast.load(mean, &amps, t))).collect();
+            for value in [Value::Magnitude, Value::Block(0), Value::Block(1)] {
+                let got = fast.max(mean, &amps, &mut wf, value);
+                assert!((got - slow.max(mean, &amps, &mut ws, value)).abs() <= 1e-12 * got);
+                for other in &others {
+                    let again = other.max(mean, &amps, &mut other.scratch(), value);
+                    assert!((got - again).abs() <= 1e-12 * got, "case {case} {value:?}: {got} vs {again}");
+                }
+                let (brute, curvature) = loads.iter().fold((f64::MIN, 0.0_f64), |(m, c), &(t, l)| {
+                    let d = value.derivatives(l, t);
+                    (m.max(d[0]), c.max(d[2].abs()))
+                });
+                let bound = 0.5 * curvature * (0.5 * cycle / dense as f64).powi(2);
+                assert!(
+                    got >= brute - 1e-12 * got && got <= brute + bound + 1e-12 * got,
+                    "case {case} {value:?}: {got} vs {brute} (+{bound})"
+                );
             }
         }
         // An order that is not a whole harmonic of the cycle: summed order by order.

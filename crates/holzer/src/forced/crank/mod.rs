@@ -40,7 +40,7 @@ mod pins;
 use basis::Reduced;
 pub use bearings::mean_bearing_loads;
 pub(crate) use bearings::to_block;
-use bearings::{block_harmonics, ellipse, turned, Bearings};
+use bearings::{block_harmonics, ellipse, Bearings};
 use cycle::Cycle;
 use pins::PinSpectra;
 
@@ -172,8 +172,7 @@ pub fn crank_forced_response_cut(
                 values[row + 2][qi][si] = a[1].norm();
             }
             for part in 0..2 {
-                values[row + 1 + part][nq][si] =
-                    cycle.max(mean, amps, &mut cycle_buf, |y, z, turn| turned(y, z, turn)[part].abs());
+                values[row + 1 + part][nq][si] = cycle.max(mean, amps, &mut cycle_buf, cycle::Value::Block(part));
             }
         }
         let power = |oi: usize| oi < torsional.len() && torsional[oi].probe.is_power();

@@ -50,6 +50,10 @@ fn main() {
         HARNESS.time(name, || {
             black_box(study.forced(&options).unwrap());
         });
+        let two = common::pool(2);
+        HARNESS.time(&format!("{name}, 2 threads"), || {
+            two.install(|| black_box(study.forced(&options).unwrap()));
+        });
     }
     for n in [19, 100] {
         let name = format!("forced/1000-frequencies/chain-{n} (one solve each)");

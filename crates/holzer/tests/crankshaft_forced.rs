@@ -386,3 +386,23 @@ fn a_catalogue_table_on_the_3d_crank_acts_at_each_orders_frequency() {
     assert!(same(&a, &crank_run(&constant, &o, f64::INFINITY), 1e-9) > 50);
     same(&crank_run(&with_table, &o, crank::CUTOFF_FACTOR), &a, 1e-3);
 }
+
+#[test]
+fn a_3d_sweep_is_the_same_on_one_and_two_threads() {
+    // The speeds of the 3D forced response run in parallel, each alone: every series (torsional, axial,
+    // bending, bearing forces and their syntheses) equal bit for bit on one and two threads, with the
+    // virtual engine's pin forces.
+    let study = example();
+    let opts = options(&(0..40).map(|i| 1100.0 + 33.0 * i as f64).collect::<Vec<_>>());
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| study.forced(&opts).unwrap())
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.series.len(), two.series.len());
+    assert!(one.series.iter().any(|s| s.quantity == "force_y"));
+    for (a, b) in one.series.iter().zip(&two.series) {
+        assert_eq!((a.quantity, &a.at, a.order), (b.quantity, &b.at, b.order));
+        assert!(a.values.iter().zip(&b.values).all(|(x, y)| x.to_bits() == y.to_bits()), "{}@{}", a.quantity, a.at);
+    }
+}

@@ -156,7 +156,9 @@ impl Reduced {
             let x = d.partial_piv_lu().solve(Mat::<c64>::from_fn(n, 1, |i, _| f[i]));
             return Ok((0..n).map(|i| x[(i, 0)]).collect());
         }
-        let rhs = Mat::<c64>::from_fn(r, 1, |j, _| (0..n).map(|i| f[i] * self.basis[(i, j)]).sum());
+        // The loads touch few DOFs (the pins', the sources'): V^T f over those only.
+        let loaded: Vec<(usize, c64)> = f.iter().copied().enumerate().filter(|(_, z)| z.norm_sqr() > 0.0).collect();
+        let rhs = Mat::<c64>::from_fn(r, 1, |j, _| loaded.iter().map(|&(i, z)| z * self.basis[(i, j)]).sum());
         let a = Mat::<c64>::from_fn(r, r, |i, j| {
             let mut z = c64::new(self.kr[(i, j)] - w * w * self.mr[(i, j)], self.hr[(i, j)] + w * self.cr[(i, j)]);
             if i == j && i < self.lambda.len() {
@@ -175,7 +177,10 @@ impl Reduced {
                 crate::units::num(w / (2.0 * std::f64::consts::PI))
             )));
         }
-        Ok((0..n).map(|i| (0..r).map(|j| q[(j, 0)] * self.basis[(i, j)]).sum()).collect())
+        // X = V q as one real product of V with q's real and imaginary parts (a matrix kernel, not n sums).
+        let parts = Mat::<f64>::from_fn(r, 2, |j, k| if k == 0 { q[(j, 0)].re } else { q[(j, 0)].im });
+        let x = &self.basis * &parts;
+        Ok((0..n).map(|i| c64::new(x[(i, 0)], x[(i, 1)])).collect())
     }
 }
 

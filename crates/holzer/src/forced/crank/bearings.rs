@@ -4,8 +4,8 @@
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 
-use super::cycle::{Cycle, CycleScratch, Value};
-use super::engine_loads;
+use super::pins::PinSpectra;
+use super::{engine_loads, states};
 use crate::error::Error;
 use crate::frame::Frame;
 use crate::modal::coupled::{self, Coupled};
@@ -27,7 +27,8 @@ pub fn mean_bearing_loads(system: &System, options: ExcitationOptions, speed: f6
     let mut mean = vec![0.0; n];
     if let Some(e) = &system.engine {
         let mut loads: Vec<Vec<c64>> = Vec::new();
-        engine_loads(e, options, speed, &[], crank, &c, system, &mut loads, &mut mean, None);
+        let pins = PinSpectra::new(e, 0, &[speed], &states(e, &options));
+        engine_loads(e, options, speed, &[], crank, &c, system, &mut loads, &mut mean, &pins);
     }
     Ok(bearings.mean_loads(&mean, speed))
 }
@@ -76,12 +77,6 @@ impl Bearings {
         let j = self.journals[b];
         let k = c64::new(self.stiffness, w * self.damping);
         [x[Frame::dof(j, 1)] * k, x[Frame::dof(j, 2)] * k]
-    }
-
-    /// The largest load magnitude over one cycle of the mean plus every order (magnitudes do not depend
-    /// on the frame they are written in).
-    pub(super) fn peak(&self, mean: [f64; 2], amps: &[[c64; 2]], cycle: &Cycle, w: &mut CycleScratch) -> f64 {
-        cycle.max(mean, amps, w, Value::Magnitude)
     }
 }
 

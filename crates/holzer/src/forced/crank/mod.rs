@@ -36,21 +36,23 @@ pub(crate) mod basis;
 mod bearings;
 mod cycle;
 mod pins;
+mod sweep;
 
 use basis::Reduced;
 pub use bearings::mean_bearing_loads;
 pub(crate) use bearings::to_block;
-use bearings::{block_harmonics, ellipse, Bearings};
+use bearings::Bearings;
 use cycle::Cycle;
 use pins::PinSpectra;
+use rayon::prelude::*;
+use sweep::CrankSweep;
 
 use super::synthesis::Synthesizer;
-use super::{outputs, Excitation, ForcedOptions, ForcedResponse, OrderKey, Series, ORDER_TOLERANCE};
+use super::{outputs, Excitation, ForcedOptions, ForcedResponse, Load, OrderKey, Series, ORDER_TOLERANCE};
 use crate::error::Error;
 use crate::frame::Frame;
 use crate::modal::coupled::{self, Coupled};
-use crate::model::crankshaft::AXIAL;
-use crate::model::engine::{Engine, ExcitationOptions};
+use crate::model::engine::{CylinderState, Engine, ExcitationOptions};
 use crate::places::Places;
 use crate::system::System;
 
@@ -112,82 +114,44 @@ pub fn crank_forced_response_cut(
     let load_dofs = load_dofs(system, sources, options.speeds_rpm.iter().map(|&n| n * rpm), engine.is_some())?;
     let red = Reduced::new(system, w_max, cutoff_factor, &load_dofs)?;
     let c = &red.c;
-    let crank = system.crankshaft.as_ref().expect("built");
     let torsional = outputs(system, &Places::new(system), &options.twists)?;
     let points = crank_points(system, c);
     let synth = Synthesizer::new(&orders);
     let (nq, ns) = (orders.len(), options.speeds_rpm.len());
-    let nout = torsional.len() + 2 * points.len();
     let bearings = Bearings::new(system, c)?;
     let cycle = Cycle::new(&orders, engine.map_or(2.0 * std::f64::consts::PI, |(e, _, _)| e.cycle_angle()));
-    let mut cycle_buf = cycle.scratch();
-    let mut values = vec![vec![vec![0.0; ns]; nq + 1]; nout + 3 * bearings.names.len()];
-    let mut buf = synth.scratch();
-    let mut pins = engine.map(|(e, _, _)| PinSpectra::new(e, k_of(e, &orders)));
-    let n = c.frame.dofs();
+    let omegas: Vec<f64> = options.speeds_rpm.iter().map(|&n| n * rpm).collect();
+    let pins = engine.map(|(e, opts, _)| PinSpectra::new(e, k_of(e, &orders), &omegas, &states(e, &opts)));
     let weights = c.angle_weights(system);
-    for (si, &speed_rpm) in options.speeds_rpm.iter().enumerate() {
-        let omega = speed_rpm * rpm;
-        let mut loads: Vec<Vec<c64>> = vec![vec![c64::new(0.0, 0.0); n]; nq];
-        let mut mean = vec![0.0; n];
-        if let Some((e, opts, _)) = engine {
-            engine_loads(e, opts, omega, &orders, crank, c, system, &mut loads, &mut mean, pins.as_mut());
+    let sweep = CrankSweep {
+        system,
+        red: &red,
+        engine: engine.zip(pins.as_ref()).map(|((e, opts, _), p)| (e, opts, p)),
+        orders: &orders,
+        torsional: &torsional,
+        points: &points,
+        bearings: &bearings,
+        synth: &synth,
+        cycle: &cycle,
+        weights: &weights,
+    };
+    // The sources' loads per speed (in parallel when they can be shared), then the speeds in parallel,
+    // each alone; the first error in speed order, whatever the number of threads.
+    let source_loads: Vec<Vec<Load>> = match sources.as_sync() {
+        Some(s) => {
+            omegas.par_iter().map(|&w| s.loads(system, w)).collect::<Vec<_>>().into_iter().collect::<Result<_, _>>()
         }
-        let static_loads = bearings.mean_loads(&mean, omega);
-        let mut bearing_amplitudes = vec![vec![[c64::new(0.0, 0.0); 2]; nq]; bearings.names.len()];
-        for l in sources.loads(system, omega)? {
-            if let Some(qi) = orders.iter().position(|q| (q - l.order).abs() <= ORDER_TOLERANCE * q) {
-                torque_load(system, c, &l.torque, &mut loads[qi]);
-            }
-        }
-        let mut amplitudes = vec![vec![c64::new(0.0, 0.0); nq]; nout];
-        for (qi, f) in loads.iter().enumerate() {
-            let w = orders[qi] * omega;
-            if w == 0.0 || f.iter().all(|z| z.norm_sqr() == 0.0) {
-                continue;
-            }
-            let x = red.solve(f, w, omega)?;
-            let xs = system_dofs(&weights, &x);
-            for (oi, o) in torsional.iter().enumerate() {
-                amplitudes[oi][qi] = o.probe.read(&xs, w, omega);
-            }
-            for (b, slot) in bearing_amplitudes.iter_mut().enumerate() {
-                slot[qi] = bearings.load(&x, b, w);
-            }
-            for (pi, p) in points.iter().enumerate() {
-                amplitudes[torsional.len() + 2 * pi][qi] = x[Frame::dof(p.frame, AXIAL)];
-                amplitudes[torsional.len() + 2 * pi + 1][qi] =
-                    x[Frame::dof(p.frame, 1)] * p.plane[0] + x[Frame::dof(p.frame, 2)] * p.plane[1];
-            }
-        }
-        for (b, amps) in bearing_amplitudes.iter().enumerate() {
-            let row = nout + 3 * b;
-            let mean = static_loads[b];
-            for (qi, a) in amps.iter().enumerate() {
-                values[row][qi][si] = ellipse(a);
-            }
-            values[row][nq][si] = bearings.peak(mean, amps, &cycle, &mut cycle_buf);
-            for (qi, a) in block_harmonics(mean, amps, &orders, &orders).iter().enumerate() {
-                values[row + 1][qi][si] = a[0].norm();
-                values[row + 2][qi][si] = a[1].norm();
-            }
-            for part in 0..2 {
-                values[row + 1 + part][nq][si] = cycle.max(mean, amps, &mut cycle_buf, cycle::Value::Block(part));
-            }
-        }
-        let power = |oi: usize| oi < torsional.len() && torsional[oi].probe.is_power();
-        for oi in 0..nout {
-            for qi in 0..nq {
-                let z = amplitudes[oi][qi];
-                values[oi][qi][si] = if power(oi) { z.re } else { super::synthesis::magnitude(z) };
-            }
-            values[oi][nq][si] = if power(oi) {
-                amplitudes[oi].iter().map(|z| z.re).sum()
-            } else {
-                synth.half_range(&amplitudes[oi], &mut buf)
-            };
-        }
-    }
+        None => omegas.iter().map(|&w| sources.loads(system, w)).collect(),
+    }?;
+    let columns: Vec<Result<Vec<f64>, Error>> = omegas
+        .par_iter()
+        .zip(&source_loads)
+        .map_init(|| (synth.scratch(), cycle.scratch()), |buf, (&w, l)| sweep.column(w, l, buf))
+        .collect();
+    let columns = columns.into_iter().collect::<Result<Vec<_>, Error>>()?;
+    let values: Vec<Vec<Vec<f64>>> = (0..sweep.rows())
+        .map(|r| (0..=nq).map(|qi| columns.iter().map(|col| col[r * (nq + 1) + qi]).collect()).collect())
+        .collect();
     let mut names: Vec<(&'static str, String, &'static str)> =
         torsional.iter().map(|o| (o.quantity, o.at.clone(), o.unit)).collect();
     for p in &points {
@@ -229,6 +193,7 @@ fn load_dofs(
     engine: bool,
 ) -> Result<Vec<usize>, Error> {
     let c = coupled::build(system)?;
+    let weights = c.angle_weights(system);
     let mut out = Vec::new();
     if engine {
         for &p in &c.crank.pins {
@@ -239,7 +204,7 @@ fn load_dofs(
     for &w in [speeds.first(), speeds.last()].into_iter().flatten() {
         for l in sources.loads(system, w)? {
             let mut f = vec![c64::new(0.0, 0.0); c.frame.dofs()];
-            torque_load(system, &c, &l.torque, &mut f);
+            torque_load(&weights, &l.torque, &mut f);
             out.extend(f.iter().enumerate().filter(|(_, z)| z.norm_sqr() > 0.0).map(|(i, _)| i));
         }
     }
@@ -268,13 +233,25 @@ pub(crate) fn crank_points(system: &System, c: &Coupled) -> Vec<Point> {
     out
 }
 
+/// The states of the engine's cylinders under `options`, each once.
+fn states(e: &Engine, options: &ExcitationOptions) -> Vec<CylinderState> {
+    let mut out: Vec<CylinderState> = Vec::new();
+    for j in 0..e.cylinder_count() {
+        let s = e.state(j, options);
+        if !out.contains(&s) {
+            out.push(s);
+        }
+    }
+    out
+}
+
 /// The highest harmonic of the engine's order step among `orders`.
 fn k_of(e: &Engine, orders: &[f64]) -> usize {
     orders.iter().map(|q| (q / e.order_step()).round() as usize).max().unwrap_or(0)
 }
 
 /// The engine's pin forces at order q of every cylinder, on its pin's lateral DOFs (the spectra from
-/// `pins`, made for these orders, or made here).
+/// `pins`, made for these orders).
 #[allow(clippy::too_many_arguments)]
 fn engine_loads<'e>(
     e: &'e Engine,
@@ -286,17 +263,9 @@ fn engine_loads<'e>(
     system: &System,
     loads: &mut [Vec<c64>],
     mean: &mut [f64],
-    pins: Option<&mut PinSpectra<'e>>,
+    pins: &PinSpectra<'e>,
 ) {
     let step = e.order_step();
-    let mut own;
-    let pins = match pins {
-        Some(p) => p,
-        None => {
-            own = PinSpectra::new(e, k_of(e, orders));
-            &mut own
-        }
-    };
     let mut spectra: Vec<(crate::model::engine::CylinderState, [Vec<c64>; 2])> = Vec::new();
     for j in 0..e.cylinder_count() {
         let state = e.state(j, &opts);
@@ -330,9 +299,9 @@ fn engine_loads<'e>(
 }
 
 /// A torque vector on the system's DOFs as frame loads: on a node's twist, or on a pin as the tangential
-/// force T / R (the angle weights, transposed).
-fn torque_load(system: &System, c: &Coupled, torque: &[c64], load: &mut [c64]) {
-    for (weights, &t) in c.angle_weights(system).iter().zip(torque) {
+/// force T / R (the angle weights `weights`, transposed).
+fn torque_load(weights: &[Vec<(usize, f64)>], torque: &[c64], load: &mut [c64]) {
+    for (weights, &t) in weights.iter().zip(torque) {
         if t.norm_sqr() == 0.0 {
             continue;
         }

@@ -31,40 +31,57 @@ pub(super) struct PinSpectra<'a> {
 }
 
 impl<'a> PinSpectra<'a> {
-    /// Spectra up to harmonic `k_max` of the order step (capped below the sampling's Nyquist order).
-    pub(super) fn new(engine: &'a Engine, k_max: usize) -> PinSpectra<'a> {
+    /// Spectra up to harmonic `k_max` of the order step (capped below the sampling's Nyquist order), with
+    /// every gas shape that cylinders in `states` meet at `speeds` (rad/s) transformed.
+    pub(super) fn new(engine: &'a Engine, k_max: usize, speeds: &[f64], states: &[CylinderState]) -> PinSpectra<'a> {
         let n = SAMPLES * engine.spec().strokes as usize / 2;
         let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
         let m = engine.spec().reciprocating_mass;
         let mut out =
             PinSpectra { engine, fft, k_max: k_max.min(n / 2 - 1), unit_inertia: empty(), shapes: Vec::new() };
         out.unit_inertia = out.transform(|theta| -m * engine.piston_acceleration_factor(theta));
+        for &speed in speeds {
+            for &state in states {
+                for (shape, weight) in engine.gas_shapes(speed, state) {
+                    if weight != 0.0 && !out.shapes.iter().any(|(s, _)| *s == shape) {
+                        let parts = out.gas(shape);
+                        out.shapes.push((shape, parts));
+                    }
+                }
+            }
+        }
         out
     }
 
     /// The spectra of a cylinder in `state` at `speed` (rad/s).
-    pub(super) fn at(&mut self, speed: f64, state: CylinderState) -> PinSpectrum {
+    pub(super) fn at(&self, speed: f64, state: CylinderState) -> PinSpectrum {
         let w2 = speed * speed;
         let mut out = self.unit_inertia.clone().map(|v| v.into_iter().map(|c| c * w2).collect::<Vec<c64>>());
-        let e = self.engine;
-        for (shape, weight) in e.gas_shapes(speed, state) {
+        for (shape, weight) in self.engine.gas_shapes(speed, state) {
             if weight == 0.0 {
                 continue;
             }
-            let at = match self.shapes.iter().position(|(s, _)| *s == shape) {
-                Some(at) => at,
+            // Every shape of the sweep was transformed by `new`; another is transformed here.
+            let own;
+            let parts = match self.shapes.iter().find(|(s, _)| *s == shape) {
+                Some((_, parts)) => parts,
                 None => {
-                    let (p_cc, area) = (e.spec().crankcase_pressure, e.piston_area());
-                    let parts = self.transform(|theta| (e.pressure_of(shape, theta) - p_cc) * area);
-                    self.shapes.push((shape, parts));
-                    self.shapes.len() - 1
+                    own = self.gas(shape);
+                    &own
                 }
             };
-            for (o, s) in out.iter_mut().zip(&self.shapes[at].1) {
+            for (o, s) in out.iter_mut().zip(parts) {
                 o.iter_mut().zip(s).for_each(|(o, s)| *o += s * weight);
             }
         }
         out
+    }
+
+    /// The spectra of one gas shape's part, (p - p_cc) A g(theta).
+    fn gas(&self, shape: GasShape) -> PinSpectrum {
+        let e = self.engine;
+        let (p_cc, area) = (e.spec().crankcase_pressure, e.piston_area());
+        self.transform(|theta| (e.pressure_of(shape, theta) - p_cc) * area)
     }
 
     /// The spectra of F(theta) g(theta) for a rod-axis force F over the cycle.
@@ -121,10 +138,14 @@ mod tests {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/inline-four.toml");
         let model = crate::Model::from_toml(&std::fs::read_to_string(path).unwrap(), path).unwrap();
         let e = model.engine.as_ref().expect("an engine");
-        let mut cache = PinSpectra::new(e, 48);
+        let states = [CylinderState::Firing, CylinderState::Misfire, CylinderState::CutOut];
+        let met = PinSpectra::new(e, 48, &[1700.0 * crate::units::RPM_TO_RAD_S], &states).shapes.len();
+        // Speeds not given to `new` (between the curves: both curves' shapes) are transformed on the fly.
+        let cache = PinSpectra::new(e, 48, &[100.0], &states);
+        assert!(met > cache.shapes.len());
         for rpm in [800.0, 1200.0, 1700.0, 2200.0, 3000.0] {
             let w = rpm * crate::units::RPM_TO_RAD_S;
-            for state in [CylinderState::Firing, CylinderState::Misfire, CylinderState::CutOut] {
+            for state in states {
                 let (got, want) = (cache.at(w, state), direct(e, w, state, 48));
                 let top = want.iter().flatten().map(|c| c.norm()).fold(0.0, f64::max);
                 assert!(top > 0.0);

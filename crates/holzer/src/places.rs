@@ -94,8 +94,8 @@ impl Serialize for Quantity {
 /// How a place's value follows from the DOF coordinates (reference frame).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Read {
-    /// Node `node` (index into [`System::nodes`]) on DOF `dof`: angle n x[dof], speed n v[dof], or the applied
-    /// torque f[dof] / n, with `ratio` = n.
+    /// Node `node` (index into [`System::nodes`]) on DOF `dof`: angle `n x[dof]`, speed `n v[dof]`, or the applied
+    /// torque `f[dof] / n`, with `ratio` = n.
     Node {
         /// The node.
         node: usize,
@@ -104,7 +104,7 @@ pub enum Read {
         /// Its speed ratio to the reference.
         ratio: f64,
     },
-    /// The relative angle ratio (x[a] - x[b]) of two DOFs, either of which may be [`GROUND`].
+    /// The relative angle `ratio (x[a] - x[b])` of two DOFs, either of which may be `GROUND`.
     Span {
         /// DOF at the first end.
         a: usize,

@@ -25,7 +25,7 @@ const STEP: f64 = 1e-6;
 const EXTRA_STEP: f64 = 1e-5;
 
 /// Natural frequencies of `model` and their derivatives: `[mode][parameter]` = d f / d p (Hz per SI unit
-/// of the parameter) of every elastic mode, analytic where the closed form holds ([`super::sensitivity`]),
+/// of the parameter) of every elastic mode, analytic where the closed form holds (`sensitivity`),
 /// else by central differences.
 ///
 /// # Errors

@@ -7,7 +7,7 @@
 //! mode that changes places keeps its partner. Each parameter varies as a factor x of its value in the
 //! model within `LOW:HIGH` (LOW < 1 < HIGH); the box is kept by x = c + h sin z (c, h the box's centre and half-width), and
 //! argmin's trust-region Newton (Steihaug's conjugate gradients) minimises 1/2 |r|^2 in z with the
-//! Gauss-Newton Hessian J^T J. The Jacobian is analytic ([`sensitivity`]) wherever the closed form holds.
+//! Gauss-Newton Hessian J^T J. The Jacobian is analytic (`sensitivity`) wherever the closed form holds.
 //!
 //! Before fitting, the columns of the Jacobian are pivoted (largest first, each projected on the ones
 //! taken): a parameter whose column is zero (damping, for undamped frequencies) or whose remainder is

@@ -1,6 +1,6 @@
 //! `[[coupling]] type = "flexible"`: a highly flexible (rubber) coupling described by its catalogue data
 //! in the symbols of DIN 740-2, inline or from a parts catalogue (`catalogue = "couplings.toml"`,
-//! `part = "RATO-DS 2200 Q5"`, see [`super::catalogue`]).
+//! `part = "RATO-DS 2200 Q5"`, see `model::catalogue`).
 //!
 //! The linear analyses see a spring of the dynamic stiffness C_Tdyn with the hysteretic loss factor
 //! eta = psi / (2 pi) of its relative damping psi (the damping work per cycle over the elastic work:

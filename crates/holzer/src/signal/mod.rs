@@ -16,7 +16,7 @@
 //!   order, mean and peak-to-peak per window, the mean speed of the window, and the coherent average over the
 //!   windows. [`OrderAnalysis::tracking`] gives chosen orders against speed (a run-up),
 //!   [`OrderAnalysis::speed_order_map`] the amplitude of every order in speed bins (a colour map).
-//! - **Engine-torque reconstruction** ([`reconstruct`]): T_e = J_e dw_e/dt + C_e w_e + T_c (+ c_s (w_e - w_r)
+//! - **Engine-torque reconstruction** (`reconstruct`): T_e = J_e dw_e/dt + C_e w_e + T_c (+ c_s (w_e - w_r)
 //!   when the torque meter reads the elastic torque only), with a zero-phase derivative.
 //!
 //! # Conventions

@@ -27,7 +27,7 @@
 //! dw_e/dt is taken by central differences (no phase shift) of the engine speed after an optional zero-phase
 //! low-pass (a fourth-order Butterworth filter run forwards and backwards, [`super::zero_phase_lowpass`]).
 //! The **same filter is applied to every term** (torque, speeds), so that, the filter being linear and
-//! time-invariant, the result is exactly the low-passed engine torque L[T_e]: content below about half the
+//! time-invariant, the result is exactly the low-passed engine torque `L[T_e]`: content below about half the
 //! cut-off passes unchanged (gain > 0.996), content above twice the cut-off is removed (gain < 0.004), and
 //! nothing is delayed. In particular a shaft resonance that makes T_c ring (the point of seed 000) cancels
 //! against J_e dw_e/dt at any cut-off, above or below its frequency. The cut-off trades bandwidth against

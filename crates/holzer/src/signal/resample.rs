@@ -84,7 +84,7 @@ fn locate(xs: &[f64], t: f64, j: &mut usize) {
 
 /// The values of the function sampled as (xs, ys) at the points `at`, interpolated as `how` says.
 ///
-/// `xs` must increase strictly; every point of `at` must lie in [xs[0], xs[last]] (no extrapolation). Cost
+/// `xs` must increase strictly; every point of `at` must lie in `[xs[0], xs[last]]` (no extrapolation). Cost
 /// O(len) for increasing `at`, O(log len) per point otherwise.
 ///
 /// # Errors

@@ -1,5 +1,5 @@
 //! What double precision cannot carry: values whose sums or quotients leave the floating-point range are
-//! refused with the element named ([`check_range`]); springs so unequal where they meet that the softer one
+//! refused with the element named (`check_range`); springs so unequal where they meet that the softer one
 //! is lost in the rounding of the stiffer become warnings ([`warnings`]).
 //!
 //! Where two springs meet at a DOF, the stiffness matrix holds their sum there: a softer spring k_s next to

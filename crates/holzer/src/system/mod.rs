@@ -61,7 +61,7 @@ pub struct Spring {
     pub element: usize,
     /// Index of the piece along a split shaft (0 for the first or only one).
     pub segment: usize,
-    /// Index into [`Model::couplings`] when this is a coupling's linearisation.
+    /// Index into [`crate::Model::couplings`] when this is a coupling's linearisation.
     pub coupling: Option<usize>,
     /// How its stiffness depends on the driving frequency or the running speed, when it does (the forced
     /// response evaluates it per frequency and speed; `stiffness` and `loss_factor` are then the values

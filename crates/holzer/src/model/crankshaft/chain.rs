@@ -54,7 +54,7 @@ fn journal_stiffness(c: &Crankshaft, le: f64) -> f64 {
 
 /// Carter's (1928) equivalent length of a throw, m: (l_j + 0.8 h) + 0.75 l_p (D_j^4 - d_j^4) /
 /// (D_p^4 - d_p^4) + 1.5 R (D_j^4 - d_j^4) / (h w^3). The form reproduced in Ker Wilson's and Nestorides'
-/// handbooks, recalled ([R] in `../shared/notes/cranktrain.md` section 1.3), not checked against the
+/// handbooks, recalled (\[R\] in `../shared/notes/cranktrain.md` section 1.3), not checked against the
 /// primary source.
 pub fn carter_length(c: &Crankshaft, t: &Throw) -> f64 {
     let (dj4, dp4) = fourth_powers(c, t);
@@ -64,7 +64,7 @@ pub fn carter_length(c: &Crankshaft, t: &Throw) -> f64 {
 
 /// Ker Wilson's equivalent length of a throw, m: (l_j + 0.4 D_j) + (l_p + 0.4 D_p) (D_j^4 - d_j^4) /
 /// (D_p^4 - d_p^4) + (R - 0.2 (D_j + D_p)) (D_j^4 - d_j^4) / (h w^3). Recalled, lower confidence in the
-/// coefficients ([R] in the notes).
+/// coefficients (\[R\] in the notes).
 pub fn ker_wilson_length(c: &Crankshaft, t: &Throw) -> f64 {
     let (dj4, dp4) = fourth_powers(c, t);
     let web = (t.radius - 0.2 * (c.journal_diameter + t.pin_diameter)).max(0.0);

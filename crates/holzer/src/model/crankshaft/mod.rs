@@ -65,7 +65,7 @@ pub struct Counterweight {
 }
 
 /// Mass properties of a body bolted to the crank's front or rear: the rocking and lateral motion the
-/// frame gives it (its polar inertia is the [[inertia]]'s own).
+/// frame gives it (its polar inertia is the `[[inertia]]`'s own).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Attachment {
     /// Mass, kg.

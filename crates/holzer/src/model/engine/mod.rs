@@ -560,7 +560,7 @@ impl Engine {
 
     /// The force of cylinder `j` (0-based) on its crank pin at crank angle `crank_angle` (rad, from cylinder
     /// 1's firing TDC) and speed `speed` (rad/s), N, in the crank's rotating frame: `[radial outward,
-    /// tangential]` (see [`Engine::local_pin_force`]); the tangential part times the crank radius is
+    /// tangential]` (see `Engine::local_pin_force`); the tangential part times the crank radius is
     /// [`Engine::cylinder_torque`].
     ///
     /// # Errors

@@ -207,7 +207,7 @@ pub struct SimulationSpec {
     pub adaptive: Option<AdaptiveStep>,
     /// Record every k-th step (k >= 1); the first and last states are always recorded.
     pub record_every: usize,
-    /// What to record, as `quantity@place` ([`QUANTITIES`]); empty: everything.
+    /// What to record, as `quantity@place` (`QUANTITIES`); empty: everything.
     pub record: Vec<String>,
     /// State at t = 0.
     pub initial: InitialState,
@@ -226,7 +226,7 @@ pub struct SimulationSpec {
     /// Most iterations per step.
     pub max_iterations: usize,
     /// Pairs (reference, other) of recorded `quantity@place` traces whose RMS difference is to be
-    /// reported ([`compare`]), e.g. the engine torque `applied@engine` and the meter's `torque@coupling`.
+    /// reported (`compare`), e.g. the engine torque `applied@engine` and the meter's `torque@coupling`.
     /// The run checks that both are recorded.
     pub compare: Vec<(String, String)>,
     /// Start of the comparison window, s (to skip the start-up transient).

@@ -11,7 +11,7 @@
 //! with w_ref the lowest mode in which that part (the crank's beams, each spring) holds 10 % of the strain
 //! energy (as `[simulation] hysteresis = "per_element"` does for the chain).
 //!
-//! The crank is reduced by Craig-Bampton ([`operators`]) to the DOFs the run reads and loads (journals,
+//! The crank is reduced by Craig-Bampton (`operators`) to the DOFs the run reads and loads (journals,
 //! pins, ends, driveline) and a few fixed-interface modes, or kept in full.
 //!
 //! Integrator: Newmark's average acceleration (unconditionally stable, no numerical damping, energy exact
@@ -197,7 +197,7 @@ pub fn check_record(system: &System, record: &[String], films: bool) -> Result<(
     Recorder::new(system, &c, &ops, &record, (drive, q), &[], &[]).map(|_| ())
 }
 
-/// The run (see the module documentation). Records what `run.record` names (see [`outputs`]'s
+/// The run (see the module documentation). Records what `run.record` names (see `outputs`'s
 /// catalogue: every torsional place and the frame's `axial@`, `bending@`, `force@`, `force_x@`,
 /// `force_y@`, `energy@model`), by default `speed@` and `axial@` of the crank's front and rear,
 /// `twist@<front>-<rear>`, `speed@<drive>` and `energy@model` (J: kinetic plus strain energy).

@@ -111,9 +111,11 @@ impl Cycle {
             }
         }
         w.lobes.sort_by(|a, b| b.0.total_cmp(&a.0));
+        // After the first, a lobe is refined only if its sample raised by the slack could beat the best so
+        // far (a flat load, slack 0 and every sample a "lobe", refines one).
         let mut top = best;
-        for &(sample, start, at) in w.lobes.iter() {
-            if sample + slack < top {
+        for (n, &(sample, start, at)) in w.lobes.iter().enumerate() {
+            if n > 0 && sample + slack <= top {
                 break;
             }
             top = top.max(self.refine(mean, amps, value, start, at));
@@ -304,6 +306,10 @@ mod tests {
                 );
             }
         }
+        // A load with no harmonics (only the mean): its magnitude, one lobe refined, no NaN.
+        let none = vec![[c64::new(0.0, 0.0); 2]; 48];
+        assert_eq!(fast.max([3.0, 4.0], &none, &mut wf, Value::Magnitude), 5.0);
+        assert_eq!(fast.max([0.0, 0.0], &none, &mut wf, Value::Block(1)), 0.0);
         // An order that is not a whole harmonic of the cycle: summed order by order.
         assert!(Cycle::new(&[1.0, 8.0 / 7.0], cycle).fft.is_none());
     }
